@@ -1,0 +1,123 @@
+// The frictional-cohesive contact law of the paper (seed/paper.md), with the
+// corrections of seed/ERRATA.md. One law serves particle-particle and
+// particle-wall contacts. Units: SI (N, m, s, Pa).
+//
+//   normal (eq. 2, as a total force):   F_n = k_n (u_n - u_0) + eta_n du_n/dt
+//     k_n = E_ab A_int/D_eq (1+a)/(b(1+nu) + g(1 - a nu))      eq. (3) corrected
+//     A_int = pi min(r_a,r_b)^2, D_eq = r_a + r_b  (wall: pi r^2, r)
+//   tangential (eq. 4, incremental):    F_s <- R F_s - k_s v_s dt ;  F_t = F_s - eta_s v_s
+//     k_s = k_n (1 - a nu)/(1 + nu)                              eq. (5)
+//     R rotates the spring into the current tangent plane (tilt of n and the
+//     mean spin of the pair about n) keeping its magnitude (objectivity).
+//   damping (eq. 6 corrected):          eta_i = 2 beta_i sqrt(k_i m_a m_b/(m_a+m_b))
+//   Mohr-Coulomb cap (eq. 1):           |F_t| <= F_n tan(phi_mu) + c_mu A_int
+//     c_mu is a stress (ERRATA). The cap bounds the whole tangential force, so
+//     friction never exceeds Coulomb's limit; on sliding the spring is reset
+//     to the capped force (Cundall).
+//   cohesion "contact": c_mu A_int in the cap of every touching contact (the
+//     paper read literally, no tension).
+//   cohesion "bond": bonded pairs also carry tension up to t A_int and shear
+//     up to F_n tan(phi_mu) + c_mu A_int; exceeding either breaks the bond
+//     irreversibly; a broken pair is purely frictional.
+//   rolling "constant": M_r = -mu_r R_eff |F_n| w_roll/|w_roll|, R_eff = r_a r_b/(r_a + r_b).
+#pragma once
+#include <cmath>
+
+#include "contact/contact_model.hpp"
+#include "core/types.hpp"
+
+namespace terron {
+
+// Pair-history flag bits.
+enum : std::uint8_t { kTouching = 1, kBonded = 2 };
+
+// Everything the law needs about one contact this step.
+struct ContactInput {
+  Vec3 n;          // unit normal from i toward j (or the wall)
+  double delta;    // overlap u_n [m], > 0 when touching
+  Vec3 vc;         // velocity of i relative to j at the contact point [m/s]
+  double spin_n;   // mean spin of the pair about n [rad/s] (twist of the tangent plane)
+  Vec3 w_rel;      // w_i - w_j, for rolling resistance [rad/s]
+  double kn;       // [N/m]
+  double m_eff;    // [kg]
+  double area;     // A_int [m^2]
+  double r_eff;    // rolling lever [m]
+};
+
+struct ContactOutput {
+  Vec3 force;         // on i [N]
+  Vec3 torque_i_per_arm;  // (n x F_t): torque on i is a_i times this, on j a_j times this
+  Vec3 rolling_torque;    // on i; j gets the opposite [N m]
+  double fn_elastic;      // k_n (u_n - u_0), for the energy and the servo
+};
+
+// Returns false when the pair does not interact this step (not touching and
+// not bonded); the caller then clears the history.
+template <DampingModel D, TangentialModel T, CohesionModel C, RollingModel R>
+inline bool evaluate_contact(const ContactInput& in, const PairConstants& pc, double dt,
+                             Vec3& shear, std::uint8_t& flags, double delta0,
+                             ContactOutput& out) {
+  bool bonded = (C == CohesionModel::bond) && (flags & kBonded);
+  if (in.delta <= 0.0 && !bonded) return false;
+  const double ks = pc.ks_ratio * in.kn;
+  const double vn = in.vc.dot(in.n);  // rate of overlap
+  double fn_el = in.kn * (in.delta - (bonded ? delta0 : 0.0));
+  if (C == CohesionModel::bond && bonded && -fn_el > pc.tensile * in.area) {
+    bonded = false;  // tensile failure
+    flags &= ~kBonded;
+    if (in.delta <= 0.0) return false;
+    fn_el = in.kn * in.delta;
+  }
+  double fn_damp = 0.0;
+  double eta_s = 0.0;
+  if (D == DampingModel::viscous) {
+    fn_damp = 2.0 * pc.beta_n * std::sqrt(in.kn * in.m_eff) * vn;
+    eta_s = 2.0 * pc.beta_s * std::sqrt(ks * in.m_eff);
+  }
+  Vec3 ft = Vec3::Zero();
+  if (T == TangentialModel::history) {
+    const Vec3 vt = in.vc - vn * in.n;
+    // Rotate the stored spring into the current tangent plane, keeping |F_s|.
+    const double old2 = shear.squaredNorm();
+    if (old2 > 0.0) {
+      Vec3 s = shear - shear.dot(in.n) * in.n;
+      const double theta = in.spin_n * dt;
+      s += theta * in.n.cross(s);
+      const double new2 = s.squaredNorm();
+      shear = new2 > 0.0 ? Vec3(s * std::sqrt(old2 / new2)) : Vec3::Zero();
+    }
+    shear -= ks * dt * vt;
+    ft = shear - eta_s * vt;
+    const double cohesive = (C == CohesionModel::contact || bonded) ? pc.cohesion * in.area : 0.0;
+    double cap = (bonded ? fn_el : std::max(fn_el, 0.0)) * pc.tan_phi + cohesive;
+    const double ft2 = ft.squaredNorm();
+    if (ft2 > cap * cap || cap < 0.0) {
+      if (bonded) {  // shear failure of the bond
+        bonded = false;
+        flags &= ~kBonded;
+        if (in.delta <= 0.0) {
+          shear.setZero();
+          return false;
+        }
+        fn_el = in.kn * in.delta;
+        cap = std::max(fn_el, 0.0) * pc.tan_phi;
+      }
+      if (ft2 > cap * cap) {
+        ft *= cap / std::sqrt(ft2);
+        shear = ft;
+      }
+    }
+  }
+  out.fn_elastic = fn_el;
+  out.force = -(fn_el + fn_damp) * in.n + ft;
+  out.torque_i_per_arm = in.n.cross(ft);
+  out.rolling_torque.setZero();
+  if (R == RollingModel::constant) {
+    const Vec3 wr = in.w_rel - in.w_rel.dot(in.n) * in.n;
+    const double wn = wr.norm();
+    if (wn > 1e-12) out.rolling_torque = -(pc.rolling * in.r_eff * std::abs(fn_el) / wn) * wr;
+  }
+  return true;
+}
+
+}  // namespace terron

@@ -1,0 +1,66 @@
+#include "contact/material.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace terron {
+
+double hentz_normal_factor(double nu, const HentzConstants& h) {
+  return (1.0 + h.alpha) / (h.beta * (1.0 + nu) + h.gamma * (1.0 - h.alpha * nu));
+}
+
+double hentz_shear_ratio(double nu, const HentzConstants& h) {
+  return (1.0 - h.alpha * nu) / (1.0 + nu);
+}
+
+static double harmonic(double a, double b) { return 2.0 * a * b / (a + b); }
+static double tan_deg(double deg) { return std::tan(deg * M_PI / 180.0); }
+
+static void set_stiffness(PairConstants& c, double E_ab, double nu, double kn_a, double kn_b,
+                          double ratio_a, double ratio_b, NormalModel nm,
+                          const HentzConstants& h) {
+  if (nm == NormalModel::hentz) {
+    c.k_coef = E_ab * hentz_normal_factor(nu, h);
+    c.ks_ratio = hentz_shear_ratio(nu, h);
+  } else {
+    c.k_coef = harmonic(kn_a, kn_b);
+    const double ra = ratio_a > 0 ? ratio_a : hentz_shear_ratio(nu, h);
+    const double rb = ratio_b > 0 ? ratio_b : hentz_shear_ratio(nu, h);
+    c.ks_ratio = 0.5 * (ra + rb);
+  }
+}
+
+PairConstants particle_pair_constants(const Material& a, const Material& b, NormalModel nm,
+                                      const HentzConstants& h) {
+  PairConstants c;
+  const double nu = 0.5 * (a.poisson_ratio + b.poisson_ratio);
+  set_stiffness(c, harmonic(a.youngs_modulus, b.youngs_modulus), nu, a.stiffness_normal,
+                b.stiffness_normal, a.stiffness_ratio, b.stiffness_ratio, nm, h);
+  c.beta_n = 0.5 * (a.damping_normal + b.damping_normal);
+  c.beta_s = 0.5 * (a.damping_tangential + b.damping_tangential);
+  // The weaker surface limits friction and cohesion of a mixed contact.
+  c.tan_phi = std::min(tan_deg(a.friction_angle_deg), tan_deg(b.friction_angle_deg));
+  c.cohesion = std::min(a.cohesion, b.cohesion);
+  c.tensile = std::min(a.tensile_strength, b.tensile_strength);
+  c.rolling = 0.5 * (a.rolling_friction + b.rolling_friction);
+  return c;
+}
+
+PairConstants particle_wall_constants(const Material& p, const Material& wall, NormalModel nm,
+                                      const HentzConstants& h) {
+  PairConstants c;
+  // A wall with a constant stiffness of 0 takes the particle's (a rigid wall
+  // in series with a particle spring would otherwise halve it).
+  const double kn_wall = wall.stiffness_normal > 0 ? wall.stiffness_normal : p.stiffness_normal;
+  set_stiffness(c, harmonic(p.youngs_modulus, wall.youngs_modulus), p.poisson_ratio,
+                p.stiffness_normal, kn_wall, p.stiffness_ratio, p.stiffness_ratio, nm, h);
+  c.beta_n = p.damping_normal;
+  c.beta_s = p.damping_tangential;
+  c.tan_phi = tan_deg(wall.friction_angle_deg);
+  c.cohesion = wall.cohesion;
+  c.tensile = 0.0;
+  c.rolling = p.rolling_friction;
+  return c;
+}
+
+}  // namespace terron

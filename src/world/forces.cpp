@@ -1,0 +1,264 @@
+// Contact force phases of World::step. The law is instantiated for the
+// scenario's combination of sub-models and chosen once per step, never per
+// contact. Forces are computed per pair in parallel and scattered onto
+// particles in one fixed serial order, so the result is bitwise the same for
+// any thread count.
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/error.hpp"
+#include "world/world.hpp"
+
+namespace terron {
+
+namespace {
+
+struct PairKernelArgs {
+  const ParticleStore& p;
+  NeighbourList& nl;
+  const std::vector<Index>& active;
+  const std::vector<PairConstants>& table;
+  std::size_t nmat;
+  NormalModel normal;
+  bool reform;
+  bool unloaded;
+  double dt;
+  std::vector<Vec3>& F;
+  std::vector<Vec3>& Ti;
+  std::vector<Vec3>& Tj;
+};
+
+template <DampingModel D, TangentialModel T, CohesionModel C, RollingModel R>
+double pair_kernel(PairKernelArgs& a) {
+  const auto& p = a.p;
+  double worst = 0.0;  // largest overlap relative to the smaller radius
+  const std::int64_t n = std::int64_t(a.active.size());
+#pragma omp parallel for schedule(static) reduction(max : worst) if (n > kParallelMin)
+  for (std::int64_t q = 0; q < n; ++q) {
+    const Index k = a.active[q];
+    const Index i = a.nl.pi[k], j = a.nl.pj[k];
+    const PairConstants& pc = a.table[p.material[i] * a.nmat + p.material[j]];
+    const Vec3 dx = p.x[j] - p.x[i];
+    const double d = dx.norm();
+    const double ri = p.r[i], rj = p.r[j];
+    ContactInput in;
+    in.n = dx / d;
+    in.delta = ri + rj - d;
+    const double ai = ri - 0.5 * in.delta, aj = rj - 0.5 * in.delta;
+    in.vc = p.v[i] - p.v[j] + (ai * p.w[i] + aj * p.w[j]).cross(in.n);
+    in.spin_n = 0.5 * (p.w[i] + p.w[j]).dot(in.n);
+    in.w_rel = p.w[i] - p.w[j];
+    const double rmin = std::min(ri, rj);
+    in.area = M_PI * rmin * rmin;
+    in.kn = a.normal == NormalModel::hentz ? pc.k_coef * in.area / (ri + rj) : pc.k_coef;
+    const double inv_sum = p.inv_m[i] + p.inv_m[j];
+    in.m_eff = inv_sum > 0 ? 1.0 / inv_sum : 0.5 * (p.m[i] + p.m[j]);
+    in.r_eff = ri * rj / (ri + rj);
+    std::uint8_t& flags = a.nl.history.flags[k];
+    if (C == CohesionModel::bond && a.reform && in.delta > 0 && !(flags & (kTouching | kBonded)) &&
+        pc.tensile > 0) {
+      flags |= kBonded;
+      a.nl.history.delta0[k] = a.unloaded ? in.delta : 0.0;
+    }
+    ContactOutput out;
+    if (evaluate_contact<D, T, C, R>(in, pc, a.dt, a.nl.history.shear[k], flags,
+                                     a.nl.history.delta0[k], out)) {
+      flags |= kTouching;
+      a.F[q] = out.force;
+      a.Ti[q] = ai * out.torque_i_per_arm + out.rolling_torque;
+      a.Tj[q] = aj * out.torque_i_per_arm - out.rolling_torque;
+      worst = std::max(worst, in.delta / rmin);
+    } else {
+      flags = 0;
+      a.nl.history.shear[k].setZero();
+      a.F[q].setZero();
+      a.Ti[q].setZero();
+      a.Tj[q].setZero();
+    }
+  }
+  return worst;
+}
+
+using PairKernelFn = double (*)(PairKernelArgs&);
+
+template <DampingModel D, TangentialModel T, CohesionModel C>
+PairKernelFn pick_rolling(RollingModel r) {
+  return r == RollingModel::none ? &pair_kernel<D, T, C, RollingModel::none>
+                                 : &pair_kernel<D, T, C, RollingModel::constant>;
+}
+template <DampingModel D, TangentialModel T>
+PairKernelFn pick_cohesion(CohesionModel c, RollingModel r) {
+  switch (c) {
+    case CohesionModel::none: return pick_rolling<D, T, CohesionModel::none>(r);
+    case CohesionModel::contact: return pick_rolling<D, T, CohesionModel::contact>(r);
+    default: return pick_rolling<D, T, CohesionModel::bond>(r);
+  }
+}
+template <DampingModel D>
+PairKernelFn pick_tangential(const ContactModel& m) {
+  return m.tangential == TangentialModel::none
+             ? pick_cohesion<D, TangentialModel::none>(m.cohesion, m.rolling)
+             : pick_cohesion<D, TangentialModel::history>(m.cohesion, m.rolling);
+}
+PairKernelFn pick_pair_kernel(const ContactModel& m) {
+  return m.damping == DampingModel::none ? pick_tangential<DampingModel::none>(m)
+                                         : pick_tangential<DampingModel::viscous>(m);
+}
+
+// Particle-wall contacts use the same law with the wall as an infinitely
+// heavy, non-rotating partner.
+template <DampingModel D, TangentialModel T, CohesionModel C, RollingModel R>
+void wall_kernel(const ParticleStore& p, Wall& w, const std::vector<PairConstants>& table,
+                 std::size_t nmat, NormalModel normal, double dt, std::vector<Vec3>& F,
+                 std::vector<Vec3>& Tq, std::vector<double>& kn_out) {
+  const std::int64_t n = std::int64_t(w.cand.size());
+#pragma omp parallel for schedule(static) if (n > kParallelMin)
+  for (std::int64_t q = 0; q < n; ++q) {
+    const Index i = w.cand[q];
+    const WallGeometryHit h = w.hit(p.x[i], p.r[i]);
+    F[q].setZero();
+    Tq[q].setZero();
+    kn_out[q] = 0.0;
+    if (h.delta <= 0.0) {
+      w.flags[q] = 0;
+      w.shear[q].setZero();
+      continue;
+    }
+    const PairConstants& pc = table[p.material[i] * nmat + w.material];
+    const double r = p.r[i];
+    ContactInput in;
+    in.n = h.n;
+    in.delta = h.delta;
+    in.vc = p.v[i] + (h.arm * p.w[i]).cross(h.n) - w.velocity;
+    in.spin_n = 0.0;
+    in.w_rel = p.w[i];
+    in.area = M_PI * r * r;
+    in.kn = normal == NormalModel::hentz ? pc.k_coef * M_PI * r : pc.k_coef;
+    in.m_eff = p.inv_m[i] > 0 ? p.m[i] : 0.0;
+    in.r_eff = r;
+    ContactOutput out;
+    std::uint8_t flags = w.flags[q] & kTouching;  // walls never bond
+    evaluate_contact<D, T, C == CohesionModel::bond ? CohesionModel::none : C, R>(
+        in, pc, dt, w.shear[q], flags, 0.0, out);
+    w.flags[q] = flags | kTouching;
+    F[q] = out.force;
+    Tq[q] = h.arm * out.torque_i_per_arm + out.rolling_torque;
+    kn_out[q] = in.kn;
+  }
+}
+
+}  // namespace
+
+void World::compute_pair_forces() {
+  // Pass 1: keep the pairs that interact (touching or bonded), in list order;
+  // clear the history of contacts that were lost.
+  const std::int64_t npairs = std::int64_t(nl.size());
+  const int nth = omp_get_max_threads();
+  std::vector<std::vector<Index>> local(nth);
+#pragma omp parallel num_threads(nth) if (npairs > kParallelMin)
+  {
+    const int t = omp_get_thread_num();
+    const int nt = omp_get_num_threads();
+    const std::int64_t lo = npairs * t / nt, hi = npairs * (t + 1) / nt;
+    auto& out = local[t];
+    out.clear();
+    for (std::int64_t k = lo; k < hi; ++k) {
+      const Index i = nl.pi[k], j = nl.pj[k];
+      const double s = p.r[i] + p.r[j];
+      std::uint8_t& fl = nl.history.flags[k];
+      if ((p.x[j] - p.x[i]).squaredNorm() < s * s || (fl & kBonded)) {
+        out.push_back(Index(k));
+      } else if (fl & kTouching) {
+        fl = 0;
+        nl.history.shear[k].setZero();
+      }
+    }
+  }
+  active_.clear();
+  for (auto& l : local) active_.insert(active_.end(), l.begin(), l.end());
+  pair_force_.resize(active_.size());
+  pair_torque_i_.resize(active_.size());
+  pair_torque_j_.resize(active_.size());
+
+  // Pass 2: the law on every interacting pair.
+  PairKernelArgs args{p,     nl,    active_, pp_table_,   materials.size(), model.normal,
+                      model.bond_reform, model.bond_starts_unloaded, dt, pair_force_,
+                      pair_torque_i_, pair_torque_j_};
+  const double worst = pick_pair_kernel(model)(args);
+  timer.stop(Phase::pair_forces);
+
+  // Pass 3: scatter in list order.
+  for (std::size_t q = 0; q < active_.size(); ++q) {
+    const Index k = active_[q];
+    const Index i = nl.pi[k], j = nl.pj[k];
+    p.f[i] += pair_force_[q];
+    p.f[j] -= pair_force_[q];
+    p.t[i] += pair_torque_i_[q];
+    p.t[j] += pair_torque_j_[q];
+  }
+  timer.stop(Phase::scatter);
+  if (worst > 0.5) {
+    std::size_t bad = 0;
+    double most = 0;
+    for (std::size_t q = 0; q < active_.size(); ++q) {
+      const Index k = active_[q];
+      const Index i = nl.pi[k], j = nl.pj[k];
+      const double rel = (p.r[i] + p.r[j] - (p.x[j] - p.x[i]).norm()) / std::min(p.r[i], p.r[j]);
+      if (rel > most) most = rel, bad = k;
+    }
+    throw InstabilityError(
+        "unstable at step " + std::to_string(step_count) + " (t = " + std::to_string(time) +
+        " s): particles " + std::to_string(p.id[nl.pi[bad]]) + " and " +
+        std::to_string(p.id[nl.pj[bad]]) + " overlap by " + std::to_string(most) +
+        " of the smaller radius (limit 0.5). The time step is too large for the stiffness and "
+        "impact speed, or the contacts are too soft for the load.");
+  }
+}
+
+void World::compute_wall_forces() {
+  using Fn = void (*)(const ParticleStore&, Wall&, const std::vector<PairConstants>&,
+                      std::size_t, NormalModel, double, std::vector<Vec3>&, std::vector<Vec3>&,
+                      std::vector<double>&);
+  Fn fn;
+  const bool damp = model.damping == DampingModel::viscous;
+  const bool tang = model.tangential == TangentialModel::history;
+  const bool coh = model.cohesion != CohesionModel::none;
+  const bool roll = model.rolling == RollingModel::constant;
+  // Walls see cohesion as adhesion in the cap ("contact"), never as bonds.
+  constexpr auto N = CohesionModel::none, K = CohesionModel::contact;
+  constexpr auto DN = DampingModel::none, DV = DampingModel::viscous;
+  constexpr auto TN = TangentialModel::none, TH = TangentialModel::history;
+  constexpr auto RN = RollingModel::none, RC = RollingModel::constant;
+  const int code = (damp << 3) | (tang << 2) | (coh << 1) | int(roll);
+  static const Fn table[16] = {
+      wall_kernel<DN, TN, N, RN>, wall_kernel<DN, TN, N, RC>, wall_kernel<DN, TN, K, RN>,
+      wall_kernel<DN, TN, K, RC>, wall_kernel<DN, TH, N, RN>, wall_kernel<DN, TH, N, RC>,
+      wall_kernel<DN, TH, K, RN>, wall_kernel<DN, TH, K, RC>, wall_kernel<DV, TN, N, RN>,
+      wall_kernel<DV, TN, N, RC>, wall_kernel<DV, TN, K, RN>, wall_kernel<DV, TN, K, RC>,
+      wall_kernel<DV, TH, N, RN>, wall_kernel<DV, TH, N, RC>, wall_kernel<DV, TH, K, RN>,
+      wall_kernel<DV, TH, K, RC>};
+  fn = table[code];
+  std::vector<Vec3> F, T;
+  std::vector<double> kn;
+  for (auto& w : walls) {
+    w.force.setZero();
+    w.contact_stiffness = 0.0;
+    if (!w.active) continue;
+    F.resize(w.cand.size());
+    T.resize(w.cand.size());
+    kn.resize(w.cand.size());
+    fn(p, w, pw_table_, materials.size(), model.normal, dt, F, T, kn);
+    for (std::size_t q = 0; q < w.cand.size(); ++q) {
+      const Index i = w.cand[q];
+      p.f[i] += F[q];
+      p.t[i] += T[q];
+      w.force -= F[q];
+      w.contact_stiffness += kn[q];
+    }
+  }
+  timer.stop(Phase::wall_forces);
+}
+
+}  // namespace terron

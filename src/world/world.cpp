@@ -1,0 +1,351 @@
+#include "world/world.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "core/error.hpp"
+#include "core/hash.hpp"
+
+namespace terron {
+
+void World::prepare() {
+  const std::size_t nm = materials.size();
+  pp_table_.assign(nm * nm, {});
+  pw_table_.assign(nm * nm, {});
+  for (std::size_t a = 0; a < nm; ++a)
+    for (std::size_t b = 0; b < nm; ++b) {
+      pp_table_[a * nm + b] =
+          particle_pair_constants(materials[a], materials[b], model.normal, model.hentz);
+      pw_table_[a * nm + b] =
+          particle_wall_constants(materials[a], materials[b], model.normal, model.hentz);
+    }
+  rebuild_neighbours();
+}
+
+double World::pair_kn(std::size_t i, std::size_t j) const {
+  const PairConstants& pc = pair_constants(p.material[i], p.material[j]);
+  if (model.normal == NormalModel::constant) return pc.k_coef;
+  const double rmin = std::min(p.r[i], p.r[j]);
+  return pc.k_coef * M_PI * rmin * rmin / (p.r[i] + p.r[j]);
+}
+
+double World::wall_kn(std::size_t i, const Wall& w) const {
+  const PairConstants& pc = wall_constants(p.material[i], w.material);
+  if (model.normal == NormalModel::constant) return pc.k_coef;
+  return pc.k_coef * M_PI * p.r[i];
+}
+
+double World::critical_time_step() const {
+  if (p.size() == 0) return INFINITY;
+  // The lightest particle of each material, and the smallest radius overall,
+  // bound k/m from above: k_n grows like r, m like r^3.
+  const double rmin = p.min_radius();
+  double worst = 0.0;  // max of w^2 (1 + ...) over contact kinds
+  double beta = 0.0;
+  const std::size_t nm = materials.size();
+  const double mmin = 4.0 / 3.0 * M_PI * rmin * rmin * rmin;
+  for (std::size_t a = 0; a < nm; ++a) {
+    const double m = materials[a].density * mmin;
+    for (std::size_t b = 0; b < nm; ++b) {
+      const PairConstants& pp = pp_table_[a * nm + b];
+      const double mb = materials[b].density * mmin;
+      const double meff = m * mb / (m + mb);
+      const double kp = model.normal == NormalModel::hentz ? pp.k_coef * M_PI * rmin / 2 : pp.k_coef;
+      const PairConstants& pw = pw_table_[a * nm + b];
+      const double kw = model.normal == NormalModel::hentz ? pw.k_coef * M_PI * rmin : pw.k_coef;
+      worst = std::max({worst, kp / meff, kw / m});
+      if (model.damping == DampingModel::viscous) beta = std::max({beta, pp.beta_n, pw.beta_n});
+    }
+  }
+  if (worst <= 0) return INFINITY;
+  return 2.0 / std::sqrt(worst) * (std::sqrt(1.0 + beta * beta) - beta);
+}
+
+void World::rebuild_neighbours() {
+  std::vector<Index> identity(p.size());
+  for (std::size_t i = 0; i < p.size(); ++i) identity[i] = Index(i);
+  if (nl.x_ref.size() != p.size()) identity.clear();  // fresh list: nothing to carry
+  build_neighbours(identity.empty() ? std::vector<Index>{} : identity);
+}
+
+void World::build_neighbours(const std::vector<Index>& prev_of_new_in) {
+  std::vector<Index> prev_of_new = prev_of_new_in;
+  if (reorder_on_build && p.size() > 1) {
+    const std::vector<Index> order = nl.spatial_order(p);
+    p.permute(order);
+    if (prev_of_new.empty()) {
+      prev_of_new = order;
+      if (nl.x_ref.size() != order.size()) prev_of_new.clear();
+    } else {
+      std::vector<Index> composed(order.size());
+      for (std::size_t k = 0; k < order.size(); ++k) composed[k] = prev_of_new[order[k]];
+      prev_of_new.swap(composed);
+    }
+  }
+  const std::size_t old_n = nl.x_ref.size();
+  nl.build(p, prev_of_new);
+  std::vector<Index> new_of_prev(old_n, -1);
+  for (std::size_t k = 0; k < prev_of_new.size(); ++k)
+    if (prev_of_new[k] >= 0 && std::size_t(prev_of_new[k]) < old_n) new_of_prev[prev_of_new[k]] = Index(k);
+  if (prev_of_new.empty())
+    for (std::size_t k = 0; k < std::min(old_n, p.size()); ++k) new_of_prev[k] = Index(k);
+  build_wall_candidates(new_of_prev);
+  last_build_step_ = step_count;
+}
+
+void World::build_wall_candidates(const std::vector<Index>& new_of_prev) {
+  const double skin = nl.skin;
+  std::vector<Index> slot(p.size(), -1);
+  for (auto& w : walls) {
+    // Where each particle's old history sits in the old candidate list.
+    std::fill(slot.begin(), slot.end(), -1);
+    for (std::size_t q = 0; q < w.cand.size(); ++q) {
+      const Index old = w.cand[q];
+      if (std::size_t(old) < new_of_prev.size() && new_of_prev[old] >= 0)
+        slot[new_of_prev[old]] = Index(q);
+    }
+    std::vector<Index> cand;
+    std::vector<Vec3> shear;
+    std::vector<std::uint8_t> flags;
+    if (w.active) {
+      for (std::size_t i = 0; i < p.size(); ++i) {
+        const double s = w.distance(p.x[i]);
+        if (s < p.r[i] + skin && s > -p.r[i]) {
+          cand.push_back(Index(i));
+          const Index q = slot[i];
+          shear.push_back(q >= 0 ? w.shear[q] : Vec3::Zero());
+          flags.push_back(q >= 0 ? w.flags[q] : 0);
+        }
+      }
+    }
+    w.cand.swap(cand);
+    w.shear.swap(shear);
+    w.flags.swap(flags);
+    w.displacement_since_build.setZero();
+  }
+}
+
+double World::wall_max_displacement() const {
+  double m = 0.0;
+  for (const auto& w : walls)
+    if (w.active) m = std::max(m, w.displacement_since_build.norm());
+  return m;
+}
+
+void World::move_walls_and_servos() {
+  for (const Servo& s : servos) {
+    Wall& w = walls[s.wall];
+    // Compressive force the particles exert along the wall's normal.
+    const double f = -w.force.dot(w.normal);
+    const double k = std::max(w.contact_stiffness, 1e-300);
+    double v = s.gain * (s.target_force - f) / (k * dt);
+    if (w.contact_stiffness <= 0.0) v = s.max_speed;  // no contact yet: approach
+    v = std::clamp(v, -s.max_speed, s.max_speed);
+    const Vec3 tangential = s.fixed_velocity - s.fixed_velocity.dot(w.normal) * w.normal;
+    w.velocity = tangential + v * w.normal;
+  }
+  for (auto& w : walls) {
+    if (!w.active) continue;
+    const Vec3 d = w.velocity * dt;
+    w.origin += d;
+    w.displacement_since_build += d;
+  }
+}
+
+void World::first_half_kick_drift() {
+  const std::int64_t n = std::int64_t(p.size());
+  const double h = 0.5 * dt;
+#pragma omp parallel for schedule(static) if (n > kParallelMin)
+  for (std::int64_t i = 0; i < n; ++i) {
+    if (p.mobility[i] == Mobility::fixed) continue;
+    p.v[i] += h * p.inv_m[i] * p.f[i];
+    p.w[i] += h * p.inv_I[i] * p.t[i];
+    p.x[i] += dt * p.v[i];
+  }
+}
+
+void World::second_half_kick() {
+  const std::int64_t n = std::int64_t(p.size());
+  const double h = 0.5 * dt;
+  const double alpha = local_damping;
+  double vmax2 = 0.0;
+#pragma omp parallel for schedule(static) reduction(max : vmax2) if (n > kParallelMin)
+  for (std::int64_t i = 0; i < n; ++i) {
+    if (p.mobility[i] == Mobility::fixed) continue;
+    Vec3 f = p.f[i] + p.m[i] * gravity;
+    Vec3 t = p.t[i];
+    if (alpha > 0.0) {
+      // Cundall's local damping opposes the velocity at the half step with a
+      // fraction of the out-of-balance force, component by component.
+      for (int c = 0; c < 3; ++c) {
+        f[c] -= alpha * std::abs(f[c]) * (p.v[i][c] > 0 ? 1.0 : (p.v[i][c] < 0 ? -1.0 : 0.0));
+        t[c] -= alpha * std::abs(t[c]) * (p.w[i][c] > 0 ? 1.0 : (p.w[i][c] < 0 ? -1.0 : 0.0));
+      }
+    }
+    p.f[i] = f;
+    p.t[i] = t;
+    p.v[i] += h * p.inv_m[i] * f;
+    p.w[i] += h * p.inv_I[i] * t;
+    const double v2 = p.v[i].squaredNorm();
+    // NaN propagates through max as "not less than": keep it visible.
+    if (!(v2 <= vmax2)) vmax2 = std::isnan(v2) ? INFINITY : v2;
+  }
+  // A particle that moves more than a quarter of the smallest radius per step
+  // can no longer be resolved by the contact law.
+  const double limit = 0.25 * p.min_radius() / dt;
+  if (!(vmax2 <= limit * limit)) check_stability();
+}
+
+void World::check_stability() const {
+  const double limit = 0.25 * p.min_radius() / dt;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const bool bad_x = !p.x[i].allFinite(), bad_v = !p.v[i].allFinite() || !p.w[i].allFinite();
+    const double speed = p.v[i].norm();
+    if (bad_x || bad_v || speed > limit) {
+      std::ostringstream os;
+      os << "unstable at step " << step_count << " (t = " << time << " s): particle "
+         << p.id[i] << " at (" << p.x[i].transpose() << ") has ";
+      if (bad_x || bad_v)
+        os << "a non-finite position or velocity";
+      else
+        os << "speed " << speed << " m/s, more than a quarter of the smallest radius per step ("
+           << limit << " m/s at dt = " << dt << " s)";
+      os << ". Reduce the time step (time.safety_factor) or the loading speed.";
+      throw InstabilityError(os.str());
+    }
+  }
+}
+
+void World::step() {
+  timer.start();
+  move_walls_and_servos();
+  timer.stop(Phase::motion);
+  first_half_kick_drift();
+  timer.stop(Phase::integrate);
+  const double dp = nl.max_displacement(p.x);
+  if (dp > 0.5 * nl.skin || dp + wall_max_displacement() > nl.skin) {
+    std::vector<Index> identity(p.size());
+    for (std::size_t i = 0; i < p.size(); ++i) identity[i] = Index(i);
+    build_neighbours(identity);
+  }
+  timer.stop(Phase::neighbours);
+  std::fill(p.f.begin(), p.f.end(), Vec3::Zero());
+  std::fill(p.t.begin(), p.t.end(), Vec3::Zero());
+  timer.stop(Phase::integrate);
+  compute_pair_forces();
+  compute_wall_forces();
+  second_half_kick();
+  timer.stop(Phase::integrate);
+  ++step_count;
+  time += dt;
+}
+
+std::size_t World::form_bonds() {
+  std::size_t n = 0;
+  if (model.cohesion != CohesionModel::bond) return 0;
+  for (std::size_t k = 0; k < nl.size(); ++k) {
+    const Index i = nl.pi[k], j = nl.pj[k];
+    const double s = p.r[i] + p.r[j];
+    const double d = (p.x[j] - p.x[i]).norm();
+    if (d < model.bond_distance_factor * s &&
+        pair_constants(p.material[i], p.material[j]).tensile > 0.0) {
+      if (!(nl.history.flags[k] & kBonded)) ++n;
+      nl.history.flags[k] |= kBonded;
+      nl.history.delta0[k] = model.bond_starts_unloaded ? s - d : 0.0;
+    }
+  }
+  return n;
+}
+
+void World::remove_particles(const std::vector<char>& remove) {
+  std::vector<Index> prev_of_new;
+  std::vector<char> keep(p.size());
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    keep[i] = !remove[i];
+    if (keep[i]) prev_of_new.push_back(Index(i));
+  }
+  p.compact(keep);
+  build_neighbours(prev_of_new);
+}
+
+EnergyBreakdown World::energy() const {
+  EnergyBreakdown e;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (p.mobility[i] == Mobility::fixed) continue;
+    e.kinetic_translation += 0.5 * p.m[i] * p.v[i].squaredNorm();
+    e.kinetic_rotation += 0.5 * 0.4 * p.m[i] * p.r[i] * p.r[i] * p.w[i].squaredNorm();
+    e.gravity_potential -= p.m[i] * gravity.dot(p.x[i]);
+  }
+  for (std::size_t k = 0; k < nl.size(); ++k) {
+    const Index i = nl.pi[k], j = nl.pj[k];
+    const std::uint8_t fl = nl.history.flags[k];
+    const double delta = p.r[i] + p.r[j] - (p.x[j] - p.x[i]).norm();
+    const bool bonded = fl & kBonded;
+    if (delta <= 0 && !bonded) continue;
+    const double kn = pair_kn(i, j);
+    const double u = delta - (bonded ? nl.history.delta0[k] : 0.0);
+    e.elastic_normal += 0.5 * kn * u * u;
+    const double ks = pair_constants(p.material[i], p.material[j]).ks_ratio * kn;
+    if (ks > 0) e.elastic_tangential += 0.5 * nl.history.shear[k].squaredNorm() / ks;
+  }
+  for (const auto& w : walls) {
+    if (!w.active) continue;
+    for (std::size_t q = 0; q < w.cand.size(); ++q) {
+      const Index i = w.cand[q];
+      const WallGeometryHit h = w.hit(p.x[i], p.r[i]);
+      if (h.delta <= 0) continue;
+      const double kn = wall_kn(i, w);
+      e.elastic_normal += 0.5 * kn * h.delta * h.delta;
+      const double ks = wall_constants(p.material[i], w.material).ks_ratio * kn;
+      if (ks > 0) e.elastic_tangential += 0.5 * w.shear[q].squaredNorm() / ks;
+    }
+  }
+  return e;
+}
+
+std::vector<std::int32_t> World::coordination() const {
+  std::vector<std::int32_t> c(p.size(), 0);
+  for (std::size_t k = 0; k < nl.size(); ++k) {
+    const Index i = nl.pi[k], j = nl.pj[k];
+    const double s = p.r[i] + p.r[j];
+    if ((p.x[j] - p.x[i]).squaredNorm() < s * s) ++c[i], ++c[j];
+  }
+  return c;
+}
+
+std::vector<std::int32_t> World::intact_bonds() const {
+  std::vector<std::int32_t> c(p.size(), 0);
+  for (std::size_t k = 0; k < nl.size(); ++k)
+    if (nl.history.flags[k] & kBonded) ++c[nl.pi[k]], ++c[nl.pj[k]];
+  return c;
+}
+
+std::size_t World::bond_count() const {
+  std::size_t n = 0;
+  for (auto f : nl.history.flags) n += (f & kBonded) ? 1 : 0;
+  return n;
+}
+
+std::uint64_t World::state_hash() const {
+  Fnv1a h;
+  h.vec(p.id);
+  h.vec(p.x);
+  h.vec(p.v);
+  h.vec(p.w);
+  h.vec(p.r);
+  h.vec(nl.pi);
+  h.vec(nl.pj);
+  h.vec(nl.history.shear);
+  h.vec(nl.history.flags);
+  for (const auto& w : walls) {
+    h.bytes(w.origin.data(), sizeof(double) * 3);
+    h.bytes(w.velocity.data(), sizeof(double) * 3);
+    h.vec(w.shear);
+  }
+  h.bytes(&step_count, sizeof step_count);
+  h.bytes(&time, sizeof time);
+  return h.h;
+}
+
+}  // namespace terron

@@ -1,0 +1,115 @@
+// The simulated system and one time step. step() reads as the list of its
+// phases (DESIGN.md): prescribed motion and servos -> first half of velocity
+// Verlet -> neighbours (only past half the skin) -> contact forces ->
+// body forces and damping -> second half -> stability check.
+#pragma once
+#include <string>
+#include <vector>
+
+#include "broadphase/neighbour_list.hpp"
+#include "contact/contact_model.hpp"
+#include "contact/law.hpp"
+#include "contact/material.hpp"
+#include "core/phase_timer.hpp"
+#include "core/rng.hpp"
+#include "geometry/walls.hpp"
+#include "particles/particle_store.hpp"
+
+namespace terron {
+
+// Drives a wall along its normal so that the particles push on it with
+// target_force; the speed follows the force error through the wall's contact
+// stiffness: v = gain (F_target - F) / (k_contacts dt), clamped to max_speed.
+struct Servo {
+  Index wall = -1;
+  double target_force = 0.0;  // [N], compressive, along the wall's normal
+  double gain = 0.1;          // fraction of the force error closed per step
+  double max_speed = 0.1;     // [m/s]
+  Vec3 fixed_velocity = Vec3::Zero();  // velocity components kept outside the normal
+};
+
+struct EnergyBreakdown {
+  double kinetic_translation = 0, kinetic_rotation = 0, elastic_normal = 0,
+         elastic_tangential = 0, gravity_potential = 0;
+  double total() const {
+    return kinetic_translation + kinetic_rotation + elastic_normal + elastic_tangential +
+           gravity_potential;
+  }
+};
+
+class World {
+ public:
+  ParticleStore p;
+  NeighbourList nl;
+  std::vector<Wall> walls;
+  std::vector<Material> materials;  // particle and wall materials share one table
+  ContactModel model;
+  Vec3 gravity = Vec3(0, 0, -9.81);
+  double dt = 1e-6;
+  double time = 0.0;
+  std::int64_t step_count = 0;
+  double local_damping = 0.0;  // Cundall's non-viscous damping coefficient
+  std::vector<Servo> servos;
+  Rng rng;
+  PhaseTimer timer;
+  bool reorder_on_build = true;
+
+  // Call after particles, walls, materials or the model change.
+  void prepare();
+  void step();
+  void run_steps(std::int64_t n) {
+    for (std::int64_t k = 0; k < n; ++k) step();
+  }
+
+  // Bonds every listed pair with d < bond_distance_factor (r_i + r_j).
+  std::size_t form_bonds();
+  // Removes the particles with remove[i] true, keeping all other history.
+  void remove_particles(const std::vector<char>& remove);
+  // Rebuilds the neighbour list now (after particles were moved by hand).
+  void rebuild_neighbours();
+
+  // Stability limit of velocity Verlet for the stiffest single contact and the
+  // lightest particle: 2/w_max (sqrt(1+beta^2) - beta), w_max^2 = max k_n/m_eff.
+  // Dense packings load a particle through several contacts, so runs use a
+  // safety factor well below 1 (default 0.2).
+  double critical_time_step() const;
+
+  EnergyBreakdown energy() const;
+  std::vector<std::int32_t> coordination() const;  // touching contacts per particle
+  std::vector<std::int32_t> intact_bonds() const;
+  std::size_t bond_count() const;
+  std::size_t contact_count() const { return active_.size(); }
+  std::uint64_t state_hash() const;
+
+  const PairConstants& pair_constants(std::uint16_t a, std::uint16_t b) const {
+    return pp_table_[a * materials.size() + b];
+  }
+  const PairConstants& wall_constants(std::uint16_t particle_mat, std::uint16_t wall_mat) const {
+    return pw_table_[particle_mat * materials.size() + wall_mat];
+  }
+  // k_n of a particle pair / particle-wall contact (eq. 3 corrected).
+  double pair_kn(std::size_t i, std::size_t j) const;
+  double wall_kn(std::size_t i, const Wall& w) const;
+
+  // Diagnostics: step and particle of the last instability, for the error message.
+  std::int64_t steps_since_build() const { return step_count - last_build_step_; }
+
+  // Per-step buffers of active pairs (kept public for checkpoints and tests).
+  std::vector<Index> active_;  // indices into nl of pairs that interact this step
+  std::int64_t last_build_step_ = 0;
+
+ private:
+  std::vector<PairConstants> pp_table_, pw_table_;
+  std::vector<Vec3> pair_force_, pair_torque_i_, pair_torque_j_;
+  double wall_max_displacement() const;
+  void build_neighbours(const std::vector<Index>& prev_of_new);
+  void build_wall_candidates(const std::vector<Index>& new_of_prev);
+  void move_walls_and_servos();
+  void first_half_kick_drift();
+  void compute_pair_forces();
+  void compute_wall_forces();
+  void second_half_kick();
+  void check_stability() const;
+};
+
+}  // namespace terron

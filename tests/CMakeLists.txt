@@ -1,0 +1,29 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One executable per test file: tests/test_<topic>.cpp
+file(GLOB TERRON_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+foreach(src ${TERRON_TEST_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE terron_lib GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE TERRON_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+                                             TERRON_BINARY="$<TARGET_FILE:terron>")
+  add_dependencies(${name} terron)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endforeach()
+
+# Tests that read our VTK XML back with VTK's own reader (an independent parser).
+if(TERRON_WITH_VTK)
+  find_package(VTK REQUIRED COMPONENTS CommonCore CommonDataModel IOXML)
+  file(GLOB TERRON_VTK_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/vtk/test_*.cpp)
+  foreach(src ${TERRON_VTK_TEST_SOURCES})
+    get_filename_component(name ${src} NAME_WE)
+    add_executable(${name} ${src})
+    target_link_libraries(${name} PRIVATE terron_lib GTest::gtest_main VTK::CommonCore
+                                          VTK::CommonDataModel VTK::IOXML)
+    target_compile_definitions(${name} PRIVATE TERRON_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+                                               TERRON_BINARY="$<TARGET_FILE:terron>")
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  endforeach()
+endif()

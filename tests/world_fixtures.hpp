@@ -1,0 +1,43 @@
+// Small worlds built in code for the physics tests.
+#pragma once
+#include <cmath>
+
+#include "world/world.hpp"
+
+namespace terron::testing {
+
+inline Material soil(double friction_deg = 30.0, double beta = 0.0) {
+  Material m;
+  m.name = "soil";
+  m.density = 2650.0;
+  m.youngs_modulus = 53.9e6;
+  m.poisson_ratio = 0.28;
+  m.friction_angle_deg = friction_deg;
+  m.damping_normal = beta;
+  m.damping_tangential = beta;
+  return m;
+}
+
+inline Wall floor_plane(double z = 0.0, std::uint16_t mat = 0) {
+  Wall w;
+  w.name = "floor";
+  w.shape = WallShape::plane;
+  w.origin = Vec3(0, 0, z);
+  w.normal = Vec3::UnitZ();
+  w.material = mat;
+  return w;
+}
+
+inline World world_with(const Material& m, Vec3 gravity, double dt, double skin = 2e-4) {
+  World w;
+  w.materials = {m};
+  w.gravity = gravity;
+  w.dt = dt;
+  w.nl.skin = skin;
+  return w;
+}
+
+// Critical time step of one sphere on a wall spring: 2 sqrt(m/k).
+inline double single_contact_period(double m, double k) { return 2.0 * M_PI * std::sqrt(m / k); }
+
+}  // namespace terron::testing
