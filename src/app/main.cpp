@@ -1,1 +1,66 @@
-int main() { return 0; }
+// The terron command line: parses arguments and hands over to the library.
+// No physics here.
+#include <omp.h>
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <iostream>
+
+#include "contact/registry.hpp"
+#include "core/error.hpp"
+#include "io/scenario.hpp"
+#include "world/runner.hpp"
+#include "world/setup.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"terron: discrete element simulation of frictional-cohesive soil and tillage tools"};
+  app.require_subcommand(0, 1);
+  bool list_models = false;
+  app.add_flag("--list-models", list_models, "print the contact sub-models and their parameters");
+
+  auto* run = app.add_subcommand("run", "run a scenario");
+  std::string scenario_path;
+  terron::RunOptions opts;
+  int threads = 0;
+  run->add_option("scenario", scenario_path, "scenario file (TOML)")->required();
+  run->add_option("-o,--output", opts.output_dir, "output folder (default out/<name>)");
+  run->add_flag("--force", opts.force, "replace an existing output folder once the run finished");
+  run->add_flag("-q,--quiet", opts.quiet, "no progress on stderr");
+  run->add_option("--threads", threads, "OpenMP threads (default: all cores)");
+  run->add_option("--restart", opts.restart, "continue from this checkpoint (.h5)");
+  run->add_option("--stop-after", opts.stop_after,
+                  "stop at this simulated time [s] with a checkpoint (exit code 4)");
+
+  auto* check = app.add_subcommand("check", "validate a scenario and print derived quantities");
+  std::string check_path;
+  check->add_option("scenario", check_path, "scenario file (TOML)")->required();
+
+  CLI11_PARSE(app, argc, argv);
+  try {
+    if (list_models) {
+      std::cout << terron::format_registry();
+      return 0;
+    }
+    if (threads > 0) omp_set_num_threads(threads);
+    if (*check) {
+      const terron::Scenario s = terron::read_scenario(check_path);
+      terron::World w;
+      terron::build_world(s, w);
+      std::cout << terron::format_derived(s, w, terron::derive(s, w));
+      std::cout << "scenario is valid\n";
+      return 0;
+    }
+    if (*run) {
+      const terron::Scenario s = terron::read_scenario(scenario_path);
+      return terron::run_scenario(s, opts);
+    }
+    std::cout << app.help();
+    return 0;
+  } catch (const terron::Error& e) {
+    std::fprintf(stderr, "terron: error: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "terron: internal error: %s\n", e.what());
+    return 1;
+  }
+}

@@ -51,6 +51,21 @@ void require_finite(const std::string& path, const aiScene& scene) {
   }
 }
 
+// Before post-processing, which would drop points and lines and then fail with a message
+// about "meshes" that does not tell the user the file has no surface.
+void require_surface(const std::string& path, const aiScene& scene) {
+  std::size_t polygons = 0, others = 0;
+  for (unsigned m = 0; m < scene.mNumMeshes; ++m) {
+    for (unsigned f = 0; f < scene.mMeshes[m]->mNumFaces; ++f) {
+      (scene.mMeshes[m]->mFaces[f].mNumIndices >= 3 ? polygons : others)++;
+    }
+  }
+  if (polygons == 0) {
+    fail(path, "contains no triangles or polygons (" + std::to_string(others) +
+                   " points or lines only)");
+  }
+}
+
 void check_transform(const std::string& path, const MeshTransform& t) {
   if (!(std::isfinite(t.scale) && t.scale > 0.0)) {
     fail(path, "scale must be a finite positive number, got " + std::to_string(t.scale));
@@ -132,6 +147,7 @@ TriangleMesh load_mesh(const std::string& path, const MeshTransform& t) {
     fail(path, "not a readable mesh: " + std::string(importer.GetErrorString()));
   }
   require_finite(path, *scene);
+  require_surface(path, *scene);
   // Stripping normals and other per-corner attributes first lets JoinIdenticalVertices weld
   // STL corners by position (assimp orders RemoveComponent before joining).
   scene = importer.ApplyPostProcessing(aiProcess_RemoveComponent | aiProcess_Triangulate |

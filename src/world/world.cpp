@@ -38,24 +38,34 @@ double World::wall_kn(std::size_t i, const Wall& w) const {
 
 double World::critical_time_step() const {
   if (p.size() == 0) return INFINITY;
-  // The lightest particle of each material, and the smallest radius overall,
-  // bound k/m from above: k_n grows like r, m like r^3.
+  // k_n grows like r and m like r^3, so the smallest radius bounds k/m from
+  // above; only materials that particles and active walls use count.
   const double rmin = p.min_radius();
-  double worst = 0.0;  // max of w^2 (1 + ...) over contact kinds
-  double beta = 0.0;
   const std::size_t nm = materials.size();
-  const double mmin = 4.0 / 3.0 * M_PI * rmin * rmin * rmin;
+  std::vector<char> on_particle(nm, 0), on_wall(nm, 0);
+  for (auto m : p.material) on_particle[m] = 1;
+  for (const auto& w : walls)
+    if (w.active) on_wall[w.material] = 1;
+  double worst = 0.0, beta = 0.0;
+  const double vol = 4.0 / 3.0 * M_PI * rmin * rmin * rmin;
   for (std::size_t a = 0; a < nm; ++a) {
-    const double m = materials[a].density * mmin;
+    if (!on_particle[a]) continue;
+    const double m = materials[a].density * vol;
     for (std::size_t b = 0; b < nm; ++b) {
-      const PairConstants& pp = pp_table_[a * nm + b];
-      const double mb = materials[b].density * mmin;
-      const double meff = m * mb / (m + mb);
-      const double kp = model.normal == NormalModel::hentz ? pp.k_coef * M_PI * rmin / 2 : pp.k_coef;
-      const PairConstants& pw = pw_table_[a * nm + b];
-      const double kw = model.normal == NormalModel::hentz ? pw.k_coef * M_PI * rmin : pw.k_coef;
-      worst = std::max({worst, kp / meff, kw / m});
-      if (model.damping == DampingModel::viscous) beta = std::max({beta, pp.beta_n, pw.beta_n});
+      if (on_particle[b]) {
+        const PairConstants& pp = pp_table_[a * nm + b];
+        const double mb = materials[b].density * vol;
+        const double kp =
+            model.normal == NormalModel::hentz ? pp.k_coef * M_PI * rmin / 2 : pp.k_coef;
+        worst = std::max(worst, kp * (m + mb) / (m * mb));
+        if (model.damping == DampingModel::viscous) beta = std::max(beta, pp.beta_n);
+      }
+      if (on_wall[b]) {
+        const PairConstants& pw = pw_table_[a * nm + b];
+        const double kw = model.normal == NormalModel::hentz ? pw.k_coef * M_PI * rmin : pw.k_coef;
+        worst = std::max(worst, kw / m);
+        if (model.damping == DampingModel::viscous) beta = std::max(beta, pw.beta_n);
+      }
     }
   }
   if (worst <= 0) return INFINITY;

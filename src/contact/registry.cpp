@@ -1,0 +1,97 @@
+#include "contact/registry.hpp"
+
+#include <sstream>
+
+namespace terron {
+
+const std::vector<SubModel>& contact_registry() {
+  static const std::vector<SubModel> table = {
+      {"normal", "hentz",
+       "linear spring, k_n = E_ab A_int/D_eq (1+a)/(b(1+nu)+g(1-a nu)) (Liao/Hentz, eq. 3 "
+       "corrected); k_s = k_n (1-a nu)/(1+nu) (eq. 5)",
+       {{"youngs_modulus", "Pa", "E"}, {"poisson_ratio", "-", "nu, -1 < nu < 1/2.65"}}},
+      {"normal", "constant",
+       "linear spring with a given stiffness",
+       {{"stiffness_normal", "N/m", "k_n"},
+        {"stiffness_ratio", "-", "k_s/k_n (0: from poisson_ratio, eq. 5)"}}},
+      {"damping", "none", "no viscous damping", {}},
+      {"damping", "viscous",
+       "dashpots at a fraction of critical: eta_i = 2 beta_i sqrt(k_i m_eff) (eq. 6 corrected)",
+       {{"damping_normal", "-", "beta_n in [0, 1)"},
+        {"damping_tangential", "-", "beta_s in [0, 1)"}}},
+      {"tangential", "none", "no tangential force (frictionless)", {}},
+      {"tangential", "history",
+       "incremental spring kept in the current tangent plane, Mohr-Coulomb cap |F_t| <= F_n "
+       "tan(phi_mu) + c_mu A_int (eq. 1, 4)",
+       {{"friction_angle_deg", "deg", "phi_mu in [0, 90)"}}},
+      {"cohesion", "none", "no cohesion", {}},
+      {"cohesion", "contact",
+       "c_mu A_int added to the shear cap of every touching contact (the paper read literally)",
+       {{"cohesion", "Pa", "c_mu, a stress (walls: adhesion c_a)"}}},
+      {"cohesion", "bond",
+       "bonds formed by a stage (form_bonds) carry tension up to t A_int and shear up to F_n "
+       "tan(phi_mu) + c_mu A_int; broken irreversibly",
+       {{"cohesion", "Pa", "c_mu, shear strength of a bond"},
+        {"tensile_strength", "Pa", "t, tensile strength of a bond"}}},
+      {"rolling", "none", "no rolling resistance", {}},
+      {"rolling", "constant",
+       "constant torque M_r = mu_r R_eff |F_n| against the relative rolling",
+       {{"rolling_friction", "-", "mu_r >= 0"}}},
+  };
+  return table;
+}
+
+bool select_sub_model(ContactModel& m, const std::string& mode, const std::string& kw) {
+  if (mode == "normal") {
+    if (kw == "hentz") return m.normal = NormalModel::hentz, true;
+    if (kw == "constant") return m.normal = NormalModel::constant, true;
+  } else if (mode == "damping") {
+    if (kw == "none") return m.damping = DampingModel::none, true;
+    if (kw == "viscous") return m.damping = DampingModel::viscous, true;
+  } else if (mode == "tangential") {
+    if (kw == "none") return m.tangential = TangentialModel::none, true;
+    if (kw == "history") return m.tangential = TangentialModel::history, true;
+  } else if (mode == "cohesion") {
+    if (kw == "none") return m.cohesion = CohesionModel::none, true;
+    if (kw == "contact") return m.cohesion = CohesionModel::contact, true;
+    if (kw == "bond") return m.cohesion = CohesionModel::bond, true;
+  } else if (mode == "rolling") {
+    if (kw == "none") return m.rolling = RollingModel::none, true;
+    if (kw == "constant") return m.rolling = RollingModel::constant, true;
+  }
+  return false;
+}
+
+std::string keyword_of(const ContactModel& m, const std::string& mode) {
+  if (mode == "normal") return m.normal == NormalModel::hentz ? "hentz" : "constant";
+  if (mode == "damping") return m.damping == DampingModel::none ? "none" : "viscous";
+  if (mode == "tangential") return m.tangential == TangentialModel::none ? "none" : "history";
+  if (mode == "cohesion")
+    return m.cohesion == CohesionModel::none ? "none"
+                                             : (m.cohesion == CohesionModel::bond ? "bond" : "contact");
+  if (mode == "rolling") return m.rolling == RollingModel::none ? "none" : "constant";
+  return "";
+}
+
+std::vector<std::string> keywords_for(const std::string& mode) {
+  std::vector<std::string> out;
+  for (const auto& s : contact_registry())
+    if (mode == s.mode) out.push_back(s.keyword);
+  return out;
+}
+
+std::string format_registry() {
+  std::ostringstream os;
+  os << "Contact sub-models ([contact] MODE = \"KEYWORD\"); parameters are [[materials]] keys\n";
+  std::string last;
+  for (const auto& s : contact_registry()) {
+    if (last != s.mode) os << "\n" << s.mode << ":\n";
+    last = s.mode;
+    os << "  " << s.keyword << "  -  " << s.summary << "\n";
+    for (const auto& p : s.parameters)
+      os << "      " << p.key << " [" << p.unit << "]  " << p.meaning << "\n";
+  }
+  return os.str();
+}
+
+}  // namespace terron

@@ -1,0 +1,42 @@
+#include "io/history.hpp"
+
+#include <cerrno>
+#include <cstring>
+
+#include "core/error.hpp"
+
+namespace terron {
+
+HistoryWriter::HistoryWriter(const std::string& path, const World& w) : path_(path) {
+  f_ = std::fopen(path.c_str(), "w");
+  if (!f_) throw Error(path + ": cannot write the history (" + std::strerror(errno) + ")");
+  std::fprintf(f_,
+               "time_s,step,stage,particles,contacts,bonds,kinetic_energy_J,"
+               "rotational_energy_J,elastic_energy_J");
+  for (const auto& wall : w.walls)
+    for (const char* q : {"x_m", "y_m", "z_m", "fx_N", "fy_N", "fz_N"})
+      std::fprintf(f_, ",%s_%s", wall.name.c_str(), q);
+  std::fprintf(f_, "\n");
+}
+
+HistoryWriter::~HistoryWriter() { close(); }
+
+void HistoryWriter::close() {
+  if (f_) std::fclose(f_);
+  f_ = nullptr;
+}
+
+void HistoryWriter::write(const World& w, int stage) {
+  if (!f_) return;
+  const EnergyBreakdown e = w.energy();
+  std::fprintf(f_, "%.17g,%lld,%d,%zu,%zu,%zu,%.17g,%.17g,%.17g", w.time, (long long)w.step_count,
+               stage, w.p.size(), w.contact_count(), w.bond_count(), e.kinetic_translation,
+               e.kinetic_rotation, e.elastic_normal + e.elastic_tangential);
+  for (const auto& wall : w.walls)
+    std::fprintf(f_, ",%.17g,%.17g,%.17g,%.17g,%.17g,%.17g", wall.origin.x(), wall.origin.y(),
+                 wall.origin.z(), wall.force.x(), wall.force.y(), wall.force.z());
+  std::fprintf(f_, "\n");
+  if (std::ferror(f_)) throw Error(path_ + ": write failed (disk full?)");
+}
+
+}  // namespace terron

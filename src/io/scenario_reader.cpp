@@ -1,0 +1,284 @@
+// Reads a scenario file with toml++ and refuses, with file, line, key and the
+// allowed range, anything unknown or physically invalid.
+#include <fstream>
+#include <sstream>
+
+#include "contact/registry.hpp"
+#include "core/error.hpp"
+#include "core/hash.hpp"
+#include "io/scenario.hpp"
+#include "io/strict_toml.hpp"
+
+namespace terron {
+
+namespace {
+
+std::string fmt(double v) {
+  std::ostringstream os;
+  os << v;
+  return os.str();
+}
+
+Material read_material(StrictTable& t) {
+  Material m;
+  m.name = t.string("name");
+  m.density = t.number("density", m.density);
+  m.youngs_modulus = t.number("youngs_modulus", m.youngs_modulus);
+  m.poisson_ratio = t.number("poisson_ratio", m.poisson_ratio);
+  m.friction_angle_deg = t.number("friction_angle_deg", m.friction_angle_deg);
+  m.cohesion = t.number("cohesion", m.cohesion);
+  m.tensile_strength = t.number("tensile_strength", m.tensile_strength);
+  m.damping_normal = t.number("damping_normal", m.damping_normal);
+  m.damping_tangential = t.number("damping_tangential", m.damping_tangential);
+  m.rolling_friction = t.number("rolling_friction", m.rolling_friction);
+  m.stiffness_normal = t.number("stiffness_normal", m.stiffness_normal);
+  m.stiffness_ratio = t.number("stiffness_ratio", m.stiffness_ratio);
+  t.finish();
+  if (!(m.density > 0)) t.fail("density", "must be > 0 kg/m^3");
+  if (!(m.youngs_modulus > 0)) t.fail("youngs_modulus", "must be > 0 Pa");
+  const HentzConstants h;
+  const double nu_max = 1.0 / h.alpha;
+  if (!(m.poisson_ratio > -1.0 && m.poisson_ratio < nu_max))
+    t.fail("poisson_ratio", "makes k_s = k_n (1 - 2.65 nu)/(1 + nu) = " +
+                                fmt(hentz_shear_ratio(m.poisson_ratio, h)) +
+                                " k_n, not > 0 (eq. 5); allowed: -1 < nu < " + fmt(nu_max));
+  if (!(m.friction_angle_deg >= 0 && m.friction_angle_deg < 90))
+    t.fail("friction_angle_deg", "allowed: 0 <= angle < 90 degrees");
+  if (!(m.cohesion >= 0)) t.fail("cohesion", "must be >= 0 Pa (a stress, times A_int)");
+  if (!(m.tensile_strength >= 0)) t.fail("tensile_strength", "must be >= 0 Pa");
+  for (const char* k : {"damping_normal", "damping_tangential"}) {
+    const double b = std::string(k) == "damping_normal" ? m.damping_normal : m.damping_tangential;
+    if (!(b >= 0 && b < 1)) t.fail(k, "fraction of critical damping; allowed: 0 <= beta < 1");
+  }
+  if (!(m.rolling_friction >= 0)) t.fail("rolling_friction", "must be >= 0");
+  if (!(m.stiffness_normal >= 0)) t.fail("stiffness_normal", "must be >= 0 N/m");
+  if (!(m.stiffness_ratio >= 0)) t.fail("stiffness_ratio", "must be >= 0");
+  return m;
+}
+
+std::uint16_t material_ref(StrictTable& t, const Scenario& s, const std::string& key) {
+  const std::string name = t.string(key);
+  auto it = s.material_index.find(name);
+  if (it == s.material_index.end()) {
+    std::string known;
+    for (const auto& m : s.materials) known += (known.empty() ? "" : ", ") + m.name;
+    t.fail(key, "no [[materials]] entry has this name; known: " + known);
+  }
+  return it->second;
+}
+
+double positive(StrictTable& t, const std::string& key, const std::string& unit) {
+  const double v = t.number(key);
+  if (!(v > 0)) t.fail(key, "must be > 0 " + unit);
+  return v;
+}
+
+Vec3 unit_vector(StrictTable& t, const std::string& key, const Vec3& fallback) {
+  const Vec3 v = t.vec3(key, fallback);
+  if (!(v.norm() > 0)) t.fail(key, "must be a non-zero vector");
+  return v.normalized();
+}
+
+RegionSpec read_region(StrictTable t) {
+  RegionSpec r;
+  r.type = t.string("type");
+  if (r.type == "box") {
+    r.min = t.vec3("min");
+    r.max = t.vec3("max");
+    if (!((r.max - r.min).minCoeff() > 0)) t.fail("max", "must exceed min in x, y and z");
+  } else if (r.type == "cylinder") {
+    r.centre = t.vec3("centre");
+    r.radius = positive(t, "radius", "m");
+    r.height = positive(t, "height", "m");
+  } else {
+    t.fail("type", "allowed: \"box\" or \"cylinder\"");
+  }
+  t.finish();
+  return r;
+}
+
+GeneratorSpec read_generator(StrictTable& t, const Scenario& s) {
+  GeneratorSpec g;
+  g.line = t.line();
+  g.method = t.string("method", "hcp");
+  if (g.method != "hcp") t.fail("method", "allowed: \"hcp\" (hexagonal close-packed seeds)");
+  g.material = material_ref(t, s, "material");
+  g.count = t.integer("count", 0);
+  if (g.count <= 0) t.fail("count", "must be a positive integer");
+  g.radius_min = positive(t, "radius_min", "m");
+  g.radius_max = positive(t, "radius_max", "m");
+  if (g.radius_max < g.radius_min) t.fail("radius_max", "must be >= radius_min");
+  g.region = read_region(t.table("region"));
+  t.finish();
+  return g;
+}
+
+WallSpec read_wall(StrictTable& t, const Scenario& s) {
+  WallSpec w;
+  w.line = t.line();
+  w.name = t.string("name");
+  w.shape = t.string("shape", "plane");
+  w.material = material_ref(t, s, "material");
+  w.velocity = t.vec3("velocity", Vec3::Zero());
+  if (w.shape == "plane") {
+    w.point = t.vec3("point");
+    w.normal = unit_vector(t, "normal", Vec3::UnitZ());
+    if (t.has("half_u") || t.has("half_v")) {
+      w.u_axis = unit_vector(t, "u_axis", Vec3::UnitX());
+      if (std::abs(w.u_axis.dot(w.normal)) > 1e-9) t.fail("u_axis", "must be normal to 'normal'");
+      w.half_u = positive(t, "half_u", "m");
+      w.half_v = positive(t, "half_v", "m");
+    }
+  } else if (w.shape == "cylinder") {
+    w.point = t.vec3("base_centre");
+    w.normal = unit_vector(t, "axis", Vec3::UnitZ());
+    w.radius = positive(t, "radius", "m");
+    w.length = positive(t, "length", "m");
+  } else {
+    t.fail("shape", "allowed: \"plane\" or \"cylinder\" (inner surface)");
+  }
+  t.finish();
+  return w;
+}
+
+StageSpec read_stage(StrictTable& t, const Scenario& s) {
+  StageSpec st;
+  st.line = t.line();
+  st.name = t.string("name");
+  st.duration = positive(t, "duration", "s");
+  st.end_when_kinetic_ratio_below = t.number("end_when_kinetic_ratio_below", NAN);
+  if (t.has("end_when_kinetic_ratio_below") && !(st.end_when_kinetic_ratio_below > 0))
+    t.fail("end_when_kinetic_ratio_below", "must be > 0 (kinetic energy / sum of m |g| r)");
+  st.min_duration = t.number("min_duration", 0.0);
+  if (!(st.min_duration >= 0 && st.min_duration <= st.duration))
+    t.fail("min_duration", "allowed: 0 <= min_duration <= duration");
+  st.local_damping = t.number("local_damping", 0.0);
+  if (!(st.local_damping >= 0 && st.local_damping < 1))
+    t.fail("local_damping", "allowed: 0 <= local_damping < 1");
+  auto wall_known = [&](StrictTable& tt, const std::string& key, const std::string& name) {
+    for (const auto& w : s.walls)
+      if (w.name == name) return;
+    tt.fail(key, "no [[walls]] entry is named '" + name + "'");
+  };
+  if (t.has("wall_velocity")) {
+    StrictTable wv = t.table("wall_velocity");
+    for (const auto& w : s.walls)
+      if (wv.has(w.name)) st.wall_velocity[w.name] = wv.vec3(w.name);
+    wv.finish();  // a velocity for a wall that does not exist is an unknown key
+  }
+  for (StrictTable& sv : t.array_of_tables("servo")) {
+    ServoSpec sp;
+    sp.wall = sv.string("wall");
+    wall_known(sv, "wall", sp.wall);
+    sp.pressure = sv.number("pressure", NAN);
+    sp.force = sv.number("force", NAN);
+    if (std::isnan(sp.pressure) == std::isnan(sp.force))
+      sv.fail("wall", "give exactly one of pressure [Pa] or force [N]");
+    sp.gain = sv.number("gain", sp.gain);
+    if (!(sp.gain > 0 && sp.gain <= 1)) sv.fail("gain", "allowed: 0 < gain <= 1");
+    sp.max_speed = sv.number("max_speed", sp.max_speed);
+    if (!(sp.max_speed > 0)) sv.fail("max_speed", "must be > 0 m/s");
+    sp.velocity = sv.vec3("velocity", Vec3::Zero());
+    sv.finish();
+    st.servos.push_back(sp);
+  }
+  st.remove_walls = t.strings("remove_walls");
+  for (const auto& n : st.remove_walls) wall_known(t, "remove_walls", n);
+  st.form_bonds = t.boolean("form_bonds", false);
+  if (st.form_bonds && s.model.cohesion != CohesionModel::bond)
+    t.fail("form_bonds", "needs [contact] cohesion = \"bond\"");
+  st.trim_above = t.number("trim_above", NAN);
+  t.finish();
+  return st;
+}
+
+}  // namespace
+
+Scenario parse_scenario(const std::string& text, const std::string& path) {
+  toml::table root;
+  try {
+    root = toml::parse(text, path);
+  } catch (const toml::parse_error& e) {
+    std::ostringstream os;
+    os << path << ":" << e.source().begin.line << ": not valid TOML: " << e.description();
+    throw Error(os.str());
+  }
+  Scenario s;
+  s.path = path;
+  Fnv1a h;
+  h.bytes(text.data(), text.size());
+  s.hash = h.h;
+  StrictTable top(root, path, "");
+  s.name = top.string("name");
+  s.seed = std::uint64_t(top.integer("seed", 1));
+
+  if (top.has("simulation")) {
+    StrictTable sim = top.table("simulation");
+    s.gravity = sim.vec3("gravity", s.gravity);
+    s.dt = sim.number("time_step", NAN);
+    if (sim.has("time_step") && !(s.dt > 0)) sim.fail("time_step", "must be > 0 s");
+    s.safety_factor = sim.number("safety_factor", s.safety_factor);
+    if (!(s.safety_factor > 0 && s.safety_factor <= 1))
+      sim.fail("safety_factor", "allowed: 0 < safety_factor <= 1 (of the critical time step)");
+    s.skin = sim.number("neighbour_skin", NAN);
+    if (sim.has("neighbour_skin") && !(s.skin > 0)) sim.fail("neighbour_skin", "must be > 0 m");
+    sim.finish();
+  }
+
+  if (top.has("contact")) {
+    StrictTable c = top.table("contact");
+    for (const char* mode : {"normal", "damping", "tangential", "cohesion", "rolling"}) {
+      if (!c.has(mode)) continue;
+      const std::string kw = c.string(mode);
+      if (!select_sub_model(s.model, mode, kw)) {
+        std::string allowed;
+        for (const auto& k : keywords_for(mode)) allowed += (allowed.empty() ? "" : ", ") + k;
+        c.fail(mode, "unknown sub-model; allowed: " + allowed + " (terron --list-models)");
+      }
+    }
+    s.model.bond_distance_factor = c.number("bond_distance_factor", s.model.bond_distance_factor);
+    if (!(s.model.bond_distance_factor >= 1.0 && s.model.bond_distance_factor < 2.0))
+      c.fail("bond_distance_factor", "allowed: 1 <= factor < 2 (of r_a + r_b)");
+    s.model.bond_starts_unloaded = c.boolean("bond_starts_unloaded", s.model.bond_starts_unloaded);
+    s.model.bond_reform = c.boolean("bond_reform", s.model.bond_reform);
+    c.finish();
+  }
+
+  for (StrictTable& mt : top.array_of_tables("materials")) {
+    Material m = read_material(mt);
+    if (s.material_index.count(m.name)) mt.fail("name", "another material has this name");
+    s.material_index[m.name] = std::uint16_t(s.materials.size());
+    s.materials.push_back(m);
+  }
+  if (s.materials.empty()) top.fail("materials", "at least one [[materials]] entry is needed");
+  for (StrictTable& g : top.array_of_tables("generate")) s.generators.push_back(read_generator(g, s));
+  for (StrictTable& w : top.array_of_tables("walls")) {
+    WallSpec ws = read_wall(w, s);
+    for (const auto& o : s.walls)
+      if (o.name == ws.name) w.fail("name", "another wall has this name");
+    s.walls.push_back(ws);
+  }
+  for (StrictTable& st : top.array_of_tables("stages")) s.stages.push_back(read_stage(st, s));
+  if (s.stages.empty()) top.fail("stages", "at least one [[stages]] entry is needed");
+  if (top.has("output")) {
+    StrictTable o = top.table("output");
+    s.output.vtk_interval = o.number("vtk_interval", 0.0);
+    s.output.history_interval = o.number("history_interval", 0.0);
+    s.output.checkpoint_interval = o.number("checkpoint_interval", 0.0);
+    for (const char* k : {"vtk_interval", "history_interval", "checkpoint_interval"})
+      if (o.has(k) && !(o.number(k) >= 0)) o.fail(k, "must be >= 0 s");
+    o.finish();
+  }
+  top.finish();
+  return s;
+}
+
+Scenario read_scenario(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(path + ": cannot open the scenario file (missing or unreadable)");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return parse_scenario(ss.str(), path);
+}
+
+}  // namespace terron

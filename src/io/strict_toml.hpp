@@ -1,0 +1,49 @@
+// A TOML table that remembers which keys were read, so that any key left over
+// (a typo, a key from another section) is an error with file, line and key.
+#pragma once
+#include <toml++/toml.h>
+
+#include <set>
+#include <string>
+#include <vector>
+
+#include "core/types.hpp"
+
+namespace terron {
+
+class StrictTable {
+ public:
+  StrictTable(const toml::table& t, std::string file, std::string section)
+      : t_(t), file_(std::move(file)), section_(std::move(section)) {}
+
+  bool has(const std::string& key) const { return t_.contains(key); }
+  double number(const std::string& key, double fallback);
+  double number(const std::string& key);  // required
+  std::int64_t integer(const std::string& key, std::int64_t fallback);
+  bool boolean(const std::string& key, bool fallback);
+  std::string string(const std::string& key, const std::string& fallback);
+  std::string string(const std::string& key);  // required
+  Vec3 vec3(const std::string& key, const Vec3& fallback);
+  Vec3 vec3(const std::string& key);
+  std::vector<std::string> strings(const std::string& key);
+  StrictTable table(const std::string& key);  // required sub-table
+  std::vector<StrictTable> array_of_tables(const std::string& key);
+  // Throws for the first key that was never read.
+  void finish() const;
+
+  int line() const { return int(t_.source().begin.line); }
+  int line_of(const std::string& key) const;
+  // "file:line: [section] key = value: " prefix for value errors.
+  std::string where(const std::string& key) const;
+  [[noreturn]] void fail(const std::string& key, const std::string& what) const;
+  const std::string& file() const { return file_; }
+  const std::string& section() const { return section_; }
+
+ private:
+  const toml::node& get(const std::string& key) const;
+  const toml::table& t_;
+  std::string file_, section_;
+  std::set<std::string> used_;
+};
+
+}  // namespace terron

@@ -1,0 +1,336 @@
+#include "world/runner.hpp"
+
+#include <omp.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "contact/registry.hpp"
+#include "core/error.hpp"
+#include "io/checkpoint.hpp"
+#include "io/history.hpp"
+#include "io/vtk_surfaces.hpp"
+#include "io/vtk_writer.hpp"
+#include "world/setup.hpp"
+
+namespace fs = std::filesystem;
+
+namespace terron {
+
+double kinetic_ratio(const World& w) {
+  // Kinetic energy against the work to lift every particle by its radius:
+  // a dimensionless "at rest" measure that does not depend on the bed's size.
+  double ke = 0, ref = 0;
+  const double g = w.gravity.norm() > 0 ? w.gravity.norm() : 9.81;
+  for (std::size_t i = 0; i < w.p.size(); ++i) {
+    if (w.p.mobility[i] == Mobility::fixed) continue;
+    ke += 0.5 * w.p.m[i] * w.p.v[i].squaredNorm() +
+          0.2 * w.p.m[i] * w.p.r[i] * w.p.r[i] * w.p.w[i].squaredNorm();
+    ref += w.p.m[i] * g * w.p.r[i];
+  }
+  return ref > 0 ? ke / ref : 0.0;
+}
+
+static Index wall_index(const World& w, const std::string& name) {
+  for (std::size_t k = 0; k < w.walls.size(); ++k)
+    if (w.walls[k].name == name) return Index(k);
+  throw Error("no wall named '" + name + "'");
+}
+
+void apply_stage_start(const Scenario& s, std::size_t stage, World& w) {
+  const StageSpec& st = s.stages[stage];
+  w.local_damping = st.local_damping;
+  for (std::size_t k = 0; k < w.walls.size(); ++k) {
+    auto it = st.wall_velocity.find(w.walls[k].name);
+    w.walls[k].velocity = it != st.wall_velocity.end() ? it->second : s.walls[k].velocity;
+  }
+  w.servos.clear();
+  for (const ServoSpec& sp : st.servos) {
+    Servo sv;
+    sv.wall = wall_index(w, sp.wall);
+    const Wall& wall = w.walls[sv.wall];
+    if (!std::isnan(sp.pressure)) {
+      const double area = wall.area();
+      if (!std::isfinite(area))
+        throw Error(s.path + ":" + std::to_string(st.line) + ": stage '" + st.name +
+                    "': a servo with a pressure needs a finite wall (half_u, half_v) or a force");
+      sv.target_force = sp.pressure * area;
+    } else {
+      sv.target_force = sp.force;
+    }
+    sv.gain = sp.gain;
+    sv.max_speed = sp.max_speed;
+    sv.fixed_velocity = sp.velocity;
+    w.servos.push_back(sv);
+  }
+  bool rebuild = false;
+  for (const auto& name : st.remove_walls) {
+    Wall& wall = w.walls[wall_index(w, name)];
+    wall.active = false;
+    wall.force.setZero();
+    rebuild = true;
+  }
+  if (!std::isnan(st.trim_above)) {
+    std::vector<char> remove(w.p.size(), 0);
+    for (std::size_t i = 0; i < w.p.size(); ++i) remove[i] = w.p.x[i].z() > st.trim_above;
+    w.remove_particles(remove);
+    rebuild = false;
+  }
+  if (rebuild) w.rebuild_neighbours();
+  if (st.form_bonds) w.form_bonds();
+}
+
+bool stage_finished(const Scenario& s, const World& w, const RunState& rs) {
+  const StageSpec& st = s.stages[rs.stage];
+  const double elapsed = w.time - rs.stage_start_time;
+  if (elapsed >= st.duration - 0.5 * w.dt) return true;
+  if (!std::isnan(st.end_when_kinetic_ratio_below) && elapsed >= st.min_duration &&
+      (w.step_count - rs.stage_start_step) % 100 == 0)
+    return kinetic_ratio(w) < st.end_when_kinetic_ratio_below;
+  return false;
+}
+
+namespace {
+
+std::vector<SurfaceFrame> wall_surfaces(const World& w) {
+  std::vector<SurfaceFrame> out;
+  Vec3 lo = Vec3::Constant(-0.05), hi = Vec3::Constant(0.05);
+  if (w.p.size()) {
+    lo = w.p.x[0];
+    hi = w.p.x[0];
+    for (const auto& x : w.p.x) lo = lo.cwiseMin(x), hi = hi.cwiseMax(x);
+  }
+  const Vec3 centre = 0.5 * (lo + hi);
+  const double extent = std::max(0.6 * (hi - lo).maxCoeff(), 5 * w.p.max_radius());
+  for (const auto& wall : w.walls) {
+    if (!wall.active) continue;
+    SurfaceFrame f;
+    if (wall.shape == WallShape::plane) {
+      // An infinite plane is drawn as a square around the particles.
+      const bool finite = std::isfinite(wall.half_u);
+      const Vec3 c = finite ? wall.origin
+                            : Vec3(centre - (centre - wall.origin).dot(wall.normal) * wall.normal);
+      Vec3 u = wall.u_axis - wall.u_axis.dot(wall.normal) * wall.normal;
+      if (u.norm() < 1e-9) u = wall.normal.unitOrthogonal();
+      f = plane_surface(wall.name, c, wall.normal, u.normalized(),
+                        finite ? wall.half_u : extent, finite ? wall.half_v : extent);
+    } else {
+      const double len = std::isfinite(wall.length) ? wall.length : 2 * extent;
+      f = cylinder_surface(wall.name, wall.origin, wall.normal, wall.radius, len);
+    }
+    f.force = wall.force;
+    out.push_back(std::move(f));
+  }
+  return out;
+}
+
+void write_vtk_frame(VtkSeriesWriter& vtk, const World& w) {
+  const auto coord = w.coordination();
+  const auto bonds = w.intact_bonds();
+  ParticleFrame pf;
+  pf.n = w.p.size();
+  pf.id = w.p.id.data();
+  pf.position = w.p.x.data();
+  pf.radius = w.p.r.data();
+  pf.velocity = w.p.v.data();
+  pf.angular_velocity = w.p.w.data();
+  pf.force = w.p.f.data();
+  pf.coordination = coord.data();
+  pf.intact_bonds = bonds.data();
+  vtk.write_frame(w.time, pf, wall_surfaces(w));
+}
+
+std::string duration_text(double s) {
+  std::ostringstream os;
+  if (s >= 3600) os << int(s / 3600) << "h" << std::setw(2) << std::setfill('0') << int(s / 60) % 60 << "m";
+  else if (s >= 60) os << int(s / 60) << "m" << std::setw(2) << std::setfill('0') << int(s) % 60 << "s";
+  else os << std::fixed << std::setprecision(1) << s << "s";
+  return os.str();
+}
+
+nlohmann::json summary_json(const Scenario& s, const World& w, const RunState& rs,
+                            const std::string& status, const std::string& message,
+                            double wall_seconds, std::int64_t steps_run) {
+  nlohmann::json j;
+  j["program"] = "terron";
+  j["status"] = status;
+  if (!message.empty()) j["message"] = message;
+  j["scenario"] = {{"name", s.name}, {"file", s.path}, {"hash", rs_hash_hex(s.hash)}, {"seed", s.seed}};
+  j["contact_model"] = {{"normal", keyword_of(s.model, "normal")},
+                        {"damping", keyword_of(s.model, "damping")},
+                        {"tangential", keyword_of(s.model, "tangential")},
+                        {"cohesion", keyword_of(s.model, "cohesion")},
+                        {"rolling", keyword_of(s.model, "rolling")},
+                        {"bond_distance_factor", s.model.bond_distance_factor},
+                        {"bond_starts_unloaded", s.model.bond_starts_unloaded},
+                        {"bond_reform", s.model.bond_reform}};
+  j["particles"] = w.p.size();
+  j["time_s"] = w.time;
+  j["steps"] = w.step_count;
+  j["time_step_s"] = w.dt;
+  j["critical_time_step_s"] = w.critical_time_step();
+  j["stage_reached"] = rs.stage < std::int32_t(s.stages.size()) ? s.stages[rs.stage].name : "end";
+  j["contacts"] = w.contact_count();
+  j["bonds"] = w.bond_count();
+  j["bonds_lost_to_stretch"] = w.nl.bonds_lost_to_stretch;
+  j["kinetic_ratio"] = kinetic_ratio(w);
+  const EnergyBreakdown e = w.energy();
+  j["energy_J"] = {{"kinetic_translation", e.kinetic_translation},
+                   {"kinetic_rotation", e.kinetic_rotation},
+                   {"elastic_normal", e.elastic_normal},
+                   {"elastic_tangential", e.elastic_tangential},
+                   {"gravity_potential", e.gravity_potential}};
+  j["wall_seconds"] = wall_seconds;
+  j["threads"] = omp_get_max_threads();
+  j["particle_steps_per_second"] =
+      wall_seconds > 0 ? double(steps_run) * double(w.p.size()) / wall_seconds : 0.0;
+  nlohmann::json phases;
+  for (int k = 0; k < int(Phase::count); ++k) phases[phase_name(Phase(k))] = w.timer.seconds[k];
+  j["phase_seconds"] = phases;
+  nlohmann::json walls = nlohmann::json::array();
+  for (const auto& wall : w.walls)
+    walls.push_back({{"name", wall.name},
+                     {"active", wall.active},
+                     {"position_m", {wall.origin.x(), wall.origin.y(), wall.origin.z()}},
+                     {"force_N", {wall.force.x(), wall.force.y(), wall.force.z()}}});
+  j["walls"] = walls;
+  return j;
+}
+
+void write_text_atomically(const fs::path& path, const std::string& text) {
+  const fs::path tmp = path.string() + ".tmp";
+  {
+    std::ofstream out(tmp);
+    out << text;
+    if (!out) throw Error(tmp.string() + ": cannot write");
+  }
+  fs::rename(tmp, path);
+}
+
+}  // namespace
+
+std::string rs_hash_hex(std::uint64_t h) {
+  std::ostringstream os;
+  os << std::hex << std::setw(16) << std::setfill('0') << h;
+  return os.str();
+}
+
+int run_scenario(const Scenario& s, const RunOptions& o) {
+  const fs::path out = o.output_dir.empty() ? fs::path("out") / s.name : fs::path(o.output_dir);
+  const fs::path tmp = out.string() + ".incomplete";
+  if (fs::exists(out) && !o.force)
+    throw Error("output folder " + out.string() +
+                " already holds results of an earlier run; pass --force to replace them once "
+                "this run has finished, or choose another folder with -o");
+
+  World w;
+  build_world(s, w);
+  RunState rs;
+  if (!o.restart.empty()) load_checkpoint(o.restart, w, rs, s.hash);
+  // A failed earlier attempt's folder is replaced (after its checkpoint was read above).
+  std::error_code ec;
+  fs::remove_all(tmp, ec);
+  fs::create_directories(tmp);
+
+  HistoryWriter history((tmp / "history.csv").string(), w);
+  VtkSeriesWriter vtk(tmp / "vtk", s.name);
+  const std::string checkpoint = (tmp / "checkpoint.h5").string();
+  const double total = s.total_duration();
+  const auto t0 = std::chrono::steady_clock::now();
+  auto last_print = t0;
+  const std::int64_t step0 = w.step_count;
+  std::string status = "finished", message;
+  int code = 0;
+  auto write_summary = [&] {
+    const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    write_text_atomically(tmp / "summary.json",
+                          summary_json(s, w, rs, status, message, secs, w.step_count - step0).dump(2) + "\n");
+  };
+  try {
+    if (w.step_count == 0 && rs.vtk_frames == 0) {
+      write_vtk_frame(vtk, w);
+      rs.vtk_frames = 1;
+      rs.next_vtk_time = s.output.vtk_interval;
+    }
+    for (; rs.stage < std::int32_t(s.stages.size()); ++rs.stage) {
+      if (!rs.stage_actions_done) {
+        apply_stage_start(s, std::size_t(rs.stage), w);
+        rs.stage_actions_done = 1;
+        rs.stage_start_time = w.time;
+        rs.stage_start_step = w.step_count;
+      }
+      while (!stage_finished(s, w, rs)) {
+        w.step();
+        if (s.output.history_interval > 0 ? w.time >= rs.next_history_time - 0.5 * w.dt
+                                          : w.step_count % 100 == 0) {
+          history.write(w, rs.stage);
+          rs.next_history_time += s.output.history_interval;
+        }
+        if (s.output.vtk_interval > 0 && w.time >= rs.next_vtk_time - 0.5 * w.dt) {
+          write_vtk_frame(vtk, w);
+          ++rs.vtk_frames;
+          rs.next_vtk_time += s.output.vtk_interval;
+        }
+        if (s.output.checkpoint_interval > 0 &&
+            w.time >= rs.next_checkpoint_time + s.output.checkpoint_interval - 0.5 * w.dt) {
+          rs.next_checkpoint_time += s.output.checkpoint_interval;
+          save_checkpoint(checkpoint, w, rs, s.hash);
+        }
+        if (o.stop_after >= 0 && w.time >= o.stop_after - 0.5 * w.dt) {
+          save_checkpoint(checkpoint, w, rs, s.hash);
+          status = "interrupted";
+          write_summary();
+          return 4;
+        }
+        const auto now = std::chrono::steady_clock::now();
+        if (!o.quiet && now - last_print > std::chrono::seconds(2)) {
+          last_print = now;
+          const double secs = std::chrono::duration<double>(now - t0).count();
+          const double rate = double(w.step_count - step0) / secs;
+          const double frac = total > 0 ? std::min(w.time / total, 1.0) : 0.0;
+          const double left = rate > 0 ? (total - w.time) / w.dt / rate : 0.0;
+          std::fprintf(stderr,
+                       "terron: %5.1f%% | stage %d/%zu '%s' | t = %.4g s | %.0f steps/s | %.3g "
+                       "particle-steps/s | %s left (at most)\n",
+                       100 * frac, rs.stage + 1, s.stages.size(), s.stages[rs.stage].name.c_str(),
+                       w.time, rate, rate * double(w.p.size()), duration_text(left).c_str());
+        }
+      }
+      rs.stage_actions_done = 0;
+    }
+    history.write(w, rs.stage - 1);
+    if (s.output.vtk_interval <= 0 || w.time > rs.next_vtk_time - s.output.vtk_interval + 0.5 * w.dt) {
+      write_vtk_frame(vtk, w);
+      ++rs.vtk_frames;
+    }
+    save_checkpoint((tmp / "final.h5").string(), w, rs, s.hash);
+  } catch (const InstabilityError& e) {
+    status = "unstable";
+    message = e.what();
+    code = 3;
+  }
+  history.close();
+  write_summary();
+  if (code != 0) {
+    std::fprintf(stderr,
+                 "terron: run stopped: %s\n  partial results and the last good checkpoint (if "
+                 "any was due) are in %s\n",
+                 message.c_str(), tmp.string().c_str());
+    return code;
+  }
+  fs::remove(checkpoint, ec);
+  if (fs::exists(out)) fs::remove_all(out);
+  fs::rename(tmp, out);
+  if (!o.quiet)
+    std::fprintf(stderr, "terron: finished %s: %lld steps, t = %.4g s; results in %s\n",
+                 s.name.c_str(), (long long)w.step_count, w.time, out.string().c_str());
+  return 0;
+}
+
+}  // namespace terron

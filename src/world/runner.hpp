@@ -1,0 +1,31 @@
+// Runs a scenario's stages with output, checkpoints and progress. Results are
+// written to OUT.incomplete/ and renamed to OUT/ only when the run finished,
+// so a half-written run never looks finished and never replaces earlier
+// results; an unstable run stops there with its last good checkpoint.
+#pragma once
+#include <string>
+
+#include "io/scenario.hpp"
+#include "world/run_state.hpp"
+#include "world/world.hpp"
+
+namespace terron {
+
+struct RunOptions {
+  std::string output_dir;  // empty: out/<scenario name>
+  bool force = false;      // replace an existing OUT once the new run has finished
+  bool quiet = false;
+  std::string restart;     // checkpoint to continue from
+  double stop_after = -1;  // s of simulated time, for tests of interrupted runs (-1: no)
+};
+
+// Exit codes: 0 finished, 3 unstable (diagnostic printed, checkpoint kept).
+int run_scenario(const Scenario& s, const RunOptions& o);
+
+// The stage loop alone (no files): for tests and tools.
+void apply_stage_start(const Scenario& s, std::size_t stage, World& w);
+bool stage_finished(const Scenario& s, const World& w, const RunState& rs);
+double kinetic_ratio(const World& w);
+std::string rs_hash_hex(std::uint64_t h);
+
+}  // namespace terron

@@ -1,0 +1,28 @@
+// Builds a World from a Scenario: materials, contact model, generated
+// particles, walls, skin and the time step (validated against the stability
+// limit).
+#pragma once
+#include <string>
+
+#include "io/scenario.hpp"
+#include "world/world.hpp"
+
+namespace terron {
+
+struct DerivedQuantities {
+  double kn_min_pair = 0, kn_max_pair = 0, kn_max_wall = 0;  // N/m
+  double ks_ratio = 0;
+  double eta_n = 0, eta_s = 0;  // kg/s, for the smallest equal pair
+  double critical_dt = 0, dt = 0;
+  std::size_t particles = 0;
+  double memory_bytes = 0;
+};
+
+void build_world(const Scenario& s, World& w);
+// Seeds on a hexagonal close-packed lattice of spacing 2 r_max inside the
+// region, bottom layer first, radii uniform in [r_min, r_max].
+void generate_hcp(const GeneratorSpec& g, World& w, std::uint32_t first_id);
+DerivedQuantities derive(const Scenario& s, const World& w);
+std::string format_derived(const Scenario& s, const World& w, const DerivedQuantities& d);
+
+}  // namespace terron
