@@ -112,8 +112,8 @@ struct Plate {
   TriangleMesh mesh;
   MeshTopology topo;
   GridMeshSearch search;
-  Plate(int nu, int nv)
-      : mesh(make_plate_mesh(kOrigin, kU, kV, nu, nv)), topo(mesh), search(mesh, kR + kMargin) {}
+  Plate(int nu, int nv, const Vec3& u = kU, const Vec3& v = kV)
+      : mesh(make_plate_mesh(kOrigin, u, v, nu, nv)), topo(mesh), search(mesh, kR + kMargin) {}
   std::vector<MeshContact> contacts(const Vec3& c, double r = kR) const {
     return sphere_mesh_contacts(mesh, topo, c, r, search.candidates(c, r + kMargin));
   }
@@ -127,6 +127,9 @@ const Plate& fine() {
   static const Plate p(100, 100);  // 20,000 triangles of 2 mm x 1 mm
   return p;
 }
+
+// The same plate turned about an oblique axis, so no coordinate is exact any more.
+const Mat3 kTilt = Eigen::AngleAxisd(0.6, Vec3(1, -2, 0.5).normalized()).toRotationMatrix();
 
 }  // namespace
 
@@ -152,6 +155,25 @@ TEST(PlateContact, FinePlateGivesTheSameSingleContactAsTwoTriangles) {
   EXPECT_GT(touching_several, 1000);  // the test exercises the ownership rule
 }
 
+TEST(PlateContact, TiltedFinePlateGivesTheSameSingleContactAsTwoTriangles) {
+  const Plate a(1, 1, kTilt * kU, kTilt * kV), b(100, 100, kTilt * kU, kTilt * kV);
+  const Vec3 n = (kTilt * kU).cross(kTilt * kV).normalized();
+  std::mt19937 rng(12);
+  std::uniform_real_distribution<double> us(0.03, 0.97), uz(-0.95, 0.95);
+  for (int trial = 0; trial < 2000; ++trial) {
+    const double h = uz(rng) * kR;
+    const Vec3 c = us(rng) * (kTilt * kU) + us(rng) * (kTilt * kV) + h * n;
+    const auto ka = a.contacts(c), kb = b.contacts(c);
+    ASSERT_EQ(ka.size(), 1u) << "centre " << c.transpose();
+    ASSERT_EQ(kb.size(), 1u) << "centre " << c.transpose();
+    EXPECT_NEAR(ka[0].overlap, kb[0].overlap, 1e-12);
+    EXPECT_NEAR(kb[0].overlap, kR - std::abs(h), 1e-12);
+    expect_vec_near(ka[0].normal, kb[0].normal, 1e-12);
+    expect_vec_near(kb[0].normal, h > 0 ? n : Vec3(-n), 1e-12);
+    expect_vec_near(ka[0].point, kb[0].point, 1e-12);
+  }
+}
+
 TEST(PlateContact, SlidingAcrossEdgesAndVerticesGivesExactlyOneContact) {
   // Centres exactly above vertices, edge midpoints (grid and diagonal edges) and cell
   // interiors of the 2 mm x 1 mm cells, then a fine oblique path; both sides of the plate.
@@ -160,11 +182,13 @@ TEST(PlateContact, SlidingAcrossEdgesAndVerticesGivesExactlyOneContact) {
   for (int i = 10; i < 20; ++i) {
     for (int j = 10; j < 20; ++j) {
       for (double fx : {0.0, 0.5, 0.25, 1.0 / 3.0}) {
-        for (double fy : {0.0, 0.5, 0.75, 2.0 / 3.0}) centres.emplace_back((i + fx) * hx, (j + fy) * hy, 0);
+        for (double fy : {0.0, 0.5, 0.75, 2.0 / 3.0})
+          centres.emplace_back((i + fx) * hx, (j + fy) * hy, 0);
       }
     }
   }
-  for (int s = 0; s <= 20000; ++s) centres.emplace_back(0.01 + 0.15 * s / 20000.0, 0.02 + 0.05 * s / 20000.0, 0);
+  for (int s = 0; s <= 20000; ++s)
+    centres.emplace_back(0.01 + 0.15 * s / 20000.0, 0.02 + 0.05 * s / 20000.0, 0);
   const std::uint64_t patch = fine().contacts(Vec3(0.1, 0.05, 0.5 * kR))[0].patch_key;
   for (double z : {0.8 * kR, -0.3 * kR}) {
     for (Vec3 c : centres) {

@@ -19,13 +19,19 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// One directory per process (ctest runs tests in parallel processes), removed at exit.
+struct TempDir {
+  fs::path path = fs::temp_directory_path() / ("terron_test_mesh_load_" + std::to_string(getpid()));
+  TempDir() { fs::create_directories(path); }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path, ec);
+  }
+};
+
 fs::path temp_dir() {
-  static const fs::path dir = [] {
-    fs::path d = fs::temp_directory_path() / ("terron_test_mesh_load_" + std::to_string(getpid()));
-    fs::create_directories(d);
-    return d;
-  }();
-  return dir;
+  static const TempDir dir;
+  return dir.path;
 }
 
 std::string write_text(const std::string& name, const std::string& text) {
@@ -60,7 +66,8 @@ std::string binary_stl(const TriangleMesh& m) {
   const auto count = static_cast<std::uint32_t>(m.num_triangles());
   put(&count, 4);
   for (std::size_t t = 0; t < m.num_triangles(); ++t) {
-    const Vec3 n = (m.corner(t, 1) - m.corner(t, 0)).cross(m.corner(t, 2) - m.corner(t, 0)).normalized();
+    const Vec3 n =
+        (m.corner(t, 1) - m.corner(t, 0)).cross(m.corner(t, 2) - m.corner(t, 0)).normalized();
     float f[12] = {float(n.x()), float(n.y()), float(n.z())};
     for (int k = 0; k < 3; ++k) {
       for (int a = 0; a < 3; ++a) f[3 + 3 * k + a] = static_cast<float>(m.corner(t, k)[a]);
@@ -75,15 +82,16 @@ std::string binary_stl(const TriangleMesh& m) {
 std::string obj(const TriangleMesh& m) {
   std::ostringstream s;
   for (const Vec3& p : m.vertices) s << "v " << p.x() << " " << p.y() << " " << p.z() << "\n";
-  for (const auto& t : m.triangles) s << "f " << t[0] + 1 << " " << t[1] + 1 << " " << t[2] + 1 << "\n";
+  for (const auto& t : m.triangles)
+    s << "f " << t[0] + 1 << " " << t[1] + 1 << " " << t[2] + 1 << "\n";
   return s.str();
 }
 
 std::string ply(const TriangleMesh& m) {
   std::ostringstream s;
   s << "ply\nformat ascii 1.0\nelement vertex " << m.vertices.size()
-    << "\nproperty float x\nproperty float y\nproperty float z\nelement face "
-    << m.num_triangles() << "\nproperty list uchar int vertex_indices\nend_header\n";
+    << "\nproperty float x\nproperty float y\nproperty float z\nelement face " << m.num_triangles()
+    << "\nproperty list uchar int vertex_indices\nend_header\n";
   for (const Vec3& p : m.vertices) s << p.x() << " " << p.y() << " " << p.z() << "\n";
   for (const auto& t : m.triangles) s << "3 " << t[0] << " " << t[1] << " " << t[2] << "\n";
   return s.str();
@@ -171,14 +179,15 @@ TEST(MeshRepair, FlippedFacesAreReorientedAndCounted) {
   EXPECT_TRUE(std::isnan(r.volume));
   EXPECT_NEAR(r.area, 1.0, 1e-12);
   for (std::size_t t = 0; t < plate.num_triangles(); ++t) {
-    const Vec3 n = (plate.corner(t, 1) - plate.corner(t, 0)).cross(plate.corner(t, 2) - plate.corner(t, 0));
+    const Vec3 n =
+        (plate.corner(t, 1) - plate.corner(t, 0)).cross(plate.corner(t, 2) - plate.corner(t, 0));
     EXPECT_GT(n.z(), 0.0) << "triangle " << t;
   }
 }
 
 TEST(MeshRepair, DuplicateTrianglesAreRemovedAndCounted) {
   TriangleMesh c = cube_mm();
-  c.triangles.push_back(c.triangles[2]);                                            // same
+  c.triangles.push_back(c.triangles[2]);                                             // same
   c.triangles.push_back({c.triangles[7][2], c.triangles[7][1], c.triangles[7][0]});  // reversed
   c.triangles.push_back({c.triangles[9][1], c.triangles[9][2], c.triangles[9][0]});  // rotated
   TriangleMesh m = load_mesh(write_text("cube_duplicates.stl", ascii_stl(c)), kMm);
@@ -210,10 +219,27 @@ TEST(MeshRepair, ZeroAreaTrianglesAreRemovedAndCounted) {
   EXPECT_NE(s.find("closed"), std::string::npos) << s;
 }
 
+TEST(MeshRepair, UnweldedCubeIsWelded) {
+  // Every triangle with its own three vertices, as a mesh built in code might come.
+  const TriangleMesh welded = make_box_mesh(Vec3(0, 0, 0), Vec3(1, 1, 1));
+  TriangleMesh m;
+  for (const auto& t : welded.triangles) {
+    const Index base = static_cast<Index>(m.vertices.size());
+    for (Index v : t) m.vertices.push_back(welded.vertices[v]);
+    m.triangles.push_back({base, base + 1, base + 2});
+  }
+  const MeshReport r = check_and_repair(m);
+  EXPECT_EQ(r.vertices_merged, 36u - 8u);
+  EXPECT_EQ(r.unused_vertices_removed, 0u);
+  EXPECT_EQ(m.vertices.size(), 8u);
+  EXPECT_TRUE(r.closed);
+  EXPECT_NEAR(r.volume, 1.0, 1e-15);
+}
+
 TEST(MeshRepair, SelfIntersectionsAreCounted) {
   // Two triangles piercing each other, plus one far away: exactly one intersecting pair.
   TriangleMesh m;
-  m.vertices = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0.2, 0.2, -0.5}, {0.3, 0.2, 0.5},
+  m.vertices = {{0, 0, 0},       {1, 0, 0}, {0, 1, 0}, {0.2, 0.2, -0.5}, {0.3, 0.2, 0.5},
                 {0.2, 0.3, 0.5}, {5, 5, 5}, {6, 5, 5}, {5, 6, 5}};
   m.triangles = {{0, 1, 2}, {3, 4, 5}, {6, 7, 8}};
   const MeshReport r = check_and_repair(m);
@@ -239,8 +265,10 @@ TEST(MeshLoad, NonFiniteVertexIsRefusedNamingTheVertex) {
 
 TEST(MeshLoad, UnusableFilesAreRefusedWithTheReason) {
   expect_refused(write_text("empty.stl", ""), "the file is empty");
-  expect_refused(write_text("notes.txt", "These are my notes, not a mesh.\n"), "not a readable mesh");
-  expect_refused(write_text("garbage.stl", "These are my notes, not a mesh.\n"), "not a readable mesh");
+  expect_refused(write_text("notes.txt", "These are my notes, not a mesh.\n"),
+                 "not a readable mesh");
+  expect_refused(write_text("garbage.stl", "These are my notes, not a mesh.\n"),
+                 "not a readable mesh");
   expect_refused((temp_dir() / "no_such_tool.stl").string(), "file not found");
   expect_refused(write_text("points_only.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nl 1 2\n"),
                  "no triangles");

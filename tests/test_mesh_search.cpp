@@ -20,7 +20,8 @@ TriangleMesh random_soup(int n, unsigned seed) {
   TriangleMesh m;
   for (int t = 0; t < n; ++t) {
     const Vec3 c(pos(rng), pos(rng), pos(rng));
-    for (int k = 0; k < 3; ++k) m.vertices.push_back(c + size(rng) * Vec3(dir(rng), dir(rng), dir(rng)));
+    for (int k = 0; k < 3; ++k)
+      m.vertices.push_back(c + size(rng) * Vec3(dir(rng), dir(rng), dir(rng)));
     m.triangles.push_back({3 * t, 3 * t + 1, 3 * t + 2});
   }
   return m;
@@ -76,8 +77,7 @@ TEST(MeshSearch, FinePlateMatchesBruteForce) {
 }
 
 TEST(MeshSearch, BoxMatchesBruteForce) {
-  expect_same_as_brute_force(make_box_mesh(Vec3(-1, 0, 2), Vec3(0.5, 0.2, 3)), 0.05, 0.6, 3000,
-                             2);
+  expect_same_as_brute_force(make_box_mesh(Vec3(-1, 0, 2), Vec3(0.5, 0.2, 3)), 0.05, 0.6, 3000, 2);
 }
 
 TEST(MeshSearch, RandomSoupMatchesBruteForce) {

@@ -18,6 +18,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <set>
 #include <sstream>
 
@@ -92,10 +93,22 @@ MeshReport check_and_repair(TriangleMesh& mesh) {
   MeshReport rep;
   rep.triangles_in = mesh.triangles.size();
 
+  // Weld exact coordinate duplicates first, so a mesh built without shared vertices gets the
+  // same treatment as a welded one (repeated positions become repeated indices).
+  std::map<std::array<double, 3>, Index> first_at;
+  std::vector<Index> canon(mesh.vertices.size());
+  for (std::size_t v = 0; v < mesh.vertices.size(); ++v) {
+    const Vec3& p = mesh.vertices[v];
+    const std::array<double, 3> key{p.x() + 0.0, p.y() + 0.0, p.z() + 0.0};  // -0 == +0
+    canon[v] = first_at.try_emplace(key, static_cast<Index>(v)).first->second;
+  }
+  rep.vertices_merged = mesh.vertices.size() - first_at.size();
+
   std::vector<Tri> kept;
   kept.reserve(mesh.triangles.size());
   std::set<Tri> seen;
-  for (const Tri& t : mesh.triangles) {
+  for (Tri t : mesh.triangles) {
+    for (Index& v : t) v = canon[v];
     if (is_degenerate(mesh, t)) {
       ++rep.degenerate_removed;
       continue;
@@ -126,7 +139,7 @@ MeshReport check_and_repair(TriangleMesh& mesh) {
       v = new_id[v];
     }
   }
-  rep.unused_vertices_removed = mesh.vertices.size() - verts.size();
+  rep.unused_vertices_removed = mesh.vertices.size() - rep.vertices_merged - verts.size();
   mesh.vertices = std::move(verts);
   const std::vector<Tri> input = kept;
 
@@ -135,7 +148,8 @@ MeshReport check_and_repair(TriangleMesh& mesh) {
   for (const Vec3& p : mesh.vertices) points.emplace_back(p.x(), p.y(), p.z());
   std::vector<Poly> polys;
   polys.reserve(kept.size());
-  for (const Tri& t : kept) polys.push_back({std::size_t(t[0]), std::size_t(t[1]), std::size_t(t[2])});
+  for (const Tri& t : kept)
+    polys.push_back({std::size_t(t[0]), std::size_t(t[1]), std::size_t(t[2])});
   std::vector<std::size_t> origin(points.size());
   for (std::size_t i = 0; i < origin.size(); ++i) origin[i] = i;
   OriginVisitor visitor;
@@ -214,7 +228,9 @@ std::string MeshReport::summary() const {
   s << "Mesh check: " << triangles_in << " triangles read; removed " << degenerate_removed
     << " degenerate (zero-area or repeated-vertex) and " << duplicates_removed
     << " duplicate triangles";
-  if (unused_vertices_removed > 0) s << " and " << unused_vertices_removed << " unused vertices";
+  if (vertices_merged > 0) s << "; merged " << vertices_merged << " coincident vertices";
+  if (unused_vertices_removed > 0)
+    s << "; dropped " << unused_vertices_removed << " unused vertices";
   s << "; reversed " << flipped << " faces to make the orientation consistent";
   if (!manifold) s << " (non-manifold vertices or edges had to be split)";
   s << ". The surface is " << (closed ? "closed" : "open (it has boundary edges)") << ", with "

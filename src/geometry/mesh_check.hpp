@@ -12,6 +12,7 @@ struct MeshReport {
   std::size_t triangles_in = 0;
   std::size_t degenerate_removed = 0;  // repeated vertex index or (numerically) zero area
   std::size_t duplicates_removed = 0;  // same vertex set as an earlier triangle, any order
+  std::size_t vertices_merged = 0;     // vertices at exactly the coordinates of an earlier one
   std::size_t unused_vertices_removed = 0;
   std::size_t flipped = 0;  // faces whose orientation was reversed
   // orient_polygon_soup had to split non-manifold vertices/edges to orient the surface.
@@ -26,11 +27,11 @@ struct MeshReport {
   std::string summary() const;
 };
 
-// Removes degenerate and duplicate triangles and unused vertices, makes the orientation
-// consistent (outward for closed components; for an open component, the orientation most of
-// its input faces already had), and measures the result. Vertex indices are renumbered,
-// triangle order is kept. Throws terron::Error if an index is out of range, a vertex is not
-// finite, or no triangle is left.
+// Merges vertices with identical coordinates, removes degenerate and duplicate triangles and
+// unused vertices, makes the orientation consistent (outward for closed components; for an
+// open component, the orientation most of its input faces already had), and measures the
+// result. Vertex indices are renumbered, triangle order is kept. Throws terron::Error if an
+// index is out of range, a vertex is not finite, or no triangle is left.
 MeshReport check_and_repair(TriangleMesh& mesh);
 
 }  // namespace terron

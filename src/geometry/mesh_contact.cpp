@@ -97,8 +97,7 @@ std::vector<std::uint64_t> build_csr(std::vector<std::pair<std::uint64_t, Index>
 
 }  // namespace
 
-ClosestPoint closest_point_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b,
-                                       const Vec3& c) {
+ClosestPoint closest_point_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
   const Vec3 ab = b - a, ac = c - a, ap = p - a;
   const double d1 = ab.dot(ap), d2 = ac.dot(ap);
   if (d1 <= 0.0 && d2 <= 0.0) return {a, {FeatureType::kVertex, 0}};
@@ -141,7 +140,8 @@ MeshTopology::MeshTopology(const TriangleMesh& mesh, double crease_angle_deg) {
   edge_items.reserve(3 * nt);
   for (std::size_t t = 0; t < nt; ++t) {
     for (int k = 0; k < 3; ++k) tri_vertex_[t][k] = weld_of[mesh.triangles[t][k]];
-    const Vec3 n = (mesh.corner(t, 1) - mesh.corner(t, 0)).cross(mesh.corner(t, 2) - mesh.corner(t, 0));
+    const Vec3 n =
+        (mesh.corner(t, 1) - mesh.corner(t, 0)).cross(mesh.corner(t, 2) - mesh.corner(t, 0));
     normal_[t] = n.norm() > 0.0 ? Vec3(n / n.norm()) : Vec3::Zero();
     for (int k = 0; k < 3; ++k) {
       const auto u = static_cast<std::uint64_t>(tri_vertex_[t][k]);
@@ -177,8 +177,8 @@ MeshTopology::MeshTopology(const TriangleMesh& mesh, double crease_angle_deg) {
       const auto u = static_cast<std::uint64_t>(tri_vertex_[t][k]);
       const auto w = static_cast<std::uint64_t>(tri_vertex_[t][(k + 1) % 3]);
       const std::uint64_t key = (std::min(u, w) << 32) | std::max(u, w);
-      tri_edge_[t][k] =
-          static_cast<Index>(std::lower_bound(edge_keys.begin(), edge_keys.end(), key) - edge_keys.begin());
+      tri_edge_[t][k] = static_cast<Index>(
+          std::lower_bound(edge_keys.begin(), edge_keys.end(), key) - edge_keys.begin());
     }
   }
 

@@ -32,8 +32,7 @@ struct ClosestPoint {
   TriangleRegion region;
 };
 
-ClosestPoint closest_point_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b,
-                                       const Vec3& c);
+ClosestPoint closest_point_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c);
 
 // A feature key is type (2 high bits) + id (face: triangle, edge: global edge id, vertex:
 // welded vertex id, patch: smooth-patch id). Stable for the life of the mesh.

@@ -40,7 +40,8 @@ void require_finite(const std::string& path, const aiScene& scene) {
       for (unsigned f = 0; f < mesh.mNumFaces && where.empty(); ++f) {
         for (unsigned k = 0; k < mesh.mFaces[f].mNumIndices; ++k) {
           if (mesh.mFaces[f].mIndices[k] == i) {
-            where = " (face " + std::to_string(f) + ", corner " + std::to_string(k) + ")";
+            where = " (face " + std::to_string(f) + ", corner " + std::to_string(k) +
+                    ", counting from 0)";
             break;
           }
         }
@@ -61,8 +62,9 @@ void require_surface(const std::string& path, const aiScene& scene) {
     }
   }
   if (polygons == 0) {
-    fail(path, "contains no triangles or polygons (" + std::to_string(others) +
-                   " points or lines only)");
+    fail(path, others == 0 ? std::string("contains no triangles (no faces at all)")
+                           : "contains no triangles (only " + std::to_string(others) +
+                                 " points or line segments)");
   }
 }
 
@@ -71,7 +73,8 @@ void check_transform(const std::string& path, const MeshTransform& t) {
     fail(path, "scale must be a finite positive number, got " + std::to_string(t.scale));
   }
   // A reflection would silently turn outward normals inward, a shear would change the shape.
-  const double ortho_err = (t.rotation.transpose() * t.rotation - Mat3::Identity()).cwiseAbs().maxCoeff();
+  const double ortho_err =
+      (t.rotation.transpose() * t.rotation - Mat3::Identity()).cwiseAbs().maxCoeff();
   if (!t.rotation.allFinite() || !(ortho_err < 1e-9) || t.rotation.determinant() < 0.0) {
     fail(path, "rotation must be a proper rotation matrix (orthonormal, determinant +1)");
   }
@@ -141,7 +144,8 @@ TriangleMesh load_mesh(const std::string& path, const MeshTransform& t) {
   importer.SetPropertyInteger(AI_CONFIG_PP_RVC_FLAGS,
                               aiComponent_NORMALS | aiComponent_TANGENTS_AND_BITANGENTS |
                                   aiComponent_COLORS | aiComponent_TEXCOORDS);
-  importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);
+  importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE,
+                              aiPrimitiveType_POINT | aiPrimitiveType_LINE);
   const aiScene* scene = importer.ReadFile(path, 0);
   if (scene == nullptr || scene->mRootNode == nullptr) {
     fail(path, "not a readable mesh: " + std::string(importer.GetErrorString()));

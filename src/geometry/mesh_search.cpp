@@ -93,7 +93,8 @@ void GridMeshSearch::build(double h) {
     for (int k = l[2]; k <= u[2]; ++k)
       for (int j = l[1]; j <= u[1]; ++j)
         for (int i = l[0]; i <= u[0]; ++i)
-          f(static_cast<std::size_t>(i) + static_cast<std::size_t>(n_[0]) * (j + std::size_t(n_[1]) * k));
+          f(static_cast<std::size_t>(i) +
+            static_cast<std::size_t>(n_[0]) * (j + std::size_t(n_[1]) * k));
   };
   for (std::size_t t = 0; t < nt; ++t) {
     for (int a = 0; a < 3; ++a) {
@@ -126,8 +127,8 @@ void GridMeshSearch::query(const Vec3& c, double r, std::vector<Index>& out) con
   for (int k = ql[2]; k <= qh[2]; ++k) {
     for (int j = ql[1]; j <= qh[1]; ++j) {
       for (int i = ql[0]; i <= qh[0]; ++i) {
-        const std::size_t cell =
-            static_cast<std::size_t>(i) + static_cast<std::size_t>(n_[0]) * (j + std::size_t(n_[1]) * k);
+        const std::size_t cell = static_cast<std::size_t>(i) +
+                                 static_cast<std::size_t>(n_[0]) * (j + std::size_t(n_[1]) * k);
         for (Index s = cell_start_[cell]; s < cell_start_[cell + 1]; ++s) {
           const Index t = cell_tris_[s];
           // A triangle spanning several visited cells is reported only from the first cell

@@ -65,8 +65,8 @@ class GridMeshSearch final : public MeshSearch {
   Vec3 origin_ = Vec3::Zero();
   double h_ = 1.0, inv_h_ = 1.0;
   int n_[3] = {1, 1, 1};
-  std::vector<Aabb> box_;                     // per triangle
-  std::vector<std::array<int, 3>> lo_cell_;   // per triangle, first cell it overlaps
+  std::vector<Aabb> box_;                      // per triangle
+  std::vector<std::array<int, 3>> lo_cell_;    // per triangle, first cell it overlaps
   std::vector<Index> cell_start_, cell_tris_;  // CSR, cell id = i + n0*(j + n1*k)
 };
 

@@ -7,6 +7,7 @@
 #include <hdf5.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -128,19 +129,33 @@ Hid string_type(std::size_t length) {
   return t;
 }
 
+// File access: HDF5 (1.10.7+) locks files, which fails on file systems without
+// locks (some NFS and Lustre mounts); locking is kept where it works and
+// skipped where the file system cannot do it.
+Hid file_access() {
+  Hid fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
+#if H5_VERSION_GE(1, 10, 7)
+  H5Pset_file_locking(fapl.get(), true, true);
+#endif
+  return fapl;
+}
+
 // ---------------------------------------------------------------- writing
 
+// Writes the file `tmp`; messages name the checkpoint `path` it will become.
 class Writer {
  public:
-  explicit Writer(const std::string& path) : path_(path) {
-    file_ = Hid(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
-    if (!file_.valid()) fail(path_, "cannot create the file: " + hdf5_reason());
+  Writer(const std::string& tmp, const std::string& path) : tmp_(tmp), path_(path) {
+    Hid fapl = file_access();
+    file_ = Hid(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()), H5Fclose);
+    if (!file_.valid())
+      fail(path_, "cannot create the temporary file " + tmp_ + ": " + hdf5_reason());
   }
 
   void group(const std::string& name) {
-    Hid g(H5Gcreate2(file_.get(), name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
-          H5Gclose);
-    if (!g.valid()) fail(path_, "cannot create group " + name + ": " + hdf5_reason());
+    Hid g(H5Gcreate2(file_.get(), name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
+    if (!g.valid())
+      fail(path_, "cannot create group " + name + " in " + tmp_ + ": " + hdf5_reason());
   }
 
   // n rows of `cols` values (cols == 0: a 1-D array of n values). Contiguous
@@ -190,7 +205,7 @@ class Writer {
 
   // Closing flushes HDF5's buffers to the file: only now is the data written.
   void close() {
-    if (file_.close() < 0) fail(path_, "cannot finish writing the file: " + hdf5_reason());
+    if (file_.close() < 0) fail(path_, "cannot finish writing " + tmp_ + ": " + hdf5_reason());
   }
 
  private:
@@ -198,18 +213,19 @@ class Writer {
     Hid d(H5Dcreate2(file_.get(), name.c_str(), type, space.get(), H5P_DEFAULT, H5P_DEFAULT,
                      H5P_DEFAULT),
           H5Dclose);
-    if (!d.valid()) fail(path_, "cannot create dataset " + name + ": " + hdf5_reason());
-    if (data != nullptr && H5Dwrite(d.get(), type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0)
-      fail(path_, "cannot write dataset " + name + ": " + hdf5_reason());
-    if (d.close() < 0) fail(path_, "cannot write dataset " + name + ": " + hdf5_reason());
+    if (!d.valid() ||
+        (data != nullptr && H5Dwrite(d.get(), type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0) ||
+        d.close() < 0)
+      fail(path_, "cannot write dataset " + name + " to " + tmp_ + ": " + hdf5_reason());
   }
   void attribute(const char* name, hid_t type, const Hid& space, const void* data) {
     Hid a(H5Acreate2(file_.get(), name, type, space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
     if (!a.valid() || H5Awrite(a.get(), type, data) < 0)
-      fail(path_, std::string("cannot write attribute ") + name + ": " + hdf5_reason());
+      fail(path_,
+           std::string("cannot write attribute ") + name + " to " + tmp_ + ": " + hdf5_reason());
   }
 
-  std::string path_;
+  std::string tmp_, path_;
   Hid file_;
 };
 
@@ -322,17 +338,13 @@ void write_all(Writer& out, const World& w, const RunState& rs, std::uint64_t sc
 
 // Forces the file's data to the disk before the rename makes it the
 // checkpoint, so that a power cut cannot leave a renamed but empty file.
-void sync_path(const std::string& path, bool directory) {
-  const int fd = ::open(path.c_str(), directory ? O_RDONLY | O_DIRECTORY : O_RDONLY);
-  if (fd < 0) {
-    if (directory) return;  // best effort: the rename itself has already happened
-    fail(path, std::string("cannot reopen the written file: ") + std::strerror(errno));
-  }
-  const int rc = ::fsync(fd);
-  const int err = errno;
+// Returns errno, or 0.
+int sync_path(const std::string& name, bool directory) {
+  const int fd = ::open(name.c_str(), directory ? O_RDONLY | O_DIRECTORY : O_RDONLY);
+  if (fd < 0) return errno;
+  const int err = ::fsync(fd) == 0 ? 0 : errno;
   ::close(fd);
-  if (rc != 0 && !directory)
-    fail(path, std::string("cannot flush the file to disk: ") + std::strerror(err));
+  return err;
 }
 
 // ---------------------------------------------------------------- reading
@@ -382,8 +394,8 @@ class Reader {
     }
     std::vector<T> v(std::size_t(dims[0]) * (cols == 0 ? 1 : cols));
     // H5Dread refuses a null buffer even for zero elements: skip empty arrays.
-    if (!v.empty() && H5Dread(d.get(), native_type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT,
-                              v.data()) < 0)
+    if (!v.empty() &&
+        H5Dread(d.get(), native_type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()) < 0)
       fail(path_, "cannot read dataset " + name + ": " + hdf5_reason());
     return v;
   }
@@ -479,25 +491,28 @@ void save_checkpoint(const std::string& path, const World& w, const RunState& rs
   QuietHdf5 quiet;
   const std::string tmp = path + ".tmp";
   bool created = false;  // remove only a .tmp this call made
+  auto discard_tmp = [&] {
+    std::error_code ec;
+    if (created) fs::remove(tmp, ec);
+  };
   try {
-    Writer out(tmp);
+    Writer out(tmp, path);
     created = true;
     write_all(out, w, rs, scenario_hash);
     out.close();
-    sync_path(tmp, false);
+    if (const int err = sync_path(tmp, false))
+      fail(path, "cannot flush " + tmp + " to disk: " + std::strerror(err));
     std::error_code ec;
     fs::rename(tmp, path, ec);
-    if (ec)
-      fail(path, "cannot replace the checkpoint with the new one (" + tmp + "): " + ec.message() +
-                     "; the previous checkpoint is unchanged");
+    if (ec) fail(path, "cannot rename " + tmp + " over it: " + ec.message());
+  } catch (const Error& e) {
+    discard_tmp();
+    throw Error(std::string(e.what()) + " (any previous checkpoint there is unchanged)");
   } catch (...) {
-    if (created) {
-      std::error_code ec;
-      fs::remove(tmp, ec);
-    }
+    discard_tmp();
     throw;
   }
-  // Makes the rename itself durable.
+  // Makes the rename itself durable; best effort, the new checkpoint is complete.
   const fs::path dir = fs::path(path).parent_path();
   sync_path(dir.empty() ? std::string(".") : dir.string(), true);
 }
@@ -509,10 +524,15 @@ void load_checkpoint(const std::string& path, World& w, RunState& rs,
   const fs::file_status st = fs::status(path, ec);
   if (!fs::exists(st)) fail(path, "the file does not exist");
   if (!fs::is_regular_file(st)) fail(path, "is not a regular file");
+#if H5_VERSION_GE(1, 12, 0)
+  const htri_t is_hdf5 = H5Fis_accessible(path.c_str(), H5P_DEFAULT);
+#else
   const htri_t is_hdf5 = H5Fis_hdf5(path.c_str());
+#endif
   if (is_hdf5 == 0) fail(path, "is not an HDF5 file, so not a checkpoint");
   if (is_hdf5 < 0) fail(path, "cannot be read: " + hdf5_reason());
-  Hid file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+  Hid fapl = file_access();
+  Hid file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, fapl.get()), H5Fclose);
   if (!file.valid())
     fail(path, "cannot be opened as HDF5 (truncated or damaged file): " + hdf5_reason());
   const Reader in(file.get(), path);
@@ -522,8 +542,8 @@ void load_checkpoint(const std::string& path, World& w, RunState& rs,
     fail(path, "is an HDF5 file but not a terron checkpoint (no program = \"terron\" attribute)");
   const auto version = in.root_attribute<std::int32_t>("format_version");
   if (version > kCheckpointFormatVersion)
-    fail(path, "has format version " + std::to_string(version) +
-                   ", newer than this program's (" + std::to_string(kCheckpointFormatVersion) +
+    fail(path, "has format version " + std::to_string(version) + ", newer than this program's (" +
+                   std::to_string(kCheckpointFormatVersion) +
                    "): it was written by a newer terron");
   if (version < 1) fail(path, "has an invalid format version " + std::to_string(version));
   const auto hash = in.root_attribute<std::uint64_t>("scenario_hash");
@@ -593,8 +613,8 @@ void load_checkpoint(const std::string& path, World& w, RunState& rs,
   const bool reorder_on_build = in.scalar<std::uint8_t>("/world/reorder_on_build") != 0;
   const std::vector<std::uint64_t> rng_state = in.array<std::uint64_t>("/world/rng_state");
   if (rng_state.size() != w.rng.state.size())
-    fail(path, "dataset /world/rng_state must hold " + std::to_string(w.rng.state.size()) +
-                   " values");
+    fail(path,
+         "dataset /world/rng_state must hold " + std::to_string(w.rng.state.size()) + " values");
   std::vector<Index> active = in.array<Index>("/world/active");
   for (Index k : active)
     if (k < 0 || std::size_t(k) >= npairs) fail(path, "dataset /world/active is out of range");
@@ -609,8 +629,8 @@ void load_checkpoint(const std::string& path, World& w, RunState& rs,
     const std::string g = wall_group(k);
     const std::string name = in.string(g + "/name");
     if (name != wall.name)
-      fail(path, "wall " + std::to_string(k) + " is named '" + name +
-                     "' in the checkpoint but '" + wall.name + "' in the scenario");
+      fail(path, "wall " + std::to_string(k) + " is named '" + name + "' in the checkpoint but '" +
+                     wall.name + "' in the scenario");
     const auto shape = in.scalar<std::int32_t>(g + "/shape");
     if (shape != std::int32_t(WallShape::plane) && shape != std::int32_t(WallShape::cylinder))
       fail(path, "wall '" + name + "' has an invalid shape");
@@ -648,8 +668,7 @@ void load_checkpoint(const std::string& path, World& w, RunState& rs,
   const std::vector<double> s_speed = in.array<double>("/servos/max_speed");
   const std::vector<Vec3> s_fixed = in.vec3s("/servos/fixed_velocity");
   const std::size_t ns = s_wall.size();
-  if (s_force.size() != ns || s_gain.size() != ns || s_speed.size() != ns ||
-      s_fixed.size() != ns)
+  if (s_force.size() != ns || s_gain.size() != ns || s_speed.size() != ns || s_fixed.size() != ns)
     fail(path, "servo arrays have different lengths");
   std::vector<Servo> servos(ns);
   for (std::size_t k = 0; k < ns; ++k) {

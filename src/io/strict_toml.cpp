@@ -1,5 +1,6 @@
 #include "io/strict_toml.hpp"
 
+#include <charconv>
 #include <sstream>
 
 #include "core/error.hpp"
@@ -8,9 +9,13 @@ namespace terron {
 
 static std::string node_text(const toml::node& n) {
   std::ostringstream os;
-  if (n.is_string())
+  if (n.is_string()) {
     os << '"' << *n.value<std::string>() << '"';
-  else
+  } else if (n.is_floating_point()) {
+    char buf[64];
+    auto r = std::to_chars(buf, buf + sizeof buf, *n.value<double>());
+    os << std::string(buf, r.ptr);
+  } else
     n.visit([&](auto&& v) { os << v; });
   return os.str();
 }

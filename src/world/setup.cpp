@@ -44,7 +44,7 @@ void generate_hcp(const GeneratorSpec& g, World& w, std::uint32_t first_id) {
       }
   if (made < g.count) {
     std::ostringstream os;
-    os << "[[generate]] at line " << g.line << ": the region holds only " << made
+    os << ":" << g.line << ": [[generate]]: the region holds only " << made
        << " lattice sites of radius_max = " << g.radius_max << " m, not count = " << g.count
        << "; make the region taller or the count smaller";
     throw Error(os.str());
@@ -56,7 +56,13 @@ void build_world(const Scenario& s, World& w) {
   w.model = s.model;
   w.gravity = s.gravity;
   w.rng.reseed(s.seed);
-  for (const auto& g : s.generators) generate_hcp(g, w, std::uint32_t(w.p.size()));
+  for (const auto& g : s.generators) {
+    try {
+      generate_hcp(g, w, std::uint32_t(w.p.size()));
+    } catch (const Error& e) {
+      throw Error(s.path + e.what());
+    }
+  }
   for (const auto& ws : s.walls) {
     Wall wall;
     wall.name = ws.name;

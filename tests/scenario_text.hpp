@@ -1,0 +1,70 @@
+// A small valid scenario as text, for tests that build worlds from files or
+// break one key at a time.
+#pragma once
+#include <string>
+
+namespace terron::testing {
+
+inline std::string small_scenario(int count = 400, const std::string& extra_material = "",
+                                  const std::string& simulation = "",
+                                  const std::string& contact = "") {
+  return R"(name = "small"
+seed = 7
+[simulation]
+gravity = [0.0, 0.0, -9.81]
+neighbour_skin = 4e-4
+)" + simulation + R"(
+[contact]
+cohesion = "bond"
+)" + contact + R"(
+[[materials]]
+name = "soil"
+density = 2650.0
+youngs_modulus = 53.9e6
+poisson_ratio = 0.28
+friction_angle_deg = 20.0
+cohesion = 50e3
+tensile_strength = 50e3
+damping_normal = 0.3
+damping_tangential = 0.3
+)" + extra_material + R"(
+[[generate]]
+material = "soil"
+count = )" + std::to_string(count) + R"(
+radius_min = 1.0e-3
+radius_max = 1.5e-3
+region = { type = "cylinder", centre = [0.0, 0.0, 0.0], radius = 0.02, height = 0.2 }
+
+[[walls]]
+name = "base"
+point = [0.0, 0.0, 0.0]
+normal = [0.0, 0.0, 1.0]
+material = "soil"
+
+[[walls]]
+name = "mould"
+shape = "cylinder"
+base_centre = [0.0, 0.0, 0.0]
+axis = [0.0, 0.0, 1.0]
+radius = 0.02
+length = 0.2
+material = "soil"
+
+[[stages]]
+name = "fall"
+duration = 0.004
+local_damping = 0.2
+
+[[stages]]
+name = "bond"
+duration = 0.002
+form_bonds = true
+
+[output]
+vtk_interval = 0.002
+history_interval = 0.0005
+checkpoint_interval = 0.002
+)";
+}
+
+}  // namespace terron::testing
