@@ -33,7 +33,7 @@ material = "soil"
 count = )" + std::to_string(count) + R"(
 radius_min = 1.0e-3
 radius_max = 1.5e-3
-region = { type = "cylinder", centre = [0.0, 0.0, 0.0], radius = 0.02, height = 0.2 }
+region = { type = "cylinder", centre = [0.0, 0.0, 0.0], radius = 0.02, height = 0.6 }
 
 [[walls]]
 name = "base"
@@ -47,7 +47,7 @@ shape = "cylinder"
 base_centre = [0.0, 0.0, 0.0]
 axis = [0.0, 0.0, 1.0]
 radius = 0.02
-length = 0.2
+length = 0.6
 material = "soil"
 
 [[stages]]

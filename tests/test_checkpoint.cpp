@@ -238,6 +238,9 @@ class Checkpoint : public ::testing::Test {
     fs::create_directories(dir_);
   }
   void TearDown() override {
+    // Every HDF5 file and object the checkpoint code opened was closed, on the
+    // refusal paths too.
+    EXPECT_EQ(H5Fget_obj_count(H5F_OBJ_ALL, H5F_OBJ_ALL), 0);
     std::error_code ec;
     fs::remove_all(dir_, ec);
   }
@@ -444,7 +447,8 @@ TEST_F(Checkpoint, RefusesDifferentWalls) {
   EXPECT_TRUE(contains(msg, path) && contains(msg, "'lid'") && contains(msg, "'tool'")) << msg;
 }
 
-// These two forge files with HDF5 directly: no valid checkpoint has them.
+// These two forge files with HDF5 directly (an independent writer): no file
+// that save_checkpoint writes has them.
 TEST_F(Checkpoint, RefusesANewerFormatVersion) {
   const std::string path = save_settled(file("newer.h5"));
   {

@@ -170,6 +170,7 @@ nlohmann::json summary_json(const Scenario& s, const World& w, const RunState& r
                         {"bond_distance_factor", s.model.bond_distance_factor},
                         {"bond_starts_unloaded", s.model.bond_starts_unloaded},
                         {"bond_reform", s.model.bond_reform}};
+  j["state_hash"] = rs_hash_hex(w.state_hash());
   j["particles"] = w.p.size();
   j["time_s"] = w.time;
   j["steps"] = w.step_count;

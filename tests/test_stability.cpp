@@ -1,0 +1,129 @@
+// Hard cases: each runs stably or is refused/stopped with a reason that names
+// the particle and the step; none produces NaN silently.
+#include <gtest/gtest.h>
+
+#include "core/error.hpp"
+#include "world_fixtures.hpp"
+
+using namespace terron;
+using namespace terron::testing;
+
+static World box_bed(double rmin, double rmax, int count, double beta = 0.3) {
+  World w = world_with(soil(30, beta), Vec3(0, 0, -9.81), 1.0, 0.4 * rmin);
+  Rng rng(5);
+  const double a = 2.05 * rmax;
+  const int side = 8;
+  for (int k = 0; int(w.p.size()) < count; ++k)
+    for (int j = 0; j < side && int(w.p.size()) < count; ++j)
+      for (int i = 0; i < side && int(w.p.size()) < count; ++i)
+        w.p.add(std::uint32_t(w.p.size()), Vec3(i + 0.5, j + 0.5, k + 0.5) * a,
+                rng.uniform(rmin, rmax), 2650, 0);
+  const double L = side * a;
+  w.walls.push_back(floor_plane());
+  for (int c = 0; c < 2; ++c) {
+    Wall lo = floor_plane(), hi = floor_plane();
+    lo.normal = Vec3::Unit(c);
+    hi.normal = -Vec3::Unit(c);
+    hi.origin = Vec3::Unit(c) * L;
+    w.walls.push_back(lo);
+    w.walls.push_back(hi);
+  }
+  w.prepare();
+  w.dt = 0.2 * w.critical_time_step();
+  return w;
+}
+
+static double max_relative_overlap(const World& w) {
+  double worst = 0;
+  for (std::size_t k = 0; k < w.nl.size(); ++k) {
+    const Index i = w.nl.pi[k], j = w.nl.pj[k];
+    const double d = (w.p.x[j] - w.p.x[i]).norm();
+    worst = std::max(worst, (w.p.r[i] + w.p.r[j] - d) / std::min(w.p.r[i], w.p.r[j]));
+  }
+  return worst;
+}
+
+static bool all_finite(const World& w) {
+  for (std::size_t i = 0; i < w.p.size(); ++i)
+    if (!w.p.x[i].allFinite() || !w.p.v[i].allFinite()) return false;
+  return true;
+}
+
+TEST(Stability, RadiusRatioFiveSettlesWithoutBlowingUp) {
+  World w = box_bed(0.4e-3, 2.0e-3, 300);
+  w.local_damping = 0.2;
+  const double e0 = w.energy().total();
+  w.run_steps(20000);
+  ASSERT_TRUE(all_finite(w));
+  EXPECT_LT(max_relative_overlap(w), 0.05);
+  EXPECT_LT(w.energy().total(), e0);  // damped: energy only goes down
+  for (const auto& x : w.p.x) EXPECT_GT(x.z(), 0.0);  // none fell through the floor
+}
+
+TEST(Stability, FastParticleOntoBedStaysAboveTheFloor) {
+  World w = box_bed(1.0e-3, 1.5e-3, 256);
+  w.local_damping = 0.3;
+  w.run_steps(15000);  // a settled-ish bed
+  // A projectile at 20 m/s: its overlap at impact is v sqrt(m_eff/k) ~ 0.1 r.
+  const double top = [&] {
+    double z = 0;
+    for (const auto& x : w.p.x) z = std::max(z, x.z());
+    return z;
+  }();
+  w.p.add(9999, Vec3(0.012, 0.012, top + 6e-3), 1.2e-3, 2650, 0);
+  w.p.v.back() = Vec3(0, 0, -20.0);
+  w.local_damping = 0.0;
+  w.rebuild_neighbours();
+  double worst = 0;
+  for (int s = 0; s < 6000; ++s) {
+    w.step();
+    worst = std::max(worst, max_relative_overlap(w));
+  }
+  ASSERT_TRUE(all_finite(w));
+  EXPECT_LT(worst, 0.5);
+  for (std::size_t i = 0; i < w.p.size(); ++i) EXPECT_GT(w.p.x[i].z(), 0.0) << w.p.id[i];
+}
+
+TEST(Stability, TimeStepAtNineTenthsOfCriticalRunsOrStopsWithDiagnostic) {
+  World w = box_bed(1.0e-3, 1.5e-3, 256);
+  w.dt = 0.9 * w.critical_time_step();
+  try {
+    w.run_steps(20000);
+    ASSERT_TRUE(all_finite(w));
+    EXPECT_LT(max_relative_overlap(w), 0.5);
+  } catch (const InstabilityError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("step"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("particle"), std::string::npos) << msg;
+  }
+}
+
+TEST(Stability, TimeStepAboveTheLimitStopsNamingParticleAndStep) {
+  // Bypass the scenario check on purpose: three times the critical step must
+  // be caught by the run itself, before any NaN reaches the output.
+  World w = box_bed(1.0e-3, 1.5e-3, 256, 0.0);
+  w.dt = 3.0 * w.critical_time_step();
+  std::string msg;
+  try {
+    w.run_steps(200000);
+  } catch (const InstabilityError& e) {
+    msg = e.what();
+  }
+  ASSERT_FALSE(msg.empty()) << "the blow-up was not detected";
+  EXPECT_NE(msg.find("unstable at step "), std::string::npos) << msg;
+  EXPECT_NE(msg.find("particle"), std::string::npos) << msg;
+  EXPECT_TRUE(all_finite(w)) << "NaN reached the state before the stop";
+}
+
+TEST(Stability, HundredTimesStifferRunsAtItsOwnTimeStep) {
+  World w = box_bed(1.0e-3, 1.5e-3, 256);
+  const double dt_soft = w.dt;
+  w.materials[0].youngs_modulus *= 100;
+  w.prepare();
+  w.dt = 0.2 * w.critical_time_step();
+  EXPECT_NEAR(w.dt, dt_soft / 10, 1e-9 * dt_soft);
+  w.local_damping = 0.2;
+  w.run_steps(20000);
+  ASSERT_TRUE(all_finite(w));
+  EXPECT_LT(max_relative_overlap(w), 0.01);
+}
