@@ -11,7 +11,6 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
-#include <sstream>
 #include <system_error>
 #include <type_traits>
 #include <utility>
@@ -121,7 +120,7 @@ hid_t native_type() {
   if constexpr (std::is_same_v<T, std::uint64_t>) return H5T_NATIVE_UINT64;
 }
 
-// A fixed-length string type holding s (at least one byte: HDF5 has no empty type).
+// A fixed-length string type of `length` bytes (at least one: HDF5 has no empty type).
 Hid string_type(std::size_t length) {
   Hid t(H5Tcopy(H5T_C_S1), H5Tclose);
   H5Tset_size(t.get(), length > 0 ? length : 1);

@@ -1,0 +1,97 @@
+// The terron command end to end: a run writes its results only when it
+// finished, never replaces earlier results unasked, and a run interrupted and
+// restarted from its checkpoint ends with the same bits as one uninterrupted.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "scenario_text.hpp"
+
+namespace fs = std::filesystem;
+
+static fs::path temp_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("terron_cli_" + name);
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+static int run_terron(const std::string& args) {
+  const std::string cmd = std::string(TERRON_BINARY) + " " + args + " > /dev/null 2>&1";
+  const int rc = std::system(cmd.c_str());
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+static nlohmann::json summary(const fs::path& dir) {
+  std::ifstream in(dir / "summary.json");
+  return nlohmann::json::parse(in);
+}
+
+TEST(Cli, RunWritesResultsAndRefusesToOverwrite) {
+  const fs::path d = temp_dir("run");
+  std::ofstream(d / "s.toml") << terron::testing::small_scenario(300);
+  const std::string out = (d / "out").string();
+  ASSERT_EQ(run_terron("run -q " + (d / "s.toml").string() + " -o " + out), 0);
+  for (const char* f : {"summary.json", "history.csv", "final.h5", "vtk/small.pvd"})
+    EXPECT_TRUE(fs::exists(fs::path(out) / f)) << f;
+  EXPECT_FALSE(fs::exists(out + ".incomplete"));
+  const auto j = summary(out);
+  EXPECT_EQ(j["status"], "finished");
+  EXPECT_EQ(j["particles"], 300);
+  EXPECT_NEAR(j["time_s"].get<double>(), 0.006, 1e-9 + j["time_step_s"].get<double>());
+  // The history has one row per 0.5 ms plus the last.
+  std::ifstream h(fs::path(out) / "history.csv");
+  int rows = -1;
+  for (std::string line; std::getline(h, line);) ++rows;
+  EXPECT_NEAR(rows, 13, 1);
+  // A second run into the same folder is refused and changes nothing.
+  const auto before = fs::last_write_time(fs::path(out) / "summary.json");
+  EXPECT_EQ(run_terron("run -q " + (d / "s.toml").string() + " -o " + out), 2);
+  EXPECT_EQ(fs::last_write_time(fs::path(out) / "summary.json"), before);
+  fs::remove_all(d);
+}
+
+TEST(Cli, RestartFromCheckpointReachesTheSameBits) {
+  const fs::path d = temp_dir("restart");
+  std::ofstream(d / "s.toml") << terron::testing::small_scenario(300);
+  const std::string s = (d / "s.toml").string();
+  ASSERT_EQ(run_terron("run -q " + s + " -o " + (d / "full").string()), 0);
+  // Interrupted inside the first stage; its checkpoint stays in .incomplete.
+  ASSERT_EQ(run_terron("run -q " + s + " -o " + (d / "part").string() + " --stop-after 0.003"), 4);
+  const fs::path ckpt = d / "part.incomplete" / "checkpoint.h5";
+  ASSERT_TRUE(fs::exists(ckpt));
+  EXPECT_FALSE(fs::exists(d / "part"));  // an interrupted run never looks finished
+  fs::copy_file(ckpt, d / "saved.h5");
+  ASSERT_EQ(run_terron("run -q " + s + " -o " + (d / "rest").string() + " --restart " +
+                   (d / "saved.h5").string()),
+            0);
+  EXPECT_EQ(summary(d / "full")["state_hash"], summary(d / "rest")["state_hash"]);
+  EXPECT_EQ(summary(d / "full")["steps"], summary(d / "rest")["steps"]);
+  // A checkpoint of another scenario is refused.
+  std::ofstream(d / "other.toml") << terron::testing::small_scenario(301);
+  EXPECT_EQ(run_terron("run -q " + (d / "other.toml").string() + " -o " + (d / "x").string() +
+                   " --restart " + (d / "saved.h5").string()),
+            2);
+  fs::remove_all(d);
+}
+
+TEST(Cli, CheckPrintsDerivedQuantitiesAndListModelsNamesUnits) {
+  const fs::path d = temp_dir("check");
+  std::ofstream(d / "s.toml") << terron::testing::small_scenario(300);
+  const std::string cmd = std::string(TERRON_BINARY) + " check " + (d / "s.toml").string() + " > " +
+                          (d / "check.txt").string();
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  std::ifstream in(d / "check.txt");
+  const std::string text((std::istreambuf_iterator<char>(in)), {});
+  for (const char* k : {"k_n (pair)", "critical time step", "time step", "particles", "300",
+                        "eta_n", "memory estimate"})
+    EXPECT_NE(text.find(k), std::string::npos) << k;
+  ASSERT_EQ(std::system((std::string(TERRON_BINARY) + " --list-models > " + (d / "m.txt").string()).c_str()), 0);
+  std::ifstream m(d / "m.txt");
+  const std::string models((std::istreambuf_iterator<char>(m)), {});
+  for (const char* k : {"hentz", "viscous", "history", "bond", "rolling_friction", "[Pa]"})
+    EXPECT_NE(models.find(k), std::string::npos) << k;
+  fs::remove_all(d);
+}
