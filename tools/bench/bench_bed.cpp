@@ -310,6 +310,20 @@ void write_liggghts(const std::string& dir, const World& w, const Box& b, double
   f << "variable ylo equal 0\nvariable yhi equal " << b.ly << '\n';
   f << "variable zlo equal 0\nvariable zhi equal " << b.h << '\n';
   if (!f) throw std::runtime_error("cannot write " + dir + "/liggghts_vars.in");
+
+  // Both stiffnesses, for the comparison table.
+  std::ofstream g(dir + "/bed_info.txt");
+  const double ks_ratio = w.pair_constants(0, 0).ks_ratio;
+  const double nw = double(std::max<std::size_t>(cs.wall, 1));
+  g << std::setprecision(8);
+  g << "particles=" << w.p.size() << "\ndt=" << dt << "\nskin=" << kSkin
+    << "\ncontacts_per_particle=" << double(cs.pair) / double(w.p.size())
+    << "\nwall_contacts=" << cs.wall << "\nkn_terron=" << kn_t << "\nks_terron=" << ks_ratio * kn_t
+    << "\nkn_liggghts=" << c_l * std::pow(vchar, 0.4) << "\nkt_liggghts=" << c_l * std::pow(vchar, 0.4)
+    << "\nkn_wall_terron=" << cs.wall_kn_sum / nw
+    << "\nkn_wall_liggghts=" << cs.wall_liggghts_c / nw * std::pow(vchar, 0.4)
+    << "\ncharacteristic_velocity=" << vchar << "\nrestitution=" << e << '\n';
+  if (!g) throw std::runtime_error("cannot write " + dir + "/bed_info.txt");
 }
 
 // --- settling ---------------------------------------------------------------
