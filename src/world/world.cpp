@@ -46,6 +46,7 @@ double World::critical_time_step() const {
   for (auto m : p.material) on_particle[m] = 1;
   for (const auto& w : walls)
     if (w.active) on_wall[w.material] = 1;
+  for (const auto& t : tools) on_wall[t.material] = 1;  // tools use the wall law
   double worst = 0.0, beta = 0.0;
   const double vol = 4.0 / 3.0 * M_PI * rmin * rmin * rmin;
   for (std::size_t a = 0; a < nm; ++a) {
@@ -101,6 +102,7 @@ void World::build_neighbours(const std::vector<Index>& prev_of_new_in) {
   if (prev_of_new.empty())
     for (std::size_t k = 0; k < std::min(old_n, p.size()); ++k) new_of_prev[k] = Index(k);
   build_wall_candidates(new_of_prev);
+  build_tool_candidates(new_of_prev);
   last_build_step_ = step_count;
 }
 
@@ -230,11 +232,13 @@ void World::check_stability() const {
 void World::step() {
   timer.start();
   move_walls_and_servos();
+  move_tools();
   timer.stop(Phase::motion);
   first_half_kick_drift();
   timer.stop(Phase::integrate);
   const double dp = nl.max_displacement(p.x);
-  if (dp > 0.5 * nl.skin || dp + wall_max_displacement() > nl.skin) {
+  const double surface_dp = std::max(wall_max_displacement(), tool_max_displacement());
+  if (dp > 0.5 * nl.skin || dp + surface_dp > nl.skin) {
     std::vector<Index> identity(p.size());
     for (std::size_t i = 0; i < p.size(); ++i) identity[i] = Index(i);
     build_neighbours(identity);
@@ -245,6 +249,7 @@ void World::step() {
   timer.stop(Phase::integrate);
   compute_pair_forces();
   compute_wall_forces();
+  compute_tool_forces();
   second_half_kick();
   timer.stop(Phase::integrate);
   ++step_count;
@@ -311,6 +316,10 @@ EnergyBreakdown World::energy() const {
       if (ks > 0) e.elastic_tangential += 0.5 * w.shear[q].squaredNorm() / ks;
     }
   }
+  for (const auto& t : tools) {
+    e.elastic_normal += t.energy_normal;
+    e.elastic_tangential += t.energy_tangential;
+  }
   return e;
 }
 
@@ -352,6 +361,13 @@ std::uint64_t World::state_hash() const {
     h.bytes(w.origin.data(), sizeof(double) * 3);
     h.bytes(w.velocity.data(), sizeof(double) * 3);
     h.vec(w.shear);
+  }
+  for (const auto& t : tools) {
+    h.bytes(t.orientation.coeffs().data(), sizeof(double) * 4);
+    h.bytes(t.reference.data(), sizeof(double) * 3);
+    h.vec(t.cand);
+    h.vec(t.hist_key);
+    h.vec(t.hist_shear);
   }
   h.bytes(&step_count, sizeof step_count);
   h.bytes(&time, sizeof time);

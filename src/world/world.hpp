@@ -14,6 +14,7 @@
 #include "core/rng.hpp"
 #include "geometry/walls.hpp"
 #include "particles/particle_store.hpp"
+#include "world/tool.hpp"
 
 namespace terron {
 
@@ -94,6 +95,11 @@ class World {
   // Diagnostics: step and particle of the last instability, for the error message.
   std::int64_t steps_since_build() const { return step_count - last_build_step_; }
 
+  // ---- Tool meshes (world/tool.hpp; phases in world/tool_forces.cpp) ----
+  std::vector<Tool> tools;
+  double tool_search_seconds = 0.0;  // wall time spent in tool candidate searches
+  double tool_force_seconds = 0.0;   // wall time spent in tool contact forces
+
   // Per-step buffers of active pairs (kept public for checkpoints and tests).
   std::vector<Index> active_;  // indices into nl of pairs that interact this step
   std::int64_t last_build_step_ = 0;
@@ -110,6 +116,12 @@ class World {
   void compute_wall_forces();
   void second_half_kick();
   void check_stability() const;
+  // ---- Tool hooks (tool_forces.cpp) ----
+  std::vector<std::vector<ToolContactOut>> tool_scratch_;
+  double tool_max_displacement() const;
+  void build_tool_candidates(const std::vector<Index>& new_of_prev);
+  void move_tools();
+  void compute_tool_forces();
 };
 
 }  // namespace terron
