@@ -229,6 +229,48 @@ class Writer {
 };
 
 std::string wall_group(std::size_t k) { return "/walls/" + std::to_string(k); }
+std::string tool_group(std::size_t k) { return "/tools/" + std::to_string(k); }
+
+// Tools (format version 2): pose, motion, candidates and history. The mesh itself comes
+// from the scenario, like a wall's shape.
+void write_tools(Writer& out, const World& w) {
+  out.group("/tools");
+  out.scalar("/tools/count", std::uint64_t(w.tools.size()));
+  for (std::size_t k = 0; k < w.tools.size(); ++k) {
+    const Tool& t = w.tools[k];
+    const std::string g = tool_group(k);
+    out.group(g);
+    out.string(g + "/name", t.name);
+    out.array(g + "/orientation", t.orientation.coeffs().data(), 4);  // x y z w
+    out.vec3(g + "/reference", t.reference);
+    out.array(g + "/orientation_at_build", t.orientation_at_build.coeffs().data(), 4);
+    out.vec3(g + "/reference_at_build", t.reference_at_build);
+    out.vec3(g + "/velocity", t.velocity);
+    out.vec3(g + "/angular_velocity", t.angular_velocity);
+    out.vec3(g + "/force", t.force);
+    out.vec3(g + "/torque", t.torque);
+    out.scalar(g + "/contacts", std::uint64_t(t.contacts));
+    const double energy[2] = {t.energy_normal, t.energy_tangential};
+    out.array(g + "/energy", energy, 2);
+    const ToolMotion& m = t.motion;
+    out.vec3(g + "/motion_velocity", m.velocity);
+    out.vec3(g + "/motion_angular_velocity", m.angular_velocity);
+    out.scalar(g + "/motion_ramp_time", m.ramp_time);
+    out.scalar(g + "/motion_start_time", m.start_time);
+    out.vec3(g + "/motion_start_position", m.start_position);
+    std::vector<double> wp;
+    for (const Waypoint& p : m.waypoints)
+      wp.insert(wp.end(), {p.t, p.position.x(), p.position.y(), p.position.z()});
+    out.array(g + "/motion_waypoints", wp.data(), m.waypoints.size(), 4);
+    out.array(g + "/cand", t.cand);
+    out.array(g + "/tri_start", t.tri_start);
+    out.array(g + "/cand_tris", t.cand_tris);
+    out.array(g + "/hist_start", t.hist_start);
+    out.array(g + "/hist_key", t.hist_key);
+    out.vec3s(g + "/hist_shear", t.hist_shear);
+    out.array(g + "/hist_flags", t.hist_flags);
+  }
+}
 
 void write_all(Writer& out, const World& w, const RunState& rs, std::uint64_t scenario_hash) {
   out.root_attribute("program", std::string(kProgram));
@@ -323,6 +365,8 @@ void write_all(Writer& out, const World& w, const RunState& rs, std::uint64_t sc
     out.vec3s(g + "/shear", wall.shear);
     out.array(g + "/flags", wall.flags);
   }
+
+  write_tools(out, w);
 
   out.group("/run_state");
   out.scalar("/run_state/stage", rs.stage);
@@ -482,6 +526,79 @@ class Reader {
   hid_t file_;
   std::string path_;
 };
+
+// An offsets array of a CSR: n + 1 non-decreasing entries from 0 to `total`.
+bool valid_offsets(const std::vector<Index>& start, std::size_t n, std::size_t total) {
+  if (start.size() != n + 1 || start[0] != 0 || std::size_t(start[n]) != total) return false;
+  for (std::size_t k = 0; k < n; ++k)
+    if (start[k + 1] < start[k]) return false;
+  return true;
+}
+
+std::vector<Tool> read_tools(const Reader& in, const std::string& path, std::int32_t version,
+                             const World& w, std::size_t n) {
+  std::vector<Tool> tools = w.tools;
+  const std::uint64_t count = version >= 2 ? in.scalar<std::uint64_t>("/tools/count") : 0;
+  if (count != tools.size())
+    fail(path, "has " + std::to_string(count) + " tools but the scenario defines " +
+                   std::to_string(tools.size()));
+  auto quaternion = [&](const std::string& name) {
+    const std::vector<double> c = in.array<double>(name);
+    if (c.size() != 4) fail(path, "dataset " + name + " must hold 4 values");
+    return Eigen::Quaterniond(c[3], c[0], c[1], c[2]);
+  };
+  for (std::size_t k = 0; k < tools.size(); ++k) {
+    Tool& t = tools[k];
+    const std::string g = tool_group(k);
+    const std::string name = in.string(g + "/name");
+    if (name != t.name)
+      fail(path, "tool " + std::to_string(k) + " is named '" + name + "' in the checkpoint but '" +
+                     t.name + "' in the scenario");
+    t.orientation = quaternion(g + "/orientation");
+    t.reference = in.vec3(g + "/reference");
+    t.orientation_at_build = quaternion(g + "/orientation_at_build");
+    t.reference_at_build = in.vec3(g + "/reference_at_build");
+    t.velocity = in.vec3(g + "/velocity");
+    t.angular_velocity = in.vec3(g + "/angular_velocity");
+    t.force = in.vec3(g + "/force");
+    t.torque = in.vec3(g + "/torque");
+    t.contacts = std::size_t(in.scalar<std::uint64_t>(g + "/contacts"));
+    const std::vector<double> energy = in.array<double>(g + "/energy");
+    if (energy.size() != 2) fail(path, "dataset " + g + "/energy must hold 2 values");
+    t.energy_normal = energy[0];
+    t.energy_tangential = energy[1];
+    ToolMotion& m = t.motion;
+    m.velocity = in.vec3(g + "/motion_velocity");
+    m.angular_velocity = in.vec3(g + "/motion_angular_velocity");
+    m.ramp_time = in.scalar<double>(g + "/motion_ramp_time");
+    m.start_time = in.scalar<double>(g + "/motion_start_time");
+    m.start_position = in.vec3(g + "/motion_start_position");
+    const std::vector<double> wp = in.array<double>(g + "/motion_waypoints", 4);
+    m.waypoints.clear();
+    for (std::size_t r = 0; r + 3 < wp.size(); r += 4)
+      m.waypoints.push_back({wp[r], Vec3(wp[r + 1], wp[r + 2], wp[r + 3])});
+    t.cand = in.array<Index>(g + "/cand");
+    t.tri_start = in.array<Index>(g + "/tri_start");
+    t.cand_tris = in.array<Index>(g + "/cand_tris");
+    t.hist_start = in.array<Index>(g + "/hist_start");
+    t.hist_key = in.array<std::uint64_t>(g + "/hist_key");
+    t.hist_shear = in.vec3s(g + "/hist_shear");
+    t.hist_flags = in.array<std::uint8_t>(g + "/hist_flags");
+    const std::size_t nc = t.cand.size(), nh = t.hist_key.size();
+    const auto ntri = Index(t.shape->mesh().num_triangles());
+    bool ok = valid_offsets(t.tri_start, nc, t.cand_tris.size()) &&
+              valid_offsets(t.hist_start, nc, nh) && t.hist_shear.size() == nh &&
+              t.hist_flags.size() == nh;
+    for (Index i : t.cand) ok = ok && i >= 0 && std::size_t(i) < n;
+    for (Index tri : t.cand_tris) ok = ok && tri >= 0 && tri < ntri;
+    if (!ok)
+      fail(path, "tool '" + name +
+                     "' has inconsistent candidate or history arrays (or refers to "
+                     "particles or triangles that do not exist)");
+    t.update_pose();
+  }
+  return tools;
+}
 
 }  // namespace
 
@@ -661,6 +778,8 @@ void load_checkpoint(const std::string& path, World& w, RunState& rs,
         fail(path, "wall '" + name + "' lists a missing particle as a contact candidate");
   }
 
+  std::vector<Tool> tools = read_tools(in, path, version, w, n);
+
   const std::vector<Index> s_wall = in.array<Index>("/servos/wall");
   const std::vector<double> s_force = in.array<double>("/servos/target_force");
   const std::vector<double> s_gain = in.array<double>("/servos/gain");
@@ -694,6 +813,7 @@ void load_checkpoint(const std::string& path, World& w, RunState& rs,
   w.p = std::move(p);
   w.nl = std::move(nl);
   w.walls.swap(walls);
+  w.tools.swap(tools);
   w.servos.swap(servos);
   w.dt = dt;
   w.time = time;

@@ -8,7 +8,8 @@
 // records the scenario's hash so that a checkpoint is never applied to a
 // different scenario.
 //
-// File layout (format version 1), for h5dump and other tools:
+// File layout (format version 2; version 1 had no /tools and is still read for scenarios
+// without tools), for h5dump and other tools:
 //   /                  attributes program = "terron", format_version, scenario_hash
 //   /particles/        id x v w f t r m inv_m inv_I material mobility   (n or n x 3)
 //   /neighbours/       pi pj shear flags delta0 x_ref skin builds bonds_lost_to_stretch
@@ -18,6 +19,12 @@
 //   /walls/count, /walls/<k>/  name shape origin normal u_axis half_u half_v radius length
 //                      material active velocity force contact_stiffness
 //                      displacement_since_build cand shear flags
+//   /tools/count, /tools/<k>/  name orientation (quaternion x y z w) reference
+//                      orientation_at_build reference_at_build velocity angular_velocity
+//                      force torque contacts energy motion_velocity motion_angular_velocity
+//                      motion_ramp_time motion_start_time motion_start_position
+//                      motion_waypoints (n x 4: t x y z) cand tri_start cand_tris
+//                      hist_start hist_key hist_shear hist_flags
 //   /run_state/        one scalar per RunState field
 #pragma once
 #include <cstdint>
@@ -29,7 +36,7 @@
 namespace terron {
 
 // Version of the layout above; files with a newer version are refused.
-constexpr std::int32_t kCheckpointFormatVersion = 1;
+constexpr std::int32_t kCheckpointFormatVersion = 2;
 
 // Writes atomically: to path + ".tmp", then rename over path, so an interrupted
 // write never replaces the last good checkpoint. Throws terron::Error (naming
@@ -42,7 +49,7 @@ void save_checkpoint(const std::string& path, const World& w, const RunState& rs
 // pair tables exist): the file restores every dynamic quantity. Refuses with
 // terron::Error (message names the file and the reason): not an HDF5 file /
 // truncated / unreadable; a missing dataset (named); a checkpoint from another
-// scenario (scenario_hash differs); wall count or names that differ; a format
+// scenario (scenario_hash differs); wall or tool count or names that differ; a format
 // version newer than this program's. On any refusal w and rs are left unchanged.
 void load_checkpoint(const std::string& path, World& w, RunState& rs,
                      std::uint64_t expected_scenario_hash);

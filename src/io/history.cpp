@@ -16,6 +16,11 @@ HistoryWriter::HistoryWriter(const std::string& path, const World& w) : path_(pa
   for (const auto& wall : w.walls)
     for (const char* q : {"x_m", "y_m", "z_m", "fx_N", "fy_N", "fz_N"})
       std::fprintf(f_, ",%s_%s", wall.name.c_str(), q);
+  // Tools: the reference point, the force of the particles on the tool and its torque about
+  // the reference point.
+  for (const auto& tool : w.tools)
+    for (const char* q : {"x_m", "y_m", "z_m", "fx_N", "fy_N", "fz_N", "tx_Nm", "ty_Nm", "tz_Nm"})
+      std::fprintf(f_, ",%s_%s", tool.name.c_str(), q);
   std::fprintf(f_, "\n");
 }
 
@@ -35,6 +40,10 @@ void HistoryWriter::write(const World& w, int stage) {
   for (const auto& wall : w.walls)
     std::fprintf(f_, ",%.17g,%.17g,%.17g,%.17g,%.17g,%.17g", wall.origin.x(), wall.origin.y(),
                  wall.origin.z(), wall.force.x(), wall.force.y(), wall.force.z());
+  for (const auto& t : w.tools)
+    std::fprintf(f_, ",%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g", t.reference.x(),
+                 t.reference.y(), t.reference.z(), t.force.x(), t.force.y(), t.force.z(),
+                 t.torque.x(), t.torque.y(), t.torque.z());
   std::fprintf(f_, "\n");
   if (std::ferror(f_)) throw Error(path_ + ": write failed (disk full?)");
 }

@@ -2,6 +2,7 @@
 // reading (scenario_reader.cpp) and building the World (world/setup.cpp) are
 // separate so each can be tested alone. SI units; keys name any other unit.
 #pragma once
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <map>
@@ -43,6 +44,29 @@ struct WallSpec {
   int line = 0;
 };
 
+// A prescribed tool motion ([[tools]] or a stage's tool_motion).
+struct ToolMotionSpec {
+  Vec3 velocity = Vec3::Zero();                  // m/s, of the reference point
+  Vec3 angular_velocity = Vec3::Zero();          // rad/s (the file gives deg/s)
+  double ramp_time = 0;                          // s
+  std::vector<std::array<double, 4>> waypoints;  // [t (s after the motion starts), x, y, z]
+  int line = 0;
+};
+
+struct ToolSpec {
+  std::string name;
+  std::string file;                  // as written in the scenario
+  std::string path;                  // resolved against the scenario file's folder
+  double scale = 1.0;                // file units to m (0.001 for a file in mm)
+  Vec3 rotation_deg = Vec3::Zero();  // about x, then y, then z (degrees)
+  Vec3 position = Vec3::Zero();      // m, where the file's origin goes
+  std::uint16_t material = 0;
+  Vec3 reference_point = Vec3::Zero();  // m, world, at t = 0 (default: position)
+  std::string search = "grid";          // "grid" or "fcl"
+  ToolMotionSpec motion;
+  int line = 0;
+};
+
 struct ServoSpec {
   std::string wall;
   double pressure = NAN;  // Pa, on the wall's area (give pressure or force)
@@ -59,6 +83,7 @@ struct StageSpec {
   double min_duration = 0;             // s, before the criterion is checked
   double local_damping = 0;
   std::map<std::string, Vec3> wall_velocity;  // wall name -> velocity [m/s]
+  std::map<std::string, ToolMotionSpec> tool_motion;  // tool name -> motion from the stage start
   std::vector<ServoSpec> servos;
   std::vector<std::string> remove_walls;
   bool form_bonds = false;             // at the start of the stage
@@ -86,6 +111,7 @@ struct Scenario {
   ContactModel model;
   std::vector<GeneratorSpec> generators;
   std::vector<WallSpec> walls;
+  std::vector<ToolSpec> tools;
   std::vector<StageSpec> stages;
   OutputSpec output;
   double total_duration() const {

@@ -1,5 +1,6 @@
 // Reads a scenario file with toml++ and refuses, with file, line, key and the
 // allowed range, anything unknown or physically invalid.
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -141,7 +142,114 @@ WallSpec read_wall(StrictTable& t, const Scenario& s) {
   return w;
 }
 
-StageSpec read_stage(StrictTable& t, const Scenario& s) {
+// [[tools]] and stage tool motions. `waypoints` is an array of [t, x, y, z] arrays, which
+// StrictTable (flat values only) does not read: it is taken from the raw node here and the
+// other keys go through a StrictTable over a copy of the table without it, so that unknown
+// keys are still refused.
+struct ToolTable {
+  toml::table rest;  // the table without waypoints
+  const toml::node* waypoints = nullptr;
+  ToolTable(const toml::table& raw) : rest(raw), waypoints(raw.get("waypoints")) {
+    rest.erase("waypoints");
+  }
+};
+
+std::vector<std::array<double, 4>> read_waypoints(const toml::node& n, const StrictTable& t) {
+  const std::string where =
+      t.file() + ":" + std::to_string(n.source().begin.line) + ": [" + t.section() + "] waypoints";
+  const toml::array* a = n.as_array();
+  std::vector<std::array<double, 4>> out;
+  if (!a || a->empty())
+    throw Error(where +
+                ": expected a non-empty array of [t, x, y, z], like [[0.5, 0.1, 0.0, 0.0]]");
+  for (const toml::node& e : *a) {
+    const toml::array* row = e.as_array();
+    std::array<double, 4> w{};
+    bool ok = row && row->size() == 4;
+    for (std::size_t c = 0; ok && c < 4; ++c) {
+      const auto v = (*row)[c].value<double>();
+      ok = v && ((*row)[c].is_floating_point() || (*row)[c].is_integer()) && std::isfinite(*v);
+      if (ok) w[c] = *v;
+    }
+    if (!ok) throw Error(where + ": each waypoint is [t, x, y, z]: 4 finite numbers (s, m, m, m)");
+    if (!(w[0] >= 0.0) || (!out.empty() && !(w[0] > out.back()[0])))
+      throw Error(where +
+                  ": waypoint times (s after the motion starts) must be >= 0 and "
+                  "strictly increasing; got " +
+                  fmt(w[0]) + " s" +
+                  (out.empty() ? std::string() : " after " + fmt(out.back()[0]) + " s"));
+    out.push_back(w);
+  }
+  return out;
+}
+
+ToolMotionSpec read_motion(StrictTable& t, const toml::node* waypoints) {
+  ToolMotionSpec m;
+  m.line = t.line();
+  m.velocity = t.vec3("velocity", Vec3::Zero());
+  m.angular_velocity = t.vec3("angular_velocity_deg_s", Vec3::Zero()) * (M_PI / 180.0);
+  m.ramp_time = t.number("ramp_time", 0.0);
+  if (!(m.ramp_time >= 0)) t.fail("ramp_time", "must be >= 0 s");
+  if (waypoints) {
+    if (t.has("velocity"))
+      t.fail("velocity", "give either velocity or waypoints (a path), not both");
+    m.waypoints = read_waypoints(*waypoints, t);
+  }
+  return m;
+}
+
+ToolSpec read_tool(const toml::table& raw, const Scenario& s) {
+  const ToolTable tt(raw);
+  StrictTable t(tt.rest, s.path, "tools");
+  ToolSpec ts;
+  ts.line = t.line();
+  ts.name = t.string("name");
+  ts.file = t.string("file");
+  const std::filesystem::path f(ts.file);
+  ts.path = f.is_absolute()
+                ? ts.file
+                : (std::filesystem::path(s.path).parent_path() / f).lexically_normal().string();
+  ts.scale = t.number("scale", 1.0);
+  if (!(ts.scale > 0 && std::isfinite(ts.scale)))
+    t.fail("scale", "must be > 0 (file units to m: 0.001 for a file in mm)");
+  ts.rotation_deg = t.vec3("rotation_deg", Vec3::Zero());
+  ts.position = t.vec3("position", Vec3::Zero());
+  ts.material = material_ref(t, s, "material");
+  ts.reference_point = t.vec3("reference_point", ts.position);
+  ts.search = t.string("search", "grid");
+  if (ts.search != "grid" && ts.search != "fcl")
+    t.fail("search", "allowed: \"grid\" (default) or \"fcl\"");
+  ts.motion = read_motion(t, tt.waypoints);
+  if (!ts.motion.waypoints.empty() && ts.motion.waypoints[0][0] == 0.0) {
+    const auto& w = ts.motion.waypoints[0];
+    if ((Vec3(w[1], w[2], w[3]) - ts.reference_point).norm() > 1e-12)
+      t.fail("reference_point",
+             "the waypoint at t = 0 must be the reference point (the tool "
+             "starts there; a jump would launch the particles it touches)");
+  }
+  t.finish();
+  return ts;
+}
+
+// tool_motion = { <tool> = { velocity = [..], angular_velocity_deg_s = [..], ramp_time = ..,
+// waypoints = [[t, x, y, z], ..] }, .. }
+void read_stage_tool_motion(StrictTable& t, const toml::table* raw_stage, const Scenario& s,
+                            StageSpec& st) {
+  if (!t.has("tool_motion")) return;
+  StrictTable tm = t.table("tool_motion");
+  const toml::table* raw = raw_stage ? raw_stage->get_as<toml::table>("tool_motion") : nullptr;
+  for (const auto& tool : s.tools) {
+    if (!tm.has(tool.name)) continue;
+    tm.table(tool.name);  // marks the key as known and checks it is a table
+    const ToolTable tt(*raw->get_as<toml::table>(tool.name));
+    StrictTable mt(tt.rest, s.path, "stages.tool_motion." + tool.name);
+    st.tool_motion[tool.name] = read_motion(mt, tt.waypoints);
+    mt.finish();
+  }
+  tm.finish();  // a motion for a tool that does not exist is an unknown key
+}
+
+StageSpec read_stage(StrictTable& t, const Scenario& s, const toml::table* raw_stage) {
   StageSpec st;
   st.line = t.line();
   st.name = t.string("name");
@@ -188,6 +296,7 @@ StageSpec read_stage(StrictTable& t, const Scenario& s) {
   if (st.form_bonds && s.model.cohesion != CohesionModel::bond)
     t.fail("form_bonds", "needs [contact] cohesion = \"bond\"");
   st.trim_above = t.number("trim_above", NAN);
+  read_stage_tool_motion(t, raw_stage, s, st);
   t.finish();
   return st;
 }
@@ -258,7 +367,21 @@ Scenario parse_scenario(const std::string& text, const std::string& path) {
       if (o.name == ws.name) w.fail("name", "another wall has this name");
     s.walls.push_back(ws);
   }
-  for (StrictTable& st : top.array_of_tables("stages")) s.stages.push_back(read_stage(st, s));
+  const std::vector<StrictTable> tool_tables = top.array_of_tables("tools");
+  for (std::size_t k = 0; k < tool_tables.size(); ++k) {
+    ToolSpec ts = read_tool(*root["tools"].as_array()->get(k)->as_table(), s);
+    for (const auto& o : s.tools)
+      if (o.name == ts.name) tool_tables[k].fail("name", "another tool has this name");
+    for (const auto& w : s.walls)
+      if (w.name == ts.name)
+        tool_tables[k].fail("name", "a wall has this name (outputs are named after both)");
+    s.tools.push_back(ts);
+  }
+  {
+    std::vector<StrictTable> stages = top.array_of_tables("stages");
+    for (std::size_t k = 0; k < stages.size(); ++k)
+      s.stages.push_back(read_stage(stages[k], s, root["stages"].as_array()->get(k)->as_table()));
+  }
   if (s.stages.empty()) top.fail("stages", "at least one [[stages]] entry is needed");
   if (top.has("output")) {
     StrictTable o = top.table("output");

@@ -50,6 +50,23 @@ void apply_stage_start(const Scenario& s, std::size_t stage, World& w) {
     auto it = st.wall_velocity.find(w.walls[k].name);
     w.walls[k].velocity = it != st.wall_velocity.end() ? it->second : s.walls[k].velocity;
   }
+  // A stage that names a tool starts a new motion for it from where it is now; a tool the
+  // stage does not name keeps its motion (unlike walls, whose velocity falls back to the
+  // [[walls]] value: a tool's path would otherwise restart from the run's beginning).
+  for (Tool& tool : w.tools) {
+    auto it = st.tool_motion.find(tool.name);
+    if (it == st.tool_motion.end()) continue;
+    const std::string where =
+        s.path + ":" + std::to_string(it->second.line) + ": stage '" + st.name + "'";
+    ToolMotion m = tool_motion_from(it->second);
+    if (!m.waypoints.empty() && m.waypoints[0].t == 0.0 &&
+        (m.waypoints[0].position - tool.reference).norm() > 1e-12)
+      throw Error(where + ": the waypoint at t = 0 of tool '" + tool.name +
+                  "' is not where its reference point is at the stage start; leave it out "
+                  "(the path starts there) or make it that point");
+    tool.set_motion(std::move(m), w.time);
+    check_tool_speed(tool, tool.motion, w, where);
+  }
   w.servos.clear();
   for (const ServoSpec& sp : st.servos) {
     Servo sv;
@@ -127,6 +144,15 @@ std::vector<SurfaceFrame> wall_surfaces(const World& w) {
     f.force = wall.force;
     out.push_back(std::move(f));
   }
+  // Tools: the triangles at the current pose, with the force of the particles on them.
+  for (const Tool& tool : w.tools) {
+    const TriangleMesh& mesh = tool.shape->mesh();
+    std::vector<Vec3> x(mesh.vertices.size());
+    for (std::size_t k = 0; k < x.size(); ++k) x[k] = tool.pose.to_world(mesh.vertices[k]);
+    SurfaceFrame f = triangle_mesh_surface(tool.name, x, mesh.triangles);
+    f.force = tool.force;
+    out.push_back(std::move(f));
+  }
   return out;
 }
 
@@ -201,6 +227,16 @@ nlohmann::json summary_json(const Scenario& s, const World& w, const RunState& r
                      {"position_m", {wall.origin.x(), wall.origin.y(), wall.origin.z()}},
                      {"force_N", {wall.force.x(), wall.force.y(), wall.force.z()}}});
   j["walls"] = walls;
+  nlohmann::json tools = nlohmann::json::array();
+  for (const Tool& t : w.tools)
+    tools.push_back({{"name", t.name},
+                     {"reference_point_m", {t.reference.x(), t.reference.y(), t.reference.z()}},
+                     {"force_N", {t.force.x(), t.force.y(), t.force.z()}},
+                     {"torque_Nm", {t.torque.x(), t.torque.y(), t.torque.z()}},
+                     {"contacts", t.contacts}});
+  j["tools"] = tools;
+  j["tool_search_seconds"] = w.tool_search_seconds;
+  j["tool_force_seconds"] = w.tool_force_seconds;
   return j;
 }
 

@@ -2,10 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iostream>
 #include <sstream>
 
 #include "contact/registry.hpp"
 #include "core/error.hpp"
+#include "geometry/mesh_load.hpp"
 
 namespace terron {
 
@@ -51,6 +53,64 @@ void generate_hcp(const GeneratorSpec& g, World& w, std::uint32_t first_id) {
   }
 }
 
+ToolMotion tool_motion_from(const ToolMotionSpec& m) {
+  ToolMotion t;
+  t.velocity = m.velocity;
+  t.angular_velocity = m.angular_velocity;
+  t.ramp_time = m.ramp_time;
+  for (const auto& w : m.waypoints) t.waypoints.push_back({w[0], Vec3(w[1], w[2], w[3])});
+  return t;
+}
+
+void check_tool_speed(const Tool& t, const ToolMotion& m, const World& w,
+                      const std::string& where) {
+  if (w.p.size() == 0) return;
+  // A mesh point that moves more than a tenth of the smallest radius per step pushes into a
+  // sphere faster than the contact can resolve (and may skip the candidate search's margin).
+  const double rmin = w.p.min_radius(), limit = 0.1 * rmin / w.dt;
+  const double speed = t.fastest_point_speed(m);
+  if (speed <= limit) return;
+  std::ostringstream os;
+  os << where << ": tool '" << t.name << "' moves its fastest point at " << speed
+     << " m/s (reference point up to " << m.max_linear_speed() << " m/s, rotation "
+     << m.angular_velocity.norm() << " rad/s), more than 0.1 r_min per time step = 0.1 x " << rmin
+     << " m / " << w.dt << " s = " << limit
+     << " m/s; lower the tool's speed or the time step ([simulation] time_step or "
+        "safety_factor)";
+  throw Error(os.str());
+}
+
+void build_tools(const Scenario& s, World& w) {
+  const double rmin = w.p.size() ? w.p.min_radius() : 0.0;
+  const double query = (w.p.size() ? w.p.max_radius() : 0.0) + w.nl.skin;
+  for (const ToolSpec& ts : s.tools) {
+    const std::string where =
+        s.path + ":" + std::to_string(ts.line) + ": [[tools]] '" + ts.name + "'";
+    TriangleMesh mesh;
+    MeshReport report;
+    try {
+      mesh =
+          load_mesh(ts.path, MeshTransform::from_euler_deg(ts.scale, ts.rotation_deg, ts.position));
+      report = check_and_repair(mesh);
+    } catch (const Error& e) {
+      throw Error(where + ": " + e.what());
+    }
+    const double diag = (report.bbox_max - report.bbox_min).norm();
+    if (rmin > 0 && (diag < 2 * rmin || diag > 1e4 * rmin))
+      std::cerr << "terron: warning: mesh file '" << ts.path << "' (tool '" << ts.name
+                << "'): its bounding box diagonal, " << diag << " m, is "
+                << (diag < 2 * rmin ? "less than 2" : "more than 10,000")
+                << " particle radii (r_min = " << rmin
+                << " m): a unit mistake? scale = " << ts.scale
+                << " (0.001 converts a file in mm to m)\n";
+    const MeshSearchKind kind = ts.search == "fcl" ? MeshSearchKind::kFcl : MeshSearchKind::kGrid;
+    Tool t = make_tool(ts.name, make_tool_shape(std::move(mesh), kind, query, ts.path, report),
+                       ts.material, ts.reference_point);
+    t.set_motion(tool_motion_from(ts.motion), 0.0);
+    w.tools.push_back(std::move(t));
+  }
+}
+
 void build_world(const Scenario& s, World& w) {
   w.materials = s.materials;
   w.model = s.model;
@@ -88,6 +148,7 @@ void build_world(const Scenario& s, World& w) {
                 std::to_string(s.model.bond_distance_factor) + " bonds across gaps up to " +
                 std::to_string(bond_gap) + " m, more than [simulation] neighbour_skin = " +
                 std::to_string(w.nl.skin) + " m; raise the skin or lower the factor");
+  build_tools(s, w);
   w.prepare();
   const double crit = w.critical_time_step();
   if (!std::isnan(s.dt)) {
@@ -102,6 +163,20 @@ void build_world(const Scenario& s, World& w) {
     w.dt = s.dt;
   } else {
     w.dt = std::isfinite(crit) ? s.safety_factor * crit : 1e-6;
+  }
+  // Every motion the run will use, at full speed, before the run starts. (A stage's path
+  // from wherever the tool is at the stage start is checked again at the stage start.)
+  for (std::size_t k = 0; k < w.tools.size(); ++k) {
+    const ToolSpec& ts = s.tools[k];
+    check_tool_speed(w.tools[k], w.tools[k].motion, w, s.path + ":" + std::to_string(ts.line));
+    for (const auto& st : s.stages) {
+      auto it = st.tool_motion.find(ts.name);
+      if (it == st.tool_motion.end()) continue;
+      ToolMotion m = tool_motion_from(it->second);
+      if (!m.waypoints.empty()) m.start_position = m.waypoints[0].position;
+      check_tool_speed(w.tools[k], m, w,
+                       s.path + ":" + std::to_string(st.line) + ": stage '" + st.name + "'");
+    }
   }
 }
 
@@ -120,8 +195,11 @@ DerivedQuantities derive(const Scenario& s, const World& w) {
   };
   d.kn_min_pair = kn_pair(rmin, rmin);
   d.kn_max_pair = kn_pair(rmax, rmax);
-  for (const auto& wall : w.walls) {
-    const PairConstants& pw = w.wall_constants(0, wall.material);
+  std::vector<std::uint16_t> surface_materials;
+  for (const auto& wall : w.walls) surface_materials.push_back(wall.material);
+  for (const auto& tool : w.tools) surface_materials.push_back(tool.material);
+  for (const std::uint16_t mat : surface_materials) {
+    const PairConstants& pw = w.wall_constants(0, mat);
     d.kn_max_wall = std::max(d.kn_max_wall, s.model.normal == NormalModel::constant
                                                 ? pw.k_coef
                                                 : pw.k_coef * M_PI * rmax);
@@ -162,6 +240,37 @@ std::string format_derived(const Scenario& s, const World& w, const DerivedQuant
      << " of critical)\n";
   os << "  neighbour skin       " << w.nl.skin << " m\n";
   os << "  walls                " << w.walls.size() << "\n";
+  auto point = [](const Vec3& v) {
+    std::ostringstream p;
+    p << "(" << v.x() << ", " << v.y() << ", " << v.z() << ")";
+    return p.str();
+  };
+  for (const Tool& t : w.tools) {
+    const MeshReport& r = t.shape->report;
+    // The fastest mesh point over the [[tools]] motion and every stage's motion of this tool.
+    double fastest = t.fastest_point_speed(t.motion);
+    for (const auto& st : s.stages)
+      if (auto it = st.tool_motion.find(t.name); it != st.tool_motion.end()) {
+        ToolMotion m = tool_motion_from(it->second);
+        if (!m.waypoints.empty()) m.start_position = m.waypoints[0].position;
+        fastest = std::max(fastest, t.fastest_point_speed(m));
+      }
+    os << "  tool " << t.name << "\n    mesh               " << t.shape->file << ": "
+       << t.shape->mesh().num_triangles() << " triangles, bounding box " << point(r.bbox_min)
+       << " to " << point(r.bbox_max) << " m, area " << r.area << " m^2, ";
+    if (r.closed)
+      os << "closed, volume " << r.volume << " m^3";
+    else
+      os << "open (no volume)";
+    os << "\n    repairs            " << r.triangles_in << " triangles read, "
+       << r.degenerate_removed << " degenerate and " << r.duplicates_removed
+       << " duplicate removed, " << r.vertices_merged << " vertices merged, " << r.flipped
+       << " faces flipped, " << r.self_intersections << " self-intersecting pairs"
+       << (r.manifold ? "" : ", non-manifold parts split") << "\n    contact search     "
+       << (t.shape->search_kind == MeshSearchKind::kFcl ? "fcl" : "grid") << ", fastest point "
+       << fastest << " m/s over all motions (limit "
+       << (w.p.size() ? 0.1 * w.p.min_radius() / w.dt : 0.0) << " m/s)\n";
+  }
   os << "  stages               " << s.stages.size() << ", " << s.total_duration() << " s, about "
      << std::llround(s.total_duration() / d.dt) << " steps\n";
   os << "  memory estimate      " << d.memory_bytes / 1e6 << " MB\n";

@@ -22,6 +22,13 @@ void build_world(const Scenario& s, World& w);
 // Seeds on a hexagonal close-packed lattice of spacing 2 r_max inside the
 // region, bottom layer first, radii uniform in [r_min, r_max].
 void generate_hcp(const GeneratorSpec& g, World& w, std::uint32_t first_id);
+// Loads, checks and places every [[tools]] mesh (after the particles and the skin are known;
+// warns on stderr when a mesh's size suggests a unit mistake).
+void build_tools(const Scenario& s, World& w);
+ToolMotion tool_motion_from(const ToolMotionSpec& m);
+// Refuses (Error naming `where`, the tool, its speed and the limit) a motion whose fastest
+// mesh point moves more than 0.1 r_min per step.
+void check_tool_speed(const Tool& t, const ToolMotion& m, const World& w, const std::string& where);
 DerivedQuantities derive(const Scenario& s, const World& w);
 std::string format_derived(const Scenario& s, const World& w, const DerivedQuantities& d);
 
