@@ -20,6 +20,7 @@ WallGeometryHit Wall::hit(const Vec3& x, double r) const {
     // back with a huge spring would blow up, so it is left alone (and the
     // stability checks catch tunnelling).
     if (s >= r || s <= -r) return h;
+    if (hole_radius > 0.0 && (d - s * normal).squaredNorm() < hole_radius * hole_radius) return h;
     if (std::isfinite(half_u)) {
       const Vec3 v_axis = normal.cross(u_axis);
       if (std::abs(d.dot(u_axis)) > half_u || std::abs(d.dot(v_axis)) > half_v) return h;

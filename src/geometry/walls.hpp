@@ -27,6 +27,8 @@ struct Wall {
   Vec3 u_axis = Vec3::UnitX();    // finite plane: first in-plane direction
   double half_u = std::numeric_limits<double>::infinity();  // finite plane half extents [m]
   double half_v = std::numeric_limits<double>::infinity();
+  double hole_radius = 0.0;       // plane: no contact within this distance of origin [m]
+                                  // (the flanges of a split shear box)
   double radius = 0.0;            // cylinder [m]
   double length = std::numeric_limits<double>::infinity();  // cylinder, along the axis [m]
   std::uint16_t material = 0;

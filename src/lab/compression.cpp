@@ -1,0 +1,75 @@
+#include "lab/compression.hpp"
+
+#include <chrono>
+#include <cmath>
+
+#include "core/error.hpp"
+
+namespace terron {
+
+CompressionResult run_unconfined_compression(World w, double D, const CompressionSpec& spec) {
+  const auto t_start = std::chrono::steady_clock::now();
+  const double R = 0.5 * D, area = M_PI * R * R;
+  for (auto& wall : w.walls)
+    if (wall.shape == WallShape::cylinder) wall.active = false;  // the mould comes off
+  double top = 0, rmax = w.p.max_radius();
+  for (std::size_t i = 0; i < w.p.size(); ++i) top = std::max(top, w.p.x[i].z() + w.p.r[i]);
+  Wall platen;
+  platen.name = "platen";
+  platen.origin = Vec3(0, 0, top + 0.02 * rmax);
+  platen.normal = -Vec3::UnitZ();
+  platen.material = w.walls.empty() ? 0 : w.walls[0].material;
+  platen.velocity = Vec3(0, 0, -spec.platen_velocity);
+  w.walls.push_back(platen);
+  const std::size_t ip = w.walls.size() - 1;
+  w.rebuild_neighbours();
+  w.local_damping = 0.0;
+  w.servos.clear();
+
+  CompressionResult res;
+  res.particles = w.p.size();
+  res.height0 = top;
+  double dmean = 0;
+  for (double r : w.p.r) dmean += 2 * r;
+  dmean /= double(std::max<std::size_t>(1, w.p.size()));
+  const double rho = w.materials[0].density;
+  const double z0 = w.walls[ip].origin.z();
+  double next = 0, isum = 0;
+  int in = 0;
+  for (;;) {
+    w.step();
+    const double strain = (z0 - w.walls[ip].origin.z()) / top;
+    if (strain >= next || strain >= spec.final_strain) {
+      const double stress = w.walls[ip].force.z() / area;
+      res.curve.push_back({strain, stress});
+      if (stress > res.ucs) res.ucs = stress, res.strain_at_peak = strain;
+      const EnergyBreakdown e = w.energy();
+      const double el = e.elastic_normal + e.elastic_tangential;
+      if (el > 0)
+        res.kinetic_to_elastic_max =
+            std::max(res.kinetic_to_elastic_max, (e.kinetic_translation + e.kinetic_rotation) / el);
+      isum += spec.platen_velocity / top * dmean * std::sqrt(rho / std::max(std::abs(stress), 1.0));
+      ++in;
+      next += spec.record_every_strain;
+      if (spec.stop_below_fraction_of_peak > 0 && res.ucs > 0 &&
+          strain > 2 * res.strain_at_peak && stress < spec.stop_below_fraction_of_peak * res.ucs)
+        break;
+    }
+    if (strain >= spec.final_strain) break;
+  }
+  // Initial modulus: least squares over the rising branch between 10 % and 50 % of the peak.
+  double sx = 0, sy = 0, sxx = 0, sxy = 0;
+  int n = 0;
+  for (const auto& p : res.curve) {
+    if (p.strain > res.strain_at_peak) break;
+    if (p.stress < 0.1 * res.ucs || p.stress > 0.5 * res.ucs) continue;
+    sx += p.strain, sy += p.stress, sxx += p.strain * p.strain, sxy += p.strain * p.stress, ++n;
+  }
+  if (n >= 2 && n * sxx - sx * sx > 0) res.youngs_modulus = (n * sxy - sx * sy) / (n * sxx - sx * sx);
+  res.inertial_number = in ? isum / in : 0.0;
+  res.wall_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  return res;
+}
+
+}  // namespace terron

@@ -1,0 +1,37 @@
+// Unconfined compression of a cylindrical specimen (the paper's "biaxial"
+// test, ERRATA): the mould is removed and a top platen is driven down at a
+// constant speed to a vertical strain; axial stress against strain gives the
+// peak (UCS), the strain at the peak and the initial Young's modulus.
+#pragma once
+#include <vector>
+
+#include "world/world.hpp"
+
+namespace terron {
+
+struct CompressionSpec {
+  double platen_velocity = 0.05;  // m/s (the paper's 1 mm/min is far too slow, ERRATA)
+  double final_strain = 0.20;
+  double stop_below_fraction_of_peak = 0.0;  // >0: stop once past the peak and below this
+  double record_every_strain = 5e-4;
+};
+
+struct CompressionPoint {
+  double strain;  // -
+  double stress;  // Pa, platen force / (pi R^2)
+};
+
+struct CompressionResult {
+  std::vector<CompressionPoint> curve;
+  double ucs = 0, strain_at_peak = 0;
+  double youngs_modulus = 0;  // Pa, least-squares slope between 10 % and 50 % of the peak, before it
+  double inertial_number = 0, kinetic_to_elastic_max = 0;
+  double wall_seconds = 0;
+  double height0 = 0;
+  std::size_t particles = 0;
+};
+
+CompressionResult run_unconfined_compression(World specimen, double diameter,
+                                             const CompressionSpec& spec);
+
+}  // namespace terron

@@ -1,0 +1,133 @@
+#include "lab/direct_shear.hpp"
+
+#include <chrono>
+#include <cmath>
+
+#include "core/error.hpp"
+#include "lab/specimen.hpp"
+#include "world/runner.hpp"
+
+namespace terron {
+
+double circle_overlap_area(double R, double d) {
+  d = std::abs(d);
+  if (d >= 2 * R) return 0.0;
+  return 2 * R * R * std::acos(d / (2 * R)) - 0.5 * d * std::sqrt(4 * R * R - d * d);
+}
+
+DirectShearResult run_direct_shear(World w, double D, double H, const DirectShearSpec& spec) {
+  const auto t_start = std::chrono::steady_clock::now();
+  const double R = 0.5 * D, half = 0.5 * H;
+  if (w.walls.size() < 2 || w.walls[1].shape != WallShape::cylinder)
+    throw Error("direct shear: the specimen has no mould to split into the box halves");
+  const std::uint16_t steel = w.walls[1].material;
+  double top = 0, rmax = w.p.max_radius();
+  for (std::size_t i = 0; i < w.p.size(); ++i) top = std::max(top, w.p.x[i].z() + w.p.r[i]);
+
+  // Walls: 0 base, 1 lower half, 2 upper half, 3 lower flange, 4 upper flange, 5 platen.
+  Wall& lower = w.walls[1];
+  lower.name = "lower_box";
+  lower.length = half;
+  Wall upper = lower;
+  upper.name = "upper_box";
+  upper.origin = Vec3(0, 0, half);
+  upper.length = top - half + 4 * rmax;
+  upper.cand.clear(), upper.shear.clear(), upper.flags.clear();
+  Wall lower_flange;  // holds upper-half grains that overhang the lower half
+  lower_flange.name = "lower_flange";
+  lower_flange.origin = Vec3(0, 0, half);
+  lower_flange.normal = Vec3::UnitZ();
+  lower_flange.hole_radius = R;
+  lower_flange.material = steel;
+  Wall upper_flange = lower_flange;  // holds lower-half grains that overhang the upper half
+  upper_flange.name = "upper_flange";
+  upper_flange.normal = -Vec3::UnitZ();
+  Wall platen;
+  platen.name = "platen";
+  platen.origin = Vec3(0, 0, top + 0.05 * rmax);
+  platen.normal = -Vec3::UnitZ();
+  platen.material = steel;
+  w.walls.resize(2);
+  w.walls.push_back(upper);
+  w.walls.push_back(lower_flange);
+  w.walls.push_back(upper_flange);
+  w.walls.push_back(platen);
+  w.rebuild_neighbours();
+  w.local_damping = 0.0;
+
+  const double full_area = M_PI * R * R;
+  Servo servo;
+  servo.wall = 5;
+  servo.target_force = spec.normal_pressure * full_area;
+  servo.gain = spec.servo_gain;
+  servo.max_speed = 0.1;
+  w.servos = {servo};
+  // Consolidate: until the platen carries the load within 1 % and the grains are at rest.
+  const double t0 = w.time;
+  while (w.time - t0 < spec.consolidation_max_time) {
+    w.run_steps(100);
+    const double n = w.walls[5].force.z();
+    if (std::abs(n - servo.target_force) < 0.01 * servo.target_force && kinetic_ratio(w) < 1e-4)
+      break;
+  }
+
+  DirectShearResult res;
+  res.particles = w.p.size();
+  const Vec3 v(spec.shear_velocity, 0, 0);
+  w.walls[2].velocity = v;
+  w.walls[4].velocity = v;
+  w.servos[0].fixed_velocity = v;
+  const double z0 = w.walls[5].origin.z();
+  const double x0 = w.walls[2].origin.x();
+  double next = 0.0, sum_n = 0;
+  double dmean = 0;
+  double rho = w.materials[0].density;
+  for (double r : w.p.r) dmean += 2 * r;
+  dmean /= double(std::max<std::size_t>(1, w.p.size()));
+  double inertial_sum = 0;
+  std::size_t inertial_n = 0;
+  for (;;) {
+    w.step();
+    const double disp = w.walls[2].origin.x() - x0;
+    const double n = w.walls[5].force.z();
+    const double dev = std::abs(n - servo.target_force) / servo.target_force;
+    if (disp > 0.1 * spec.shear_distance)  // after the servo caught up with the start of shear
+      res.normal_pressure_max_deviation = std::max(res.normal_pressure_max_deviation, dev);
+    if (disp + 1e-15 >= next || disp >= spec.shear_distance) {
+      ShearPoint p;
+      p.displacement = disp;
+      p.shear_force = w.walls[0].force.x() + w.walls[1].force.x() + w.walls[3].force.x();
+      p.area = circle_overlap_area(R, disp);
+      p.shear_stress = p.shear_force / p.area;
+      p.normal_stress = n / p.area;
+      p.platen_rise = w.walls[5].origin.z() - z0;
+      res.curve.push_back(p);
+      sum_n += n / full_area;
+      const EnergyBreakdown e = w.energy();
+      const double elastic = e.elastic_normal + e.elastic_tangential;
+      if (elastic > 0)
+        res.kinetic_to_elastic_max = std::max(
+            res.kinetic_to_elastic_max, (e.kinetic_translation + e.kinetic_rotation) / elastic);
+      const double p_mean = std::max(n / full_area, 1.0);
+      inertial_sum += spec.shear_velocity / H * dmean * std::sqrt(rho / p_mean);
+      ++inertial_n;
+      next += spec.record_every;
+    }
+    if (disp >= spec.shear_distance) break;
+  }
+  for (const auto& p : res.curve)
+    if (p.shear_stress > res.peak_shear_stress)
+      res.peak_shear_stress = p.shear_stress, res.displacement_at_peak = p.displacement;
+  double rsum = 0;
+  int rn = 0;
+  for (const auto& p : res.curve)
+    if (p.displacement >= 0.8 * spec.shear_distance) rsum += p.shear_stress, ++rn;
+  res.residual_shear_stress = rn ? rsum / rn : 0.0;
+  res.normal_stress_mean = res.curve.empty() ? 0.0 : sum_n / double(res.curve.size());
+  res.inertial_number = inertial_n ? inertial_sum / double(inertial_n) : 0.0;
+  res.wall_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  return res;
+}
+
+}  // namespace terron

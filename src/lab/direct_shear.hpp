@@ -1,0 +1,48 @@
+// The paper's virtual direct shear test: a split cylindrical box (lower half
+// fixed, upper half moved sideways at constant speed), a top platen held at
+// the normal pressure by a servo, the shear force read on the lower half.
+#pragma once
+#include <vector>
+
+#include "world/world.hpp"
+
+namespace terron {
+
+struct DirectShearSpec {
+  double normal_pressure = 50e3;   // Pa, on the box's full area pi R^2
+  double shear_velocity = 0.05;    // m/s (the paper's 1.3 mm/s is far too slow, ERRATA)
+  double shear_distance = 0.02;    // m
+  double consolidation_max_time = 0.2;  // s, platen servo before shearing
+  double servo_gain = 0.05;
+  double record_every = 2e-4;      // m of shear displacement between curve points
+};
+
+struct ShearPoint {
+  double displacement;    // m
+  double shear_force;     // N, on the lower half along the shear direction
+  double area;            // m^2, overlap of the two halves' sections
+  double shear_stress;    // Pa, force / corrected area
+  double normal_stress;   // Pa, platen force / corrected area
+  double platen_rise;     // m, dilatancy (positive up) since the start of shear
+};
+
+struct DirectShearResult {
+  std::vector<ShearPoint> curve;
+  double peak_shear_stress = 0, displacement_at_peak = 0;
+  double residual_shear_stress = 0;  // mean over the last 20 % of the displacement
+  double normal_stress_mean = 0;
+  double normal_pressure_max_deviation = 0;  // max |N/(pi R^2) - target| / target during shear
+  double inertial_number = 0;                // shear rate d sqrt(rho/p) (mean)
+  double kinetic_to_elastic_max = 0;         // max KE / elastic energy during shear
+  double wall_seconds = 0;
+  std::size_t particles = 0;
+};
+
+// The specimen must come from make_specimen (walls "base" and "mould" of the
+// box's diameter, height = the box's). The mould becomes the two halves.
+DirectShearResult run_direct_shear(World specimen, double box_diameter, double box_height,
+                                   const DirectShearSpec& spec);
+// Area common to two circles of radius R whose centres are d apart.
+double circle_overlap_area(double R, double d);
+
+}  // namespace terron

@@ -1,0 +1,134 @@
+// The virtual lab tests on CI-sized specimens: the specimen generator, the
+// direct shear servo and strength trends, and unconfined compression.
+#include <gtest/gtest.h>
+
+#include "lab/compression.hpp"
+#include "lab/direct_shear.hpp"
+#include "lab/specimen.hpp"
+
+using namespace terron;
+
+static SpecimenSpec small_spec(double diameter, double height, std::uint64_t seed = 3) {
+  SpecimenSpec s;
+  s.diameter = diameter;
+  s.height = height;
+  s.radius_min = 1.0e-3;
+  s.radius_max = 1.5e-3;
+  s.seed = seed;
+  s.soil.name = "soil";
+  s.soil.friction_angle_deg = 20;
+  s.soil.damping_normal = 0.3;
+  s.soil.damping_tangential = 0.3;
+  s.soil.cohesion = 50e3;
+  s.soil.tensile_strength = 50e3;
+  s.wall.name = "steel";
+  s.wall.youngs_modulus = 210e9;
+  s.wall.density = 7850;
+  s.wall.friction_angle_deg = 15.3;
+  s.model.cohesion = CohesionModel::bond;
+  s.local_damping = 0.4;
+  return s;
+}
+
+// One shear specimen for every test in this file, as a sweep reuses one.
+static const World& shear_specimen(SpecimenReport* out = nullptr) {
+  static SpecimenReport rep;
+  static const World w = [] {
+    SpecimenSpec s = small_spec(0.024, 0.018);
+    s.model.cohesion = CohesionModel::none;  // frictional: the envelope through the origin
+    return make_specimen(s, rep);
+  }();
+  if (out) *out = rep;
+  return w;
+}
+
+TEST(Specimen, ReproducibleAndReachesCountAndHeight) {
+  SpecimenReport a, b;
+  const World wa = make_specimen(small_spec(0.016, 0.012, 9), a);
+  const World wb = make_specimen(small_spec(0.016, 0.012, 9), b);
+  EXPECT_EQ(wa.state_hash(), wb.state_hash());
+  EXPECT_EQ(a.particles, b.particles);
+  // Trimmed at the target height: the top lies within one diameter above it.
+  EXPECT_GT(a.height, 0.012 - 3.0e-3);
+  EXPECT_LT(a.height, 0.012 + 1.5e-3 + 1e-9);
+  // Solid fraction of a poured polydisperse packing: porosity 0.35 to 0.50
+  // (lower in a small mould because of the wall effect, at most 0.55).
+  EXPECT_GT(a.porosity, 0.33);
+  EXPECT_LT(a.porosity, 0.60);
+  EXPECT_GT(a.coordination, 2.0);  // wall contacts not counted; small mould
+  EXPECT_GT(a.bonds, a.particles);  // cohesive: bonds formed at trimming
+  EXPECT_LT(a.particles, a.seeds);  // some were trimmed
+  SpecimenReport c;
+  const World wc = make_specimen(small_spec(0.016, 0.012, 10), c);
+  EXPECT_NE(wa.state_hash(), wc.state_hash());  // the seed matters
+}
+
+static DirectShearResult shear(double pressure, double friction_deg) {
+  World w = shear_specimen();
+  w.materials[0].friction_angle_deg = friction_deg;
+  w.prepare();
+  DirectShearSpec ds;
+  ds.normal_pressure = pressure;
+  ds.shear_velocity = 0.1;
+  ds.shear_distance = 0.004;
+  return run_direct_shear(w, 0.024, 0.018, ds);
+}
+
+TEST(DirectShear, ServoHoldsPressureAndStrengthGrowsWithPressureAndFriction) {
+  const DirectShearResult low = shear(30e3, 20);
+  const DirectShearResult high = shear(90e3, 20);
+  const DirectShearResult rough = shear(30e3, 35);
+  for (const auto* r : {&low, &high, &rough}) {
+    // The servo keeps the platen force within 2 % of the target during shear.
+    EXPECT_LT(r->normal_pressure_max_deviation, 0.02);
+    EXPECT_GT(r->curve.size(), 10u);
+  }
+  EXPECT_NEAR(low.normal_stress_mean, 30e3, 0.02 * 30e3);
+  EXPECT_GT(high.peak_shear_stress, 2.0 * low.peak_shear_stress);  // ~3x for a frictional soil
+  EXPECT_GT(rough.peak_shear_stress, 1.1 * low.peak_shear_stress);
+  // A frictional soil: tau/sigma at the peak of order tan(20..40 deg).
+  const double mu = low.peak_shear_stress / 30e3;
+  EXPECT_GT(mu, 0.2);
+  EXPECT_LT(mu, 1.2);
+  EXPECT_LT(low.inertial_number, 1e-2);
+}
+
+TEST(DirectShear, OverlapAreaOfTwoCircles) {
+  const double R = 0.035;
+  EXPECT_NEAR(circle_overlap_area(R, 0), M_PI * R * R, 1e-15);
+  EXPECT_NEAR(circle_overlap_area(R, 2 * R), 0, 1e-15);
+  // d = R: 2R^2 acos(1/2) - (R/2) sqrt(3) R = R^2 (2 pi/3 - sqrt(3)/2).
+  EXPECT_NEAR(circle_overlap_area(R, R), R * R * (2 * M_PI / 3 - std::sqrt(3.0) / 2), 1e-15);
+}
+
+static CompressionResult compress(double cohesion, bool bonds) {
+  SpecimenSpec s = small_spec(0.016, 0.024, 5);
+  if (!bonds) s.model.cohesion = CohesionModel::none;
+  s.soil.cohesion = cohesion;
+  s.soil.tensile_strength = cohesion;
+  static std::map<bool, World> cache;  // one specimen per bond choice, as a sweep reuses it
+  static std::map<bool, SpecimenReport> reps;
+  if (!cache.count(bonds)) cache.emplace(bonds, make_specimen(s, reps[bonds]));
+  World w = cache.at(bonds);
+  w.materials[0].cohesion = cohesion;
+  w.materials[0].tensile_strength = cohesion;
+  w.prepare();
+  CompressionSpec cs;
+  cs.platen_velocity = 0.1;
+  cs.final_strain = 0.08;
+  cs.stop_below_fraction_of_peak = 0.6;
+  return run_unconfined_compression(w, 0.016, cs);
+}
+
+TEST(UnconfinedCompression, NoCohesionNoStrengthAndUcsGrowsWithMicroCohesion) {
+  const CompressionResult none = compress(0.0, false);
+  const CompressionResult c1 = compress(40e3, true);
+  const CompressionResult c2 = compress(120e3, true);
+  // Without cohesion the column has only its own weight's worth of strength:
+  // rho g H ~ 2650 * 9.81 * 0.024 * (1 - n) ~ 400 Pa, against tens of kPa.
+  EXPECT_LT(none.ucs, 0.05 * c1.ucs);
+  EXPECT_GT(c1.ucs, 1e3);
+  EXPECT_GT(c2.ucs, 1.8 * c1.ucs);  // roughly proportional to c_mu
+  EXPECT_GT(c1.youngs_modulus, 0.0);
+  EXPECT_GT(c1.strain_at_peak, 0.0);
+}
