@@ -31,11 +31,25 @@ WallGeometryHit Wall::hit(const Vec3& x, double r) const {
     return h;
   }
   const double axial = d.dot(normal);
-  if (axial < 0.0 || axial > length) return h;
   const Vec3 radial = d - axial * normal;
   const double rho = radial.norm();
+  if (rho <= 0.0) return h;
+  if (axial < 0.0 || axial > length) {
+    // Beyond an end the sphere can still touch the rim (the circular edge):
+    // without it a moving shear box would pass through grains straddling its
+    // end and squeeze them without limit.
+    const double end = axial < 0.0 ? 0.0 : length;
+    const Vec3 rim = origin + end * normal + (radius / rho) * radial;
+    const Vec3 to_rim = rim - x;
+    const double dist = to_rim.norm();
+    if (dist >= r || dist <= 0.0) return h;
+    h.n = to_rim / dist;
+    h.delta = r - dist;
+    h.arm = dist;
+    return h;
+  }
   const double gap = radius - rho;
-  if (gap >= r || rho <= 0.0) return h;
+  if (gap >= r) return h;
   h.n = radial / rho;
   h.delta = r - gap;
   h.arm = gap;

@@ -156,7 +156,8 @@ void World::compute_pair_forces() {
   // clear the history of contacts that were lost.
   const std::int64_t npairs = std::int64_t(nl.size());
   const int nth = omp_get_max_threads();
-  std::vector<std::vector<Index>> local(nth);
+  auto& local = active_per_thread_;
+  if (int(local.size()) < nth) local.resize(nth);
 #pragma omp parallel num_threads(nth) if (npairs > kParallelMin)
   {
     const int t = omp_get_thread_num();
@@ -177,7 +178,10 @@ void World::compute_pair_forces() {
     }
   }
   active_.clear();
-  for (auto& l : local) active_.insert(active_.end(), l.begin(), l.end());
+  for (auto& l : local) {
+    active_.insert(active_.end(), l.begin(), l.end());
+    l.clear();
+  }
   pair_force_.resize(active_.size());
   pair_torque_i_.resize(active_.size());
   pair_torque_j_.resize(active_.size());
@@ -240,8 +244,9 @@ void World::compute_wall_forces() {
       wall_kernel<DV, TH, N, RN>, wall_kernel<DV, TH, N, RC>, wall_kernel<DV, TH, K, RN>,
       wall_kernel<DV, TH, K, RC>};
   fn = table[code];
-  std::vector<Vec3> F, T;
-  std::vector<double> kn;
+  std::vector<Vec3>& F = wall_force_;
+  std::vector<Vec3>& T = wall_torque_;
+  std::vector<double>& kn = wall_kn_;
   for (auto& w : walls) {
     w.force.setZero();
     w.contact_stiffness = 0.0;

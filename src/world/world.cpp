@@ -102,6 +102,7 @@ void World::build_neighbours(const std::vector<Index>& prev_of_new_in) {
   if (prev_of_new.empty())
     for (std::size_t k = 0; k < std::min(old_n, p.size()); ++k) new_of_prev[k] = Index(k);
   build_wall_candidates(new_of_prev);
+  min_radius_ = p.min_radius();
   build_tool_candidates(new_of_prev);
   last_build_step_ = step_count;
 }
@@ -165,16 +166,25 @@ void World::move_walls_and_servos() {
   }
 }
 
-void World::first_half_kick_drift() {
+double World::first_half_kick_drift() {
+  // One pass: kick and drift, clear the force accumulators for this step, and
+  // measure the displacement since the last neighbour build.
   const std::int64_t n = std::int64_t(p.size());
   const double h = 0.5 * dt;
-#pragma omp parallel for schedule(static) if (n > kParallelMin)
+  const bool have_ref = nl.x_ref.size() == p.size();
+  double m2 = 0.0;
+#pragma omp parallel for schedule(static) reduction(max : m2) if (n > kParallelMin)
   for (std::int64_t i = 0; i < n; ++i) {
-    if (p.mobility[i] == Mobility::fixed) continue;
-    p.v[i] += h * p.inv_m[i] * p.f[i];
-    p.w[i] += h * p.inv_I[i] * p.t[i];
-    p.x[i] += dt * p.v[i];
+    if (p.mobility[i] != Mobility::fixed) {
+      p.v[i] += h * p.inv_m[i] * p.f[i];
+      p.w[i] += h * p.inv_I[i] * p.t[i];
+      p.x[i] += dt * p.v[i];
+    }
+    p.f[i].setZero();
+    p.t[i].setZero();
+    if (have_ref) m2 = std::max(m2, (p.x[i] - nl.x_ref[i]).squaredNorm());
   }
+  return have_ref ? std::sqrt(m2) : INFINITY;
 }
 
 void World::second_half_kick() {
@@ -191,8 +201,10 @@ void World::second_half_kick() {
       // Cundall's local damping opposes the velocity at the half step with a
       // fraction of the out-of-balance force, component by component.
       for (int c = 0; c < 3; ++c) {
-        f[c] -= alpha * std::abs(f[c]) * (p.v[i][c] > 0 ? 1.0 : (p.v[i][c] < 0 ? -1.0 : 0.0));
-        t[c] -= alpha * std::abs(t[c]) * (p.w[i][c] > 0 ? 1.0 : (p.w[i][c] < 0 ? -1.0 : 0.0));
+        const double sv = double(p.v[i][c] > 0) - double(p.v[i][c] < 0);
+        const double sw = double(p.w[i][c] > 0) - double(p.w[i][c] < 0);
+        f[c] -= alpha * std::abs(f[c]) * sv;
+        t[c] -= alpha * std::abs(t[c]) * sw;
       }
     }
     p.f[i] = f;
@@ -205,12 +217,12 @@ void World::second_half_kick() {
   }
   // A particle that moves more than a quarter of the smallest radius per step
   // can no longer be resolved by the contact law.
-  const double limit = 0.25 * p.min_radius() / dt;
+  const double limit = 0.25 * min_radius_ / dt;
   if (!(vmax2 <= limit * limit)) check_stability();
 }
 
 void World::check_stability() const {
-  const double limit = 0.25 * p.min_radius() / dt;
+  const double limit = 0.25 * p.min_radius() / dt;  // recomputed: only on the failure path
   for (std::size_t i = 0; i < p.size(); ++i) {
     const bool bad_x = !p.x[i].allFinite(), bad_v = !p.v[i].allFinite() || !p.w[i].allFinite();
     const double speed = p.v[i].norm();
@@ -234,9 +246,8 @@ void World::step() {
   move_walls_and_servos();
   move_tools();
   timer.stop(Phase::motion);
-  first_half_kick_drift();
+  const double dp = first_half_kick_drift();
   timer.stop(Phase::integrate);
-  const double dp = nl.max_displacement(p.x);
   const double surface_dp = std::max(wall_max_displacement(), tool_max_displacement());
   if (dp > 0.5 * nl.skin || dp + surface_dp > nl.skin) {
     std::vector<Index> identity(p.size());
@@ -244,9 +255,6 @@ void World::step() {
     build_neighbours(identity);
   }
   timer.stop(Phase::neighbours);
-  std::fill(p.f.begin(), p.f.end(), Vec3::Zero());
-  std::fill(p.t.begin(), p.t.end(), Vec3::Zero());
-  timer.stop(Phase::integrate);
   compute_pair_forces();
   compute_wall_forces();
   compute_tool_forces();

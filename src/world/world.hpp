@@ -106,16 +106,21 @@ class World {
 
  private:
   std::vector<PairConstants> pp_table_, pw_table_;
+  double min_radius_ = 0.0;  // cached at each neighbour build
   std::vector<Vec3> pair_force_, pair_torque_i_, pair_torque_j_;
+  std::vector<Vec3> wall_force_, wall_torque_;
+  std::vector<double> wall_kn_;
+  std::vector<std::vector<Index>> active_per_thread_;
   double wall_max_displacement() const;
   void build_neighbours(const std::vector<Index>& prev_of_new);
   void build_wall_candidates(const std::vector<Index>& new_of_prev);
   void move_walls_and_servos();
-  void first_half_kick_drift();
+  double first_half_kick_drift();  // returns the largest displacement since the last build
   void compute_pair_forces();
   void compute_wall_forces();
   void second_half_kick();
   void check_stability() const;
+
   // ---- Tool hooks (tool_forces.cpp) ----
   std::vector<std::vector<ToolContactOut>> tool_scratch_;
   double tool_max_displacement() const;
