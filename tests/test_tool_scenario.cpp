@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.hpp"
+#include "geometry/mesh_load.hpp"
 #include "io/checkpoint.hpp"
 #include "io/scenario.hpp"
 #include "world/runner.hpp"
@@ -122,6 +123,21 @@ TEST(ToolScenario, BladeMeshIsLoadedScaledAndDescribed) {
   for (const char* part : {"tool blade", "12 triangles", "closed, volume", "bounding box",
                            "0 faces flipped", "search     grid"})
     EXPECT_TRUE(contains(text, part)) << part << "\n" << text;
+}
+
+// meshes/PROVENANCE.md: both generated meshes are closed, outward and need no repair.
+TEST(ToolMeshes, CommittedMeshesAreClosedAndNeedNoRepair) {
+  for (const auto& [file, triangles, volume_mm3] :
+       {std::tuple{"blade_45.stl", 12u, 120000.0}, std::tuple{"chisel_tine.obj", 20u, 176250.0}}) {
+    TriangleMesh m = load_mesh(kMeshes + "/" + file,
+                               MeshTransform::from_euler_deg(0.001, Vec3::Zero(), Vec3::Zero()));
+    const MeshReport r = check_and_repair(m);
+    EXPECT_EQ(m.num_triangles(), triangles) << file;
+    EXPECT_TRUE(r.closed && r.manifold) << file;
+    EXPECT_EQ(r.flipped + r.degenerate_removed + r.duplicates_removed, 0u) << file;
+    EXPECT_EQ(r.self_intersections, 0u) << file;
+    EXPECT_NEAR(r.volume, volume_mm3 * 1e-9, 1e-6 * volume_mm3 * 1e-9) << file;
+  }
 }
 
 TEST(ToolScenario, MeshPathIsRelativeToTheScenarioAndBrokenMeshesAreRefusedByName) {

@@ -3,3 +3,7 @@
 # tools/bench/run_bed_vs_liggghts.sh to time it against LIGGGHTS in one go.
 add_executable(bench_bed bench_bed.cpp)
 target_link_libraries(bench_bed PRIVATE terron_lib)
+# bench_blade_step: tool candidate search (grid vs FCL, coarse vs fine blade) inside whole
+# steps of a blade moving through a bed; numbers in BENCHMARKS.md.
+add_executable(bench_blade_step bench_blade_step.cpp)
+target_link_libraries(bench_blade_step PRIVATE terron_lib)
