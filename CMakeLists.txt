@@ -42,7 +42,7 @@ add_library(terron_lib STATIC ${TERRON_LIB_SOURCES})
 target_include_directories(terron_lib PUBLIC ${CMAKE_SOURCE_DIR}/src)
 target_link_libraries(terron_lib PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX hdf5::hdf5
                       assimp::assimp fcl CGAL::CGAL CLI11::CLI11 nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus)
-target_compile_definitions(terron_lib PUBLIC TOML_EXCEPTIONS=1)
+target_compile_definitions(terron_lib PUBLIC TOML_EXCEPTIONS=1 TERRON_SOURCE_ROOT="${CMAKE_SOURCE_DIR}")
 
 add_executable(terron src/app/main.cpp)
 target_link_libraries(terron PRIVATE terron_lib)

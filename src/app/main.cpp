@@ -9,6 +9,7 @@
 #include "contact/registry.hpp"
 #include "core/error.hpp"
 #include "io/scenario.hpp"
+#include "lab/lab_file.hpp"
 #include "world/runner.hpp"
 #include "world/setup.hpp"
 
@@ -51,6 +52,7 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (*run) {
+      if (terron::is_lab_file(scenario_path)) return terron::run_lab_file(scenario_path, opts);
       const terron::Scenario s = terron::read_scenario(scenario_path);
       return terron::run_scenario(s, opts);
     }

@@ -121,6 +121,11 @@ struct Scenario {
   }
 };
 
+class StrictTable;
+// The [[materials]] entry and [contact] table readers, shared with the lab files.
+Material read_material(StrictTable& t);
+void read_contact_model(StrictTable& t, ContactModel& model);
+
 Scenario read_scenario(const std::string& path);
 Scenario parse_scenario(const std::string& text, const std::string& path_for_messages);
 

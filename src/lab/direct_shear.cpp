@@ -33,12 +33,20 @@ DirectShearResult run_direct_shear(World w, double D, double H, const DirectShea
   upper.origin = Vec3(0, 0, half);
   upper.length = top - half + 4 * rmax;
   upper.cand.clear(), upper.shear.clear(), upper.flags.clear();
+  // The flanges only stop grains from leaving the box at the shear plane; they
+  // are frictionless so that the apparatus adds no shear force of its own.
+  Material smooth = w.materials[steel];
+  smooth.name = "frictionless_flange";
+  smooth.friction_angle_deg = 0.0;
+  smooth.cohesion = 0.0;
+  w.materials.push_back(smooth);
+  const std::uint16_t smooth_id = std::uint16_t(w.materials.size() - 1);
   Wall lower_flange;  // holds upper-half grains that overhang the lower half
   lower_flange.name = "lower_flange";
   lower_flange.origin = Vec3(0, 0, half);
   lower_flange.normal = Vec3::UnitZ();
   lower_flange.hole_radius = R;
-  lower_flange.material = steel;
+  lower_flange.material = smooth_id;
   Wall upper_flange = lower_flange;  // holds lower-half grains that overhang the upper half
   upper_flange.name = "upper_flange";
   upper_flange.normal = -Vec3::UnitZ();
@@ -52,7 +60,7 @@ DirectShearResult run_direct_shear(World w, double D, double H, const DirectShea
   w.walls.push_back(lower_flange);
   w.walls.push_back(upper_flange);
   w.walls.push_back(platen);
-  w.rebuild_neighbours();
+  w.prepare();
   w.local_damping = 0.0;
 
   const double full_area = M_PI * R * R;
@@ -62,12 +70,17 @@ DirectShearResult run_direct_shear(World w, double D, double H, const DirectShea
   servo.gain = spec.servo_gain;
   servo.max_speed = 0.1;
   w.servos = {servo};
-  // Consolidate: until the platen carries the load within 1 % and the grains are at rest.
+  // Consolidate: until the platen force, averaged over 200 steps, is within
+  // 1 % of the target and the grains are at rest.
   const double t0 = w.time;
   while (w.time - t0 < spec.consolidation_max_time) {
-    w.run_steps(100);
-    const double n = w.walls[5].force.z();
-    if (std::abs(n - servo.target_force) < 0.01 * servo.target_force && kinetic_ratio(w) < 1e-4)
+    double sum = 0;
+    for (int k = 0; k < 200; ++k) {
+      w.step();
+      sum += w.walls[5].force.z();
+    }
+    if (std::abs(sum / 200 - servo.target_force) < 0.01 * servo.target_force &&
+        kinetic_ratio(w) < 1e-4)
       break;
   }
 
@@ -86,17 +99,26 @@ DirectShearResult run_direct_shear(World w, double D, double H, const DirectShea
   dmean /= double(std::max<std::size_t>(1, w.p.size()));
   double inertial_sum = 0;
   std::size_t inertial_n = 0;
+  // Forces are averaged over each recording interval: single steps see the
+  // rattle of individual contacts, not the load the specimen carries.
+  double f_shear_sum = 0, n_sum = 0;
+  int n_steps = 0;
   for (;;) {
     w.step();
     const double disp = w.walls[2].origin.x() - x0;
-    const double n = w.walls[5].force.z();
-    const double dev = std::abs(n - servo.target_force) / servo.target_force;
-    if (disp > 0.1 * spec.shear_distance)  // after the servo caught up with the start of shear
-      res.normal_pressure_max_deviation = std::max(res.normal_pressure_max_deviation, dev);
+    f_shear_sum += w.walls[0].force.x() + w.walls[1].force.x() + w.walls[3].force.x();
+    n_sum += w.walls[5].force.z();
+    ++n_steps;
     if (disp + 1e-15 >= next || disp >= spec.shear_distance) {
+      const double n = n_sum / n_steps;
+      const double dev = std::abs(n - servo.target_force) / servo.target_force;
+      if (disp > 0.05 * spec.shear_distance)  // after the servo caught up with the start of shear
+        res.normal_pressure_max_deviation = std::max(res.normal_pressure_max_deviation, dev);
       ShearPoint p;
       p.displacement = disp;
-      p.shear_force = w.walls[0].force.x() + w.walls[1].force.x() + w.walls[3].force.x();
+      p.shear_force = f_shear_sum / n_steps;
+      f_shear_sum = n_sum = 0;
+      n_steps = 0;
       p.area = circle_overlap_area(R, disp);
       p.shear_stress = p.shear_force / p.area;
       p.normal_stress = n / p.area;

@@ -44,7 +44,7 @@ World make_specimen(const SpecimenSpec& s, SpecimenReport& rep) {
   w.rng.reseed(s.seed);
   const double R = 0.5 * s.diameter;
   // A loose lattice of spacing 2 r_max settles to about half its height.
-  const double fill = 2.6 * s.height;
+  double fill = 2.6 * s.height;
   GeneratorSpec g;
   g.region.type = "cylinder";
   g.region.centre = Vec3::Zero();
@@ -59,7 +59,21 @@ World make_specimen(const SpecimenSpec& s, SpecimenReport& rep) {
   // Enough seeds to fill the target height at a solid fraction of 0.62, with margin.
   g.count = s.seeds > 0 ? s.seeds
                         : std::int64_t(std::ceil(0.62 * M_PI * R * R * s.height / vmean * 1.12));
-  generate_hcp(g, w, 0);
+  // A narrow mould holds fewer lattice sites per layer (wall effect): grow the
+  // seeding column until the seeds fit.
+  for (int attempt = 0;; ++attempt) {
+    g.region.height = fill;
+    try {
+      World trial = w;
+      generate_hcp(g, trial, 0);
+      w = std::move(trial);
+      break;
+    } catch (const Error&) {
+      if (attempt == 8) throw Error("specimen: cannot seed " + std::to_string(g.count) +
+                                    " particles in the mould; give fewer seeds");
+      fill *= 1.3;
+    }
+  }
   rep.seeds = w.p.size();
   Wall base;
   base.name = "base";

@@ -1,0 +1,228 @@
+#include "lab/lab_file.hpp"
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "contact/registry.hpp"
+#include "core/error.hpp"
+#include "core/hash.hpp"
+#include "io/scenario.hpp"
+#include "io/strict_toml.hpp"
+#include "lab/compression.hpp"
+#include "lab/direct_shear.hpp"
+#include "lab/specimen.hpp"
+
+namespace fs = std::filesystem;
+
+namespace terron {
+
+namespace {
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(path + ": cannot open the lab file (missing or unreadable)");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+toml::table parse(const std::string& text, const std::string& path) {
+  try {
+    return toml::parse(text, path);
+  } catch (const toml::parse_error& e) {
+    throw Error(path + ":" + std::to_string(e.source().begin.line) +
+                ": not valid TOML: " + std::string(e.description()));
+  }
+}
+
+double positive(StrictTable& t, const std::string& key, double fallback, const char* unit) {
+  const double v = t.number(key, fallback);
+  if (!(v > 0)) t.fail(key, std::string("must be > 0 ") + unit);
+  return v;
+}
+
+struct LabFile {
+  std::string name, test;
+  SpecimenSpec specimen;
+  std::vector<double> pressures;
+  DirectShearSpec shear;
+  CompressionSpec compression;
+};
+
+LabFile read_lab(const std::string& path, const std::string& text) {
+  const toml::table root = parse(text, path);
+  StrictTable top(root, path, "");
+  LabFile f;
+  f.test = top.string("test");
+  if (f.test != "direct_shear" && f.test != "unconfined_compression")
+    top.fail("test", "allowed: \"direct_shear\" or \"unconfined_compression\"");
+  f.name = top.string("name");
+  SpecimenSpec& s = f.specimen;
+  s.seed = std::uint64_t(top.integer("seed", 1));
+  std::vector<Material> mats;
+  for (StrictTable& mt : top.array_of_tables("materials")) mats.push_back(read_material(mt));
+  if (top.has("contact")) {
+    StrictTable c = top.table("contact");
+    read_contact_model(c, s.model);
+  }
+  StrictTable sp = top.table("specimen");
+  auto material = [&](const std::string& key) {
+    const std::string n = sp.string(key);
+    for (const auto& m : mats)
+      if (m.name == n) return m;
+    sp.fail(key, "no [[materials]] entry has this name");
+  };
+  s.soil = material("soil");
+  s.wall = material("wall");
+  s.diameter = positive(sp, "diameter", 0, "m");
+  s.height = positive(sp, "height", 0, "m");
+  s.radius_min = positive(sp, "radius_min", 0, "m");
+  s.radius_max = positive(sp, "radius_max", 0, "m");
+  if (s.radius_max < s.radius_min) sp.fail("radius_max", "must be >= radius_min");
+  s.seeds = sp.integer("seeds", 0);
+  s.settle_kinetic_ratio = positive(sp, "settle_kinetic_ratio", s.settle_kinetic_ratio, "");
+  s.settle_max_time = positive(sp, "settle_max_time", s.settle_max_time, "s");
+  s.local_damping = sp.number("local_damping", s.local_damping);
+  if (!(s.local_damping >= 0 && s.local_damping < 1)) sp.fail("local_damping", "allowed: [0, 1)");
+  s.precompression = sp.number("precompression", 0.0);
+  if (!(s.precompression >= 0)) sp.fail("precompression", "must be >= 0 Pa");
+  s.time_step_fraction = sp.number("safety_factor", s.time_step_fraction);
+  if (!(s.time_step_fraction > 0 && s.time_step_fraction <= 1))
+    sp.fail("safety_factor", "allowed: 0 < safety_factor <= 1");
+  sp.finish();
+  if (f.test == "direct_shear") {
+    StrictTable d = top.table("direct_shear");
+    const toml::array* arr = root["direct_shear"]["normal_pressures"].as_array();
+    if (!arr || arr->empty()) d.fail("normal_pressures", "expected a non-empty array of pressures [Pa]");
+    d.number("normal_pressures", 0.0);  // marks the key as read (array checked above)
+    for (const auto& e : *arr) {
+      auto v = e.value<double>();
+      if (!v || !(*v > 0)) d.fail("normal_pressures", "every pressure must be a number > 0 Pa");
+      f.pressures.push_back(*v);
+    }
+    f.shear.shear_velocity = positive(d, "shear_velocity", f.shear.shear_velocity, "m/s");
+    f.shear.shear_distance = positive(d, "shear_distance", f.shear.shear_distance, "m");
+    f.shear.consolidation_max_time =
+        positive(d, "consolidation_max_time", f.shear.consolidation_max_time, "s");
+    d.finish();
+  } else {
+    StrictTable c = top.table("unconfined_compression");
+    f.compression.platen_velocity = positive(c, "platen_velocity", f.compression.platen_velocity, "m/s");
+    f.compression.final_strain = positive(c, "final_strain", f.compression.final_strain, "");
+    if (f.compression.final_strain >= 1) c.fail("final_strain", "allowed: 0 < strain < 1");
+    c.finish();
+  }
+  top.finish();
+  return f;
+}
+
+nlohmann::json specimen_json(const SpecimenSpec& s, const SpecimenReport& r) {
+  return {{"diameter_m", s.diameter},       {"target_height_m", s.height},
+          {"radius_min_m", s.radius_min},   {"radius_max_m", s.radius_max},
+          {"seeds", r.seeds},               {"particles", r.particles},
+          {"height_m", r.height},           {"porosity", r.porosity},
+          {"coordination", r.coordination}, {"bonds", r.bonds},
+          {"settle_time_s", r.settle_time}, {"settle_kinetic_ratio", s.settle_kinetic_ratio},
+          {"precompression_Pa", s.precompression},
+          {"bond_distance_factor", s.model.bond_distance_factor},
+          {"bond_starts_unloaded", s.model.bond_starts_unloaded},
+          {"loading", "rigid platens"},
+          {"cohesion_model", keyword_of(s.model, "cohesion")}};
+}
+
+}  // namespace
+
+bool is_lab_file(const std::string& path) {
+  const std::string text = slurp(path);
+  return parse(text, path).contains("test");
+}
+
+int run_lab_file(const std::string& path, const RunOptions& o) {
+  const std::string text = slurp(path);
+  const LabFile f = read_lab(path, text);
+  const fs::path out = o.output_dir.empty() ? fs::path("out") / f.name : fs::path(o.output_dir);
+  const fs::path tmp = out.string() + ".incomplete";
+  if (fs::exists(out) && !o.force)
+    throw Error("output folder " + out.string() +
+                " already holds results of an earlier run; pass --force to replace them once "
+                "this run has finished, or choose another folder with -o");
+  std::error_code ec;
+  fs::remove_all(tmp, ec);
+  fs::create_directories(tmp);
+  if (!o.quiet) std::fprintf(stderr, "terron: making the specimen (%s)\n", f.name.c_str());
+  SpecimenReport rep;
+  const World specimen = make_specimen(f.specimen, rep);
+  nlohmann::json j;
+  j["program"] = "terron";
+  j["status"] = "finished";
+  j["test"] = f.test;
+  j["name"] = f.name;
+  j["file"] = path;
+  j["specimen"] = specimen_json(f.specimen, rep);
+  j["soil"] = {{"friction_angle_deg", f.specimen.soil.friction_angle_deg},
+               {"cohesion_Pa", f.specimen.soil.cohesion},
+               {"tensile_strength_Pa", f.specimen.soil.tensile_strength},
+               {"youngs_modulus_Pa", f.specimen.soil.youngs_modulus},
+               {"poisson_ratio", f.specimen.soil.poisson_ratio}};
+  if (f.test == "direct_shear") {
+    nlohmann::json tests = nlohmann::json::array();
+    for (double p : f.pressures) {
+      DirectShearSpec ds = f.shear;
+      ds.normal_pressure = p;
+      if (!o.quiet) std::fprintf(stderr, "terron: direct shear at %.0f Pa\n", p);
+      const DirectShearResult r = run_direct_shear(specimen, f.specimen.diameter, f.specimen.height, ds);
+      const std::string csv = "shear_" + std::to_string(int(std::lround(p))) + "Pa.csv";
+      std::ofstream c(tmp / csv);
+      c << "displacement_m,shear_force_N,area_m2,shear_stress_Pa,normal_stress_Pa,platen_rise_m\n";
+      for (const auto& q : r.curve)
+        c << q.displacement << "," << q.shear_force << "," << q.area << "," << q.shear_stress << ","
+          << q.normal_stress << "," << q.platen_rise << "\n";
+      tests.push_back({{"normal_pressure_Pa", p},
+                       {"curve", csv},
+                       {"peak_shear_stress_Pa", r.peak_shear_stress},
+                       {"displacement_at_peak_m", r.displacement_at_peak},
+                       {"residual_shear_stress_Pa", r.residual_shear_stress},
+                       {"normal_stress_mean_Pa", r.normal_stress_mean},
+                       {"normal_pressure_max_deviation", r.normal_pressure_max_deviation},
+                       {"inertial_number", r.inertial_number},
+                       {"kinetic_to_elastic_max", r.kinetic_to_elastic_max},
+                       {"wall_seconds", r.wall_seconds}});
+    }
+    j["shear_velocity_m_s"] = f.shear.shear_velocity;
+    j["shear_distance_m"] = f.shear.shear_distance;
+    j["area_correction"] =
+        "shear and normal stress use the overlap area of the two halves' circular sections";
+    j["tests"] = tests;
+  } else {
+    if (!o.quiet) std::fprintf(stderr, "terron: unconfined compression\n");
+    const CompressionResult r =
+        run_unconfined_compression(specimen, f.specimen.diameter, f.compression);
+    std::ofstream c(tmp / "compression.csv");
+    c << "strain,axial_stress_Pa\n";
+    for (const auto& q : r.curve) c << q.strain << "," << q.stress << "\n";
+    j["platen_velocity_m_s"] = f.compression.platen_velocity;
+    j["ucs_Pa"] = r.ucs;
+    j["strain_at_peak"] = r.strain_at_peak;
+    j["youngs_modulus_Pa"] = r.youngs_modulus;
+    j["youngs_modulus_fit"] = "least squares between 10 % and 50 % of the peak, before it";
+    j["inertial_number"] = r.inertial_number;
+    j["kinetic_to_elastic_max"] = r.kinetic_to_elastic_max;
+    j["wall_seconds"] = r.wall_seconds;
+    j["curve"] = "compression.csv";
+  }
+  std::ofstream(tmp / "summary.json") << j.dump(2) << "\n";
+  // Plots are a convenience: a missing matplotlib warns, it does not fail the run.
+  const std::string plot = "python3 \"" + (fs::path(TERRON_SOURCE_ROOT) / "tools" / "plot_lab.py").string() +
+                           "\" \"" + tmp.string() + "\"";
+  if (std::system(plot.c_str()) != 0)
+    std::fprintf(stderr, "terron: warning: the PNG plots could not be made (%s)\n", plot.c_str());
+  if (fs::exists(out)) fs::remove_all(out);
+  fs::rename(tmp, out);
+  if (!o.quiet) std::fprintf(stderr, "terron: results in %s\n", out.string().c_str());
+  return 0;
+}
+
+}  // namespace terron

@@ -1,0 +1,16 @@
+// Lab-test files: a specimen, a material set and one virtual test (direct
+// shear over a list of normal pressures, or unconfined compression), read
+// with the same strict TOML rules as scenarios, run with results written
+// atomically (OUT.incomplete -> OUT) as CSV curves, summary.json and PNG plots.
+#pragma once
+#include <string>
+
+#include "world/runner.hpp"
+
+namespace terron {
+
+// True when the TOML file has a top-level `test` key.
+bool is_lab_file(const std::string& path);
+int run_lab_file(const std::string& path, const RunOptions& o);
+
+}  // namespace terron
