@@ -7,6 +7,7 @@
 // carry the tool.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -261,6 +262,36 @@ TEST(ToolMotion, RampWaypointsAndRotationAboutTheReferencePoint) {
                Vec3(0.5 - M_PI / 2 / 1e-3 * 0.005, 0, 0))
                   .norm(),
               1e-9);
+  }
+}
+
+// A stage's path starts where the tool is at the stage start; its first leg's speed can only
+// be known then, and is checked then.
+TEST(ToolScenario, StageWaypointsStartFromTheToolAndTheirFirstLegIsChecked) {
+  const Scenario s = parse_scenario(
+      tool_scenario("", "",
+                    "waypoints = [[0.001, 0.0017, 0.0, 0.004], [0.002, 0.0017, 0.0, 0.005]]"),
+      "case.toml");
+  World w;
+  build_world(s, w);
+  apply_stage_start(s, 1, w);
+  const auto n = std::int64_t(std::ceil(0.0015 / w.dt));
+  for (std::int64_t k = 0; k < n; ++k) w.step();
+  const double f = (w.time - 0.001) / 0.001;  // along the second leg
+  EXPECT_LE((w.tools[0].reference - Vec3(0.0017, 0.0, 0.004 + f * 0.001)).norm(), 1e-12);
+  EXPECT_LE((w.tools[0].velocity - Vec3(0, 0, 1.0)).norm(), 1e-9);
+
+  const Scenario fast = parse_scenario(
+      tool_scenario("", "", "waypoints = [[1e-5, 0.5, 0.0, 0.004], [1.0, 0.5, 0.0, 0.004]]"),
+      "case.toml");
+  World v;
+  build_world(fast, v);  // the listed legs alone are slow enough
+  try {
+    apply_stage_start(fast, 1, v);
+    ADD_FAILURE() << "a first leg of 0.5 m in 10 us was accepted";
+  } catch (const Error& e) {
+    EXPECT_TRUE(contains(e.what(), "tool 'blade'") && contains(e.what(), "stage 'cut'"))
+        << e.what();
   }
 }
 
