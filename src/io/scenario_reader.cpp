@@ -20,6 +20,8 @@ std::string fmt(double v) {
   return os.str();
 }
 
+}  // namespace
+
 Material read_material(StrictTable& t) {
   Material m;
   m.name = t.string("name");
@@ -56,6 +58,27 @@ Material read_material(StrictTable& t) {
   if (!(m.stiffness_ratio >= 0)) t.fail("stiffness_ratio", "must be >= 0");
   return m;
 }
+
+void read_contact_model(StrictTable& c, ContactModel& model) {
+  for (const char* mode : {"normal", "damping", "tangential", "cohesion", "rolling"}) {
+    if (!c.has(mode)) continue;
+    const std::string kw = c.string(mode);
+    if (!select_sub_model(model, mode, kw)) {
+      std::string allowed;
+      for (const auto& k : keywords_for(mode)) allowed += (allowed.empty() ? "" : ", ") + k;
+      c.fail(mode, "unknown sub-model; allowed: " + allowed + " (terron --list-models)");
+    }
+  }
+  model.bond_distance_factor = c.number("bond_distance_factor", model.bond_distance_factor);
+  if (!(model.bond_distance_factor >= 1.0 && model.bond_distance_factor < 2.0))
+    c.fail("bond_distance_factor", "allowed: 1 <= factor < 2 (of r_a + r_b)");
+  model.bond_starts_unloaded = c.boolean("bond_starts_unloaded", model.bond_starts_unloaded);
+  model.bond_reform = c.boolean("bond_reform", model.bond_reform);
+  c.finish();
+}
+
+namespace {
+
 
 std::uint16_t material_ref(StrictTable& t, const Scenario& s, const std::string& key) {
   const std::string name = t.string(key);
@@ -336,21 +359,7 @@ Scenario parse_scenario(const std::string& text, const std::string& path) {
 
   if (top.has("contact")) {
     StrictTable c = top.table("contact");
-    for (const char* mode : {"normal", "damping", "tangential", "cohesion", "rolling"}) {
-      if (!c.has(mode)) continue;
-      const std::string kw = c.string(mode);
-      if (!select_sub_model(s.model, mode, kw)) {
-        std::string allowed;
-        for (const auto& k : keywords_for(mode)) allowed += (allowed.empty() ? "" : ", ") + k;
-        c.fail(mode, "unknown sub-model; allowed: " + allowed + " (terron --list-models)");
-      }
-    }
-    s.model.bond_distance_factor = c.number("bond_distance_factor", s.model.bond_distance_factor);
-    if (!(s.model.bond_distance_factor >= 1.0 && s.model.bond_distance_factor < 2.0))
-      c.fail("bond_distance_factor", "allowed: 1 <= factor < 2 (of r_a + r_b)");
-    s.model.bond_starts_unloaded = c.boolean("bond_starts_unloaded", s.model.bond_starts_unloaded);
-    s.model.bond_reform = c.boolean("bond_reform", s.model.bond_reform);
-    c.finish();
+    read_contact_model(c, s.model);
   }
 
   for (StrictTable& mt : top.array_of_tables("materials")) {
