@@ -13,10 +13,12 @@ seed = 7
 [simulation]
 gravity = [0.0, 0.0, -9.81]
 neighbour_skin = 4e-4
-)" + simulation + R"(
+)" + simulation +
+         R"(
 [contact]
 cohesion = "bond"
-)" + contact + R"(
+)" + contact +
+         R"(
 [[materials]]
 name = "soil"
 density = 2650.0
@@ -27,10 +29,12 @@ cohesion = 50e3
 tensile_strength = 50e3
 damping_normal = 0.3
 damping_tangential = 0.3
-)" + extra_material + R"(
+)" + extra_material +
+         R"(
 [[generate]]
 material = "soil"
-count = )" + std::to_string(count) + R"(
+count = )" +
+         std::to_string(count) + R"(
 radius_min = 1.0e-3
 radius_max = 1.5e-3
 region = { type = "cylinder", centre = [0.0, 0.0, 0.0], radius = 0.02, height = 0.6 }

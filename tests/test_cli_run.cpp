@@ -65,14 +65,14 @@ TEST(Cli, RestartFromCheckpointReachesTheSameBits) {
   EXPECT_FALSE(fs::exists(d / "part"));  // an interrupted run never looks finished
   fs::copy_file(ckpt, d / "saved.h5");
   ASSERT_EQ(run_terron("run -q " + s + " -o " + (d / "rest").string() + " --restart " +
-                   (d / "saved.h5").string()),
+                       (d / "saved.h5").string()),
             0);
   EXPECT_EQ(summary(d / "full")["state_hash"], summary(d / "rest")["state_hash"]);
   EXPECT_EQ(summary(d / "full")["steps"], summary(d / "rest")["steps"]);
   // A checkpoint of another scenario is refused.
   std::ofstream(d / "other.toml") << terron::testing::small_scenario(301);
   EXPECT_EQ(run_terron("run -q " + (d / "other.toml").string() + " -o " + (d / "x").string() +
-                   " --restart " + (d / "saved.h5").string()),
+                       " --restart " + (d / "saved.h5").string()),
             2);
   fs::remove_all(d);
 }
@@ -88,7 +88,10 @@ TEST(Cli, CheckPrintsDerivedQuantitiesAndListModelsNamesUnits) {
   for (const char* k : {"k_n (pair)", "critical time step", "time step", "particles", "300",
                         "eta_n", "memory estimate"})
     EXPECT_NE(text.find(k), std::string::npos) << k;
-  ASSERT_EQ(std::system((std::string(TERRON_BINARY) + " --list-models > " + (d / "m.txt").string()).c_str()), 0);
+  ASSERT_EQ(
+      std::system(
+          (std::string(TERRON_BINARY) + " --list-models > " + (d / "m.txt").string()).c_str()),
+      0);
   std::ifstream m(d / "m.txt");
   const std::string models((std::istreambuf_iterator<char>(m)), {});
   for (const char* k : {"hentz", "viscous", "history", "bond", "rolling_friction", "[Pa]"})

@@ -162,8 +162,7 @@ TEST(TangentialSpring, RigidRotationOfThePairRotatesForceAndKeepsMagnitude) {
     in.r_eff = r / 2;
     ContactOutput out;
     evaluate_contact<DampingModel::none, TangentialModel::history, CohesionModel::none,
-                     RollingModel::none>(in, w.pair_constants(0, 0), w.dt, shear, flags, 0.0,
-                                         out);
+                     RollingModel::none>(in, w.pair_constants(0, 0), w.dt, shear, flags, 0.0, out);
     w.nl.history.shear[0] = shear;
     for (int i = 0; i < 2; ++i) w.p.x[i] = step_rot * w.p.x[i];
   }

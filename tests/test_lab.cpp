@@ -55,7 +55,7 @@ TEST(Specimen, ReproducibleAndReachesCountAndHeight) {
   // (lower in a small mould because of the wall effect, at most 0.55).
   EXPECT_GT(a.porosity, 0.33);
   EXPECT_LT(a.porosity, 0.60);
-  EXPECT_GT(a.coordination, 2.0);  // wall contacts not counted; small mould
+  EXPECT_GT(a.coordination, 2.0);   // wall contacts not counted; small mould
   EXPECT_GT(a.bonds, a.particles);  // cohesive: bonds formed at trimming
   EXPECT_LT(a.particles, a.seeds);  // some were trimmed
   SpecimenReport c;

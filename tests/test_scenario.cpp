@@ -64,7 +64,9 @@ TEST(Scenario, UnknownKeysAreRejectedWithFileLineAndKey) {
     std::string text = small_scenario();
     replace(text, c.from, c.to);
     const std::string msg = error_of(text);
-    EXPECT_NE(msg.find("case.toml:" + std::to_string(line_of(text, c.key + " ="))), std::string::npos) << msg;
+    EXPECT_NE(msg.find("case.toml:" + std::to_string(line_of(text, c.key + " ="))),
+              std::string::npos)
+        << msg;
     EXPECT_NE(msg.find("unknown key '" + c.key + "'"), std::string::npos) << msg;
     EXPECT_NE(msg.find(c.section), std::string::npos) << msg;
   }
@@ -75,12 +77,14 @@ TEST(Scenario, PhysicallyInvalidValuesAreRefusedWithWhatIsAllowed) {
     std::string from, to, expect;
   };
   const std::vector<Case> cases = {
-      {"poisson_ratio = 0.28", "poisson_ratio = 0.4", "k_s = k_n (1 - 2.65 nu)/(1 + nu) = -0.0428571 k_n, not > 0"},
+      {"poisson_ratio = 0.28", "poisson_ratio = 0.4",
+       "k_s = k_n (1 - 2.65 nu)/(1 + nu) = -0.0428571 k_n, not > 0"},
       {"poisson_ratio = 0.28", "poisson_ratio = 0.4", "allowed: -1 < nu < 0.377"},
       {"radius_min = 1.0e-3", "radius_min = -1.0e-3", "radius_min = -0.001: must be > 0 m"},
       {"friction_angle_deg = 20.0", "friction_angle_deg = 90.0", "allowed: 0 <= angle < 90"},
       {"damping_normal = 0.3", "damping_normal = -0.1", "allowed: 0 <= beta < 1"},
-      {"neighbour_skin = 4e-4", "neighbour_skin = 4e-4\ntime_step = 1e-3", "above the stability limit"},
+      {"neighbour_skin = 4e-4", "neighbour_skin = 4e-4\ntime_step = 1e-3",
+       "above the stability limit"},
       {"cohesion = \"bond\"", "cohesion = \"glue\"", "allowed: none, contact, bond"},
       {"material = \"soil\"\ncount", "material = \"clay\"\ncount", "known: soil"},
       {"count = 400", "count = 400000", "holds only"},
@@ -112,7 +116,8 @@ TEST(Scenario, StiffnessTimesHundredIsRefusedAtTheOldStepAndStableAtItsOwn) {
   const double dt_default = w.dt;
   std::string text = small_scenario();
   replace(text, "youngs_modulus = 53.9e6", "youngs_modulus = 53.9e8");
-  replace(text, "neighbour_skin = 4e-4", "neighbour_skin = 4e-4\ntime_step = " + std::to_string(dt_default));
+  replace(text, "neighbour_skin = 4e-4",
+          "neighbour_skin = 4e-4\ntime_step = " + std::to_string(dt_default));
   EXPECT_NE(error_of(text).find("above the stability limit"), std::string::npos);
   // Critical step scales as 1/sqrt(k): 100x stiffer, 10x shorter.
   std::string auto_dt = small_scenario();

@@ -56,7 +56,7 @@ TEST(Stability, RadiusRatioFiveSettlesWithoutBlowingUp) {
   w.run_steps(20000);
   ASSERT_TRUE(all_finite(w));
   EXPECT_LT(max_relative_overlap(w), 0.05);
-  EXPECT_LT(w.energy().total(), e0);  // damped: energy only goes down
+  EXPECT_LT(w.energy().total(), e0);                  // damped: energy only goes down
   for (const auto& x : w.p.x) EXPECT_GT(x.z(), 0.0);  // none fell through the floor
 }
 

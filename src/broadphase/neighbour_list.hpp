@@ -26,7 +26,7 @@ class NeighbourList {
  public:
   std::vector<Index> pi, pj;  // pair endpoints, pi < pj
   PairHistory history;
-  std::vector<Vec3> x_ref;    // positions at the last build
+  std::vector<Vec3> x_ref;  // positions at the last build
   double skin = 0.0;
   std::size_t builds = 0;
   std::size_t bonds_lost_to_stretch = 0;  // bonded pairs that left the list (gap > skin)

@@ -33,19 +33,19 @@ enum : std::uint8_t { kTouching = 1, kBonded = 2 };
 
 // Everything the law needs about one contact this step.
 struct ContactInput {
-  Vec3 n;          // unit normal from i toward j (or the wall)
-  double delta;    // overlap u_n [m], > 0 when touching
-  Vec3 vc;         // velocity of i relative to j at the contact point [m/s]
-  double spin_n;   // mean spin of the pair about n [rad/s] (twist of the tangent plane)
-  Vec3 w_rel;      // w_i - w_j, for rolling resistance [rad/s]
-  double kn;       // [N/m]
-  double m_eff;    // [kg]
-  double area;     // A_int [m^2]
-  double r_eff;    // rolling lever [m]
+  Vec3 n;         // unit normal from i toward j (or the wall)
+  double delta;   // overlap u_n [m], > 0 when touching
+  Vec3 vc;        // velocity of i relative to j at the contact point [m/s]
+  double spin_n;  // mean spin of the pair about n [rad/s] (twist of the tangent plane)
+  Vec3 w_rel;     // w_i - w_j, for rolling resistance [rad/s]
+  double kn;      // [N/m]
+  double m_eff;   // [kg]
+  double area;    // A_int [m^2]
+  double r_eff;   // rolling lever [m]
 };
 
 struct ContactOutput {
-  Vec3 force;         // on i [N]
+  Vec3 force;             // on i [N]
   Vec3 torque_i_per_arm;  // (n x F_t): torque on i is a_i times this, on j a_j times this
   Vec3 rolling_torque;    // on i; j gets the opposite [N m]
   double fn_elastic;      // k_n (u_n - u_0), for the energy and the servo
@@ -55,8 +55,7 @@ struct ContactOutput {
 // not bonded); the caller then clears the history.
 template <DampingModel D, TangentialModel T, CohesionModel C, RollingModel R>
 inline bool evaluate_contact(const ContactInput& in, const PairConstants& pc, double dt,
-                             Vec3& shear, std::uint8_t& flags, double delta0,
-                             ContactOutput& out) {
+                             Vec3& shear, std::uint8_t& flags, double delta0, ContactOutput& out) {
   bool bonded = (C == CohesionModel::bond) && (flags & kBonded);
   if (in.delta <= 0.0 && !bonded) return false;
   const double ks = pc.ks_ratio * in.kn;

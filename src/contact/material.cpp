@@ -17,8 +17,7 @@ static double harmonic(double a, double b) { return 2.0 * a * b / (a + b); }
 static double tan_deg(double deg) { return std::tan(deg * M_PI / 180.0); }
 
 static void set_stiffness(PairConstants& c, double E_ab, double nu, double kn_a, double kn_b,
-                          double ratio_a, double ratio_b, NormalModel nm,
-                          const HentzConstants& h) {
+                          double ratio_a, double ratio_b, NormalModel nm, const HentzConstants& h) {
   if (nm == NormalModel::hentz) {
     c.k_coef = E_ab * hentz_normal_factor(nu, h);
     c.ks_ratio = hentz_shear_ratio(nu, h);

@@ -38,14 +38,14 @@ double hentz_shear_ratio(double nu, const HentzConstants& h = {});
 //   k_n = k_coef * A_int / D_eq with A_int = pi min(r)^2, D_eq = r_a + r_b
 //   (wall: A_int = pi r^2, D_eq = r); for the constant model k_n = k_coef.
 struct PairConstants {
-  double k_coef = 0;      // E_ab * (eq. 3 factor) [Pa], or k_n [N/m] for the constant model
-  double ks_ratio = 0;    // k_s / k_n
-  double beta_n = 0;      // fraction of critical damping, normal
-  double beta_s = 0;      // fraction of critical damping, tangential
-  double tan_phi = 0;     // tan(micro-friction angle)
-  double cohesion = 0;    // Pa, times A_int gives the cohesive part of the shear cap
-  double tensile = 0;     // Pa, times A_int gives the bond's tensile strength
-  double rolling = 0;     // mu_r
+  double k_coef = 0;    // E_ab * (eq. 3 factor) [Pa], or k_n [N/m] for the constant model
+  double ks_ratio = 0;  // k_s / k_n
+  double beta_n = 0;    // fraction of critical damping, normal
+  double beta_s = 0;    // fraction of critical damping, tangential
+  double tan_phi = 0;   // tan(micro-friction angle)
+  double cohesion = 0;  // Pa, times A_int gives the cohesive part of the shear cap
+  double tensile = 0;   // Pa, times A_int gives the bond's tensile strength
+  double rolling = 0;   // mu_r
 };
 
 enum class NormalModel { hentz, constant };

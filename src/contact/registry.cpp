@@ -6,35 +6,42 @@ namespace terron {
 
 const std::vector<SubModel>& contact_registry() {
   static const std::vector<SubModel> table = {
-      {"normal", "hentz",
+      {"normal",
+       "hentz",
        "linear spring, k_n = E_ab A_int/D_eq (1+a)/(b(1+nu)+g(1-a nu)) (Liao/Hentz, eq. 3 "
        "corrected); k_s = k_n (1-a nu)/(1+nu) (eq. 5)",
        {{"youngs_modulus", "Pa", "E"}, {"poisson_ratio", "-", "nu, -1 < nu < 1/2.65"}}},
-      {"normal", "constant",
+      {"normal",
+       "constant",
        "linear spring with a given stiffness",
        {{"stiffness_normal", "N/m", "k_n"},
         {"stiffness_ratio", "-", "k_s/k_n (0: from poisson_ratio, eq. 5)"}}},
       {"damping", "none", "no viscous damping", {}},
-      {"damping", "viscous",
+      {"damping",
+       "viscous",
        "dashpots at a fraction of critical: eta_i = 2 beta_i sqrt(k_i m_eff) (eq. 6 corrected)",
        {{"damping_normal", "-", "beta_n in [0, 1)"},
         {"damping_tangential", "-", "beta_s in [0, 1)"}}},
       {"tangential", "none", "no tangential force (frictionless)", {}},
-      {"tangential", "history",
+      {"tangential",
+       "history",
        "incremental spring kept in the current tangent plane, Mohr-Coulomb cap |F_t| <= F_n "
        "tan(phi_mu) + c_mu A_int (eq. 1, 4)",
        {{"friction_angle_deg", "deg", "phi_mu in [0, 90)"}}},
       {"cohesion", "none", "no cohesion", {}},
-      {"cohesion", "contact",
+      {"cohesion",
+       "contact",
        "c_mu A_int added to the shear cap of every touching contact (the paper read literally)",
        {{"cohesion", "Pa", "c_mu, a stress (walls: adhesion c_a)"}}},
-      {"cohesion", "bond",
+      {"cohesion",
+       "bond",
        "bonds formed by a stage (form_bonds) carry tension up to t A_int and shear up to F_n "
        "tan(phi_mu) + c_mu A_int; broken irreversibly",
        {{"cohesion", "Pa", "c_mu, shear strength of a bond"},
         {"tensile_strength", "Pa", "t, tensile strength of a bond"}}},
       {"rolling", "none", "no rolling resistance", {}},
-      {"rolling", "constant",
+      {"rolling",
+       "constant",
        "constant torque M_r = mu_r R_eff |F_n| against the relative rolling",
        {{"rolling_friction", "-", "mu_r >= 0"}}},
   };
@@ -67,8 +74,9 @@ std::string keyword_of(const ContactModel& m, const std::string& mode) {
   if (mode == "damping") return m.damping == DampingModel::none ? "none" : "viscous";
   if (mode == "tangential") return m.tangential == TangentialModel::none ? "none" : "history";
   if (mode == "cohesion")
-    return m.cohesion == CohesionModel::none ? "none"
-                                             : (m.cohesion == CohesionModel::bond ? "bond" : "contact");
+    return m.cohesion == CohesionModel::none
+               ? "none"
+               : (m.cohesion == CohesionModel::bond ? "bond" : "contact");
   if (mode == "rolling") return m.rolling == RollingModel::none ? "none" : "constant";
   return "";
 }

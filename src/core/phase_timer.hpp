@@ -6,7 +6,16 @@
 
 namespace terron {
 
-enum class Phase { motion, integrate, neighbours, pair_forces, wall_forces, scatter, output, count };
+enum class Phase {
+  motion,
+  integrate,
+  neighbours,
+  pair_forces,
+  wall_forces,
+  scatter,
+  output,
+  count
+};
 inline const char* phase_name(Phase p) {
   static const char* names[] = {"motion+servo", "integrate", "neighbours", "pair forces",
                                 "wall forces",  "scatter",   "output"};

@@ -16,7 +16,7 @@
 namespace terron {
 
 struct RegionSpec {
-  std::string type = "box";  // "box" or "cylinder" (axis along z)
+  std::string type = "box";                     // "box" or "cylinder" (axis along z)
   Vec3 min = Vec3::Zero(), max = Vec3::Zero();  // box
   Vec3 centre = Vec3::Zero();                   // cylinder: centre of its base
   double radius = 0, height = 0;                // cylinder
@@ -72,22 +72,22 @@ struct ServoSpec {
   double pressure = NAN;  // Pa, on the wall's area (give pressure or force)
   double force = NAN;     // N
   double gain = 0.1;
-  double max_speed = 0.05;  // m/s
+  double max_speed = 0.05;       // m/s
   Vec3 velocity = Vec3::Zero();  // motion kept outside the wall's normal
 };
 
 struct StageSpec {
   std::string name;
-  double duration = 0;                 // s, upper bound of the stage
+  double duration = 0;                        // s, upper bound of the stage
   double end_when_kinetic_ratio_below = NAN;  // KE / sum(m |g| r): "at rest" criterion
-  double min_duration = 0;             // s, before the criterion is checked
+  double min_duration = 0;                    // s, before the criterion is checked
   double local_damping = 0;
-  std::map<std::string, Vec3> wall_velocity;  // wall name -> velocity [m/s]
+  std::map<std::string, Vec3> wall_velocity;          // wall name -> velocity [m/s]
   std::map<std::string, ToolMotionSpec> tool_motion;  // tool name -> motion from the stage start
   std::vector<ServoSpec> servos;
   std::vector<std::string> remove_walls;
-  bool form_bonds = false;             // at the start of the stage
-  double trim_above = NAN;             // m: remove particles whose centre is above this z
+  bool form_bonds = false;  // at the start of the stage
+  double trim_above = NAN;  // m: remove particles whose centre is above this z
   int line = 0;
 };
 
@@ -103,8 +103,8 @@ struct Scenario {
   std::uint64_t seed = 1;
   std::uint64_t hash = 0;  // of the file's bytes; checkpoints carry it
   Vec3 gravity = Vec3(0, 0, -9.81);
-  double skin = NAN;           // m; default 0.4 r_min
-  double dt = NAN;             // s; default safety_factor * critical
+  double skin = NAN;  // m; default 0.4 r_min
+  double dt = NAN;    // s; default safety_factor * critical
   double safety_factor = 0.2;
   std::vector<Material> materials;
   std::map<std::string, std::uint16_t> material_index;

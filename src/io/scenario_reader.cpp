@@ -79,7 +79,6 @@ void read_contact_model(StrictTable& c, ContactModel& model) {
 
 namespace {
 
-
 std::uint16_t material_ref(StrictTable& t, const Scenario& s, const std::string& key) {
   const std::string name = t.string(key);
   auto it = s.material_index.find(name);
@@ -369,7 +368,8 @@ Scenario parse_scenario(const std::string& text, const std::string& path) {
     s.materials.push_back(m);
   }
   if (s.materials.empty()) top.fail("materials", "at least one [[materials]] entry is needed");
-  for (StrictTable& g : top.array_of_tables("generate")) s.generators.push_back(read_generator(g, s));
+  for (StrictTable& g : top.array_of_tables("generate"))
+    s.generators.push_back(read_generator(g, s));
   for (StrictTable& w : top.array_of_tables("walls")) {
     WallSpec ws = read_wall(w, s);
     for (const auto& o : s.walls)

@@ -51,8 +51,8 @@ CompressionResult run_unconfined_compression(World w, double D, const Compressio
       isum += spec.platen_velocity / top * dmean * std::sqrt(rho / std::max(std::abs(stress), 1.0));
       ++in;
       next += spec.record_every_strain;
-      if (spec.stop_below_fraction_of_peak > 0 && res.ucs > 0 &&
-          strain > 2 * res.strain_at_peak && stress < spec.stop_below_fraction_of_peak * res.ucs)
+      if (spec.stop_below_fraction_of_peak > 0 && res.ucs > 0 && strain > 2 * res.strain_at_peak &&
+          stress < spec.stop_below_fraction_of_peak * res.ucs)
         break;
     }
     if (strain >= spec.final_strain) break;
@@ -65,7 +65,8 @@ CompressionResult run_unconfined_compression(World w, double D, const Compressio
     if (p.stress < 0.1 * res.ucs || p.stress > 0.5 * res.ucs) continue;
     sx += p.strain, sy += p.stress, sxx += p.strain * p.strain, sxy += p.strain * p.stress, ++n;
   }
-  if (n >= 2 && n * sxx - sx * sx > 0) res.youngs_modulus = (n * sxy - sx * sy) / (n * sxx - sx * sx);
+  if (n >= 2 && n * sxx - sx * sx > 0)
+    res.youngs_modulus = (n * sxy - sx * sy) / (n * sxx - sx * sx);
   res.inertial_number = in ? isum / in : 0.0;
   res.wall_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();

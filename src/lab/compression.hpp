@@ -24,7 +24,8 @@ struct CompressionPoint {
 struct CompressionResult {
   std::vector<CompressionPoint> curve;
   double ucs = 0, strain_at_peak = 0;
-  double youngs_modulus = 0;  // Pa, least-squares slope between 10 % and 50 % of the peak, before it
+  double youngs_modulus =
+      0;  // Pa, least-squares slope between 10 % and 50 % of the peak, before it
   double inertial_number = 0, kinetic_to_elastic_max = 0;
   double wall_seconds = 0;
   double height0 = 0;

@@ -9,21 +9,21 @@
 namespace terron {
 
 struct DirectShearSpec {
-  double normal_pressure = 50e3;   // Pa, on the box's full area pi R^2
-  double shear_velocity = 0.05;    // m/s (the paper's 1.3 mm/s is far too slow, ERRATA)
-  double shear_distance = 0.02;    // m
+  double normal_pressure = 50e3;        // Pa, on the box's full area pi R^2
+  double shear_velocity = 0.05;         // m/s (the paper's 1.3 mm/s is far too slow, ERRATA)
+  double shear_distance = 0.02;         // m
   double consolidation_max_time = 0.2;  // s, platen servo before shearing
-  double servo_gain = 0.05;      // fraction of the force error closed per step
-  double record_every = 2e-4;      // m of shear displacement between curve points
+  double servo_gain = 0.05;             // fraction of the force error closed per step
+  double record_every = 2e-4;           // m of shear displacement between curve points
 };
 
 struct ShearPoint {
-  double displacement;    // m
-  double shear_force;     // N, on the lower half along the shear direction
-  double area;            // m^2, overlap of the two halves' sections
-  double shear_stress;    // Pa, force / corrected area
-  double normal_stress;   // Pa, platen force / corrected area
-  double platen_rise;     // m, dilatancy (positive up) since the start of shear
+  double displacement;   // m
+  double shear_force;    // N, on the lower half along the shear direction
+  double area;           // m^2, overlap of the two halves' sections
+  double shear_stress;   // Pa, force / corrected area
+  double normal_stress;  // Pa, platen force / corrected area
+  double platen_rise;    // m, dilatancy (positive up) since the start of shear
 };
 
 struct DirectShearResult {

@@ -96,7 +96,8 @@ LabFile read_lab(const std::string& path, const std::string& text) {
   if (f.test == "direct_shear") {
     StrictTable d = top.table("direct_shear");
     const toml::array* arr = root["direct_shear"]["normal_pressures"].as_array();
-    if (!arr || arr->empty()) d.fail("normal_pressures", "expected a non-empty array of pressures [Pa]");
+    if (!arr || arr->empty())
+      d.fail("normal_pressures", "expected a non-empty array of pressures [Pa]");
     d.number("normal_pressures", 0.0);  // marks the key as read (array checked above)
     for (const auto& e : *arr) {
       auto v = e.value<double>();
@@ -110,7 +111,8 @@ LabFile read_lab(const std::string& path, const std::string& text) {
     d.finish();
   } else {
     StrictTable c = top.table("unconfined_compression");
-    f.compression.platen_velocity = positive(c, "platen_velocity", f.compression.platen_velocity, "m/s");
+    f.compression.platen_velocity =
+        positive(c, "platen_velocity", f.compression.platen_velocity, "m/s");
     f.compression.final_strain = positive(c, "final_strain", f.compression.final_strain, "");
     if (f.compression.final_strain >= 1) c.fail("final_strain", "allowed: 0 < strain < 1");
     c.finish();
@@ -120,12 +122,18 @@ LabFile read_lab(const std::string& path, const std::string& text) {
 }
 
 nlohmann::json specimen_json(const SpecimenSpec& s, const SpecimenReport& r) {
-  return {{"diameter_m", s.diameter},       {"target_height_m", s.height},
-          {"radius_min_m", s.radius_min},   {"radius_max_m", s.radius_max},
-          {"seeds", r.seeds},               {"particles", r.particles},
-          {"height_m", r.height},           {"porosity", r.porosity},
-          {"coordination", r.coordination}, {"bonds", r.bonds},
-          {"settle_time_s", r.settle_time}, {"settle_kinetic_ratio", s.settle_kinetic_ratio},
+  return {{"diameter_m", s.diameter},
+          {"target_height_m", s.height},
+          {"radius_min_m", s.radius_min},
+          {"radius_max_m", s.radius_max},
+          {"seeds", r.seeds},
+          {"particles", r.particles},
+          {"height_m", r.height},
+          {"porosity", r.porosity},
+          {"coordination", r.coordination},
+          {"bonds", r.bonds},
+          {"settle_time_s", r.settle_time},
+          {"settle_kinetic_ratio", s.settle_kinetic_ratio},
           {"precompression_Pa", s.precompression},
           {"bond_distance_factor", s.model.bond_distance_factor},
           {"bond_starts_unloaded", s.model.bond_starts_unloaded},
@@ -173,7 +181,8 @@ int run_lab_file(const std::string& path, const RunOptions& o) {
       DirectShearSpec ds = f.shear;
       ds.normal_pressure = p;
       if (!o.quiet) std::fprintf(stderr, "terron: direct shear at %.0f Pa\n", p);
-      const DirectShearResult r = run_direct_shear(specimen, f.specimen.diameter, f.specimen.height, ds);
+      const DirectShearResult r =
+          run_direct_shear(specimen, f.specimen.diameter, f.specimen.height, ds);
       const std::string csv = "shear_" + std::to_string(int(std::lround(p))) + "Pa.csv";
       std::ofstream c(tmp / csv);
       c << "displacement_m,shear_force_N,area_m2,shear_stress_Pa,normal_stress_Pa,platen_rise_m\n";
@@ -215,7 +224,8 @@ int run_lab_file(const std::string& path, const RunOptions& o) {
   }
   std::ofstream(tmp / "summary.json") << j.dump(2) << "\n";
   // Plots are a convenience: a missing matplotlib warns, it does not fail the run.
-  const std::string plot = "python3 \"" + (fs::path(TERRON_SOURCE_ROOT) / "tools" / "plot_lab.py").string() +
+  const std::string plot = "python3 \"" +
+                           (fs::path(TERRON_SOURCE_ROOT) / "tools" / "plot_lab.py").string() +
                            "\" \"" + tmp.string() + "\"";
   if (std::system(plot.c_str()) != 0)
     std::fprintf(stderr, "terron: warning: the PNG plots could not be made (%s)\n", plot.c_str());

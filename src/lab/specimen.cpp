@@ -69,8 +69,9 @@ World make_specimen(const SpecimenSpec& s, SpecimenReport& rep) {
       w = std::move(trial);
       break;
     } catch (const Error&) {
-      if (attempt == 8) throw Error("specimen: cannot seed " + std::to_string(g.count) +
-                                    " particles in the mould; give fewer seeds");
+      if (attempt == 8)
+        throw Error("specimen: cannot seed " + std::to_string(g.count) +
+                    " particles in the mould; give fewer seeds");
       fill *= 1.3;
     }
   }

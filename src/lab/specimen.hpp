@@ -13,13 +13,13 @@
 namespace terron {
 
 struct SpecimenSpec {
-  double diameter = 0.05;        // container [m]
-  double height = 0.10;          // target height after trimming [m]
+  double diameter = 0.05;                           // container [m]
+  double height = 0.10;                             // target height after trimming [m]
   double radius_min = 1.5e-3, radius_max = 2.0e-3;  // [m]
-  std::int64_t seeds = 0;        // lattice seeds; 0: enough to reach the height
+  std::int64_t seeds = 0;                           // lattice seeds; 0: enough to reach the height
   std::uint64_t seed = 1;
   Material soil;
-  Material wall;                 // container, platens
+  Material wall;  // container, platens
   ContactModel model;
   double settle_kinetic_ratio = 1e-4;  // "at rest": KE / sum(m g r) below this
   double settle_max_time = 1.0;        // s

@@ -91,9 +91,12 @@ PairKernelFn pick_rolling(RollingModel r) {
 template <DampingModel D, TangentialModel T>
 PairKernelFn pick_cohesion(CohesionModel c, RollingModel r) {
   switch (c) {
-    case CohesionModel::none: return pick_rolling<D, T, CohesionModel::none>(r);
-    case CohesionModel::contact: return pick_rolling<D, T, CohesionModel::contact>(r);
-    default: return pick_rolling<D, T, CohesionModel::bond>(r);
+    case CohesionModel::none:
+      return pick_rolling<D, T, CohesionModel::none>(r);
+    case CohesionModel::contact:
+      return pick_rolling<D, T, CohesionModel::contact>(r);
+    default:
+      return pick_rolling<D, T, CohesionModel::bond>(r);
   }
 }
 template <DampingModel D>
@@ -187,9 +190,18 @@ void World::compute_pair_forces() {
   pair_torque_j_.resize(active_.size());
 
   // Pass 2: the law on every interacting pair.
-  PairKernelArgs args{p,     nl,    active_, pp_table_,   materials.size(), model.normal,
-                      model.bond_reform, model.bond_starts_unloaded, dt, pair_force_,
-                      pair_torque_i_, pair_torque_j_};
+  PairKernelArgs args{p,
+                      nl,
+                      active_,
+                      pp_table_,
+                      materials.size(),
+                      model.normal,
+                      model.bond_reform,
+                      model.bond_starts_unloaded,
+                      dt,
+                      pair_force_,
+                      pair_torque_i_,
+                      pair_torque_j_};
   const double worst = pick_pair_kernel(model)(args);
   timer.stop(Phase::pair_forces);
 
@@ -222,9 +234,9 @@ void World::compute_pair_forces() {
 }
 
 void World::compute_wall_forces() {
-  using Fn = void (*)(const ParticleStore&, Wall&, const std::vector<PairConstants>&,
-                      std::size_t, NormalModel, double, std::vector<Vec3>&, std::vector<Vec3>&,
-                      std::vector<double>&);
+  using Fn =
+      void (*)(const ParticleStore&, Wall&, const std::vector<PairConstants>&, std::size_t,
+               NormalModel, double, std::vector<Vec3>&, std::vector<Vec3>&, std::vector<double>&);
   Fn fn;
   const bool damp = model.damping == DampingModel::viscous;
   const bool tang = model.tangential == TangentialModel::history;

@@ -6,8 +6,8 @@
 namespace terron {
 
 struct RunState {
-  std::int32_t stage = 0;               // index of the stage being run
-  double stage_start_time = 0.0;        // [s]
+  std::int32_t stage = 0;         // index of the stage being run
+  double stage_start_time = 0.0;  // [s]
   std::int64_t stage_start_step = 0;
   std::int32_t stage_actions_done = 0;  // 1 once the stage's start actions were applied
   std::int64_t vtk_frames = 0;          // frames written so far

@@ -135,8 +135,8 @@ std::vector<SurfaceFrame> wall_surfaces(const World& w) {
                             : Vec3(centre - (centre - wall.origin).dot(wall.normal) * wall.normal);
       Vec3 u = wall.u_axis - wall.u_axis.dot(wall.normal) * wall.normal;
       if (u.norm() < 1e-9) u = wall.normal.unitOrthogonal();
-      f = plane_surface(wall.name, c, wall.normal, u.normalized(),
-                        finite ? wall.half_u : extent, finite ? wall.half_v : extent);
+      f = plane_surface(wall.name, c, wall.normal, u.normalized(), finite ? wall.half_u : extent,
+                        finite ? wall.half_v : extent);
     } else {
       const double len = std::isfinite(wall.length) ? wall.length : 2 * extent;
       f = cylinder_surface(wall.name, wall.origin, wall.normal, wall.radius, len);
@@ -174,9 +174,12 @@ void write_vtk_frame(VtkSeriesWriter& vtk, const World& w) {
 
 std::string duration_text(double s) {
   std::ostringstream os;
-  if (s >= 3600) os << int(s / 3600) << "h" << std::setw(2) << std::setfill('0') << int(s / 60) % 60 << "m";
-  else if (s >= 60) os << int(s / 60) << "m" << std::setw(2) << std::setfill('0') << int(s) % 60 << "s";
-  else os << std::fixed << std::setprecision(1) << s << "s";
+  if (s >= 3600)
+    os << int(s / 3600) << "h" << std::setw(2) << std::setfill('0') << int(s / 60) % 60 << "m";
+  else if (s >= 60)
+    os << int(s / 60) << "m" << std::setw(2) << std::setfill('0') << int(s) % 60 << "s";
+  else
+    os << std::fixed << std::setprecision(1) << s << "s";
   return os.str();
 }
 
@@ -187,7 +190,8 @@ nlohmann::json summary_json(const Scenario& s, const World& w, const RunState& r
   j["program"] = "terron";
   j["status"] = status;
   if (!message.empty()) j["message"] = message;
-  j["scenario"] = {{"name", s.name}, {"file", s.path}, {"hash", rs_hash_hex(s.hash)}, {"seed", s.seed}};
+  j["scenario"] = {
+      {"name", s.name}, {"file", s.path}, {"hash", rs_hash_hex(s.hash)}, {"seed", s.seed}};
   j["contact_model"] = {{"normal", keyword_of(s.model, "normal")},
                         {"damping", keyword_of(s.model, "damping")},
                         {"tangential", keyword_of(s.model, "tangential")},
@@ -285,9 +289,11 @@ int run_scenario(const Scenario& s, const RunOptions& o) {
   std::string status = "finished", message;
   int code = 0;
   auto write_summary = [&] {
-    const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    write_text_atomically(tmp / "summary.json",
-                          summary_json(s, w, rs, status, message, secs, w.step_count - step0).dump(2) + "\n");
+    const double secs =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    write_text_atomically(
+        tmp / "summary.json",
+        summary_json(s, w, rs, status, message, secs, w.step_count - step0).dump(2) + "\n");
   };
   try {
     if (w.step_count == 0 && rs.vtk_frames == 0) {
@@ -342,7 +348,8 @@ int run_scenario(const Scenario& s, const RunOptions& o) {
       rs.stage_actions_done = 0;
     }
     history.write(w, rs.stage - 1);
-    if (s.output.vtk_interval <= 0 || w.time > rs.next_vtk_time - s.output.vtk_interval + 0.5 * w.dt) {
+    if (s.output.vtk_interval <= 0 ||
+        w.time > rs.next_vtk_time - s.output.vtk_interval + 0.5 * w.dt) {
       write_vtk_frame(vtk, w);
       ++rs.vtk_frames;
     }

@@ -23,8 +23,7 @@ void generate_hcp(const GeneratorSpec& g, World& w, std::uint32_t first_id) {
     hi = reg.centre + Vec3(reg.radius, reg.radius, reg.height);
   }
   auto inside = [&](const Vec3& x) {
-    if (reg.type == "box")
-      return (x - lo).minCoeff() >= R && (hi - x).minCoeff() >= R;
+    if (reg.type == "box") return (x - lo).minCoeff() >= R && (hi - x).minCoeff() >= R;
     const Vec3 d = x - reg.centre;
     return std::hypot(d.x(), d.y()) <= reg.radius - R && d.z() >= R && d.z() <= reg.height - R;
   };
@@ -36,12 +35,10 @@ void generate_hcp(const GeneratorSpec& g, World& w, std::uint32_t first_id) {
   for (int k = 0; k < nk && made < g.count; ++k)
     for (int j = 0; j < nj && made < g.count; ++j)
       for (int i = 0; i < ni && made < g.count; ++i) {
-        const Vec3 x = lo + Vec3((2 * i + ((j + k) % 2)) * R, dy * (j + (k % 2) / 3.0),
-                                 R + k * dz);
+        const Vec3 x = lo + Vec3((2 * i + ((j + k) % 2)) * R, dy * (j + (k % 2) / 3.0), R + k * dz);
         if (!inside(x)) continue;
         const double r = w.rng.uniform(g.radius_min, g.radius_max);
-        w.p.add(first_id + std::uint32_t(made), x, r, w.materials[g.material].density,
-                g.material);
+        w.p.add(first_id + std::uint32_t(made), x, r, w.materials[g.material].density, g.material);
         ++made;
       }
   if (made < g.count) {
@@ -154,9 +151,8 @@ void build_world(const Scenario& s, World& w) {
   if (!std::isnan(s.dt)) {
     if (s.dt > crit) {
       std::ostringstream os;
-      os << s.path << ": [simulation] time_step = " << s.dt
-         << " s is above the stability limit " << crit
-         << " s (stiffest contact, lightest particle); allowed: time_step < " << crit
+      os << s.path << ": [simulation] time_step = " << s.dt << " s is above the stability limit "
+         << crit << " s (stiffest contact, lightest particle); allowed: time_step < " << crit
          << " s, or leave it out to use safety_factor x " << crit << " s";
       throw Error(os.str());
     }
@@ -200,9 +196,9 @@ DerivedQuantities derive(const Scenario& s, const World& w) {
   for (const auto& tool : w.tools) surface_materials.push_back(tool.material);
   for (const std::uint16_t mat : surface_materials) {
     const PairConstants& pw = w.wall_constants(0, mat);
-    d.kn_max_wall = std::max(d.kn_max_wall, s.model.normal == NormalModel::constant
-                                                ? pw.k_coef
-                                                : pw.k_coef * M_PI * rmax);
+    d.kn_max_wall =
+        std::max(d.kn_max_wall,
+                 s.model.normal == NormalModel::constant ? pw.k_coef : pw.k_coef * M_PI * rmax);
   }
   d.ks_ratio = pc.ks_ratio;
   const double m = w.materials[0].density * 4.0 / 3.0 * M_PI * rmin * rmin * rmin;
@@ -233,11 +229,9 @@ std::string format_derived(const Scenario& s, const World& w, const DerivedQuant
   os << "  k_n (pair)           " << d.kn_min_pair << " .. " << d.kn_max_pair << " N/m\n";
   os << "  k_n (wall, r_max)    " << d.kn_max_wall << " N/m\n";
   os << "  k_s / k_n            " << d.ks_ratio << "\n";
-  os << "  eta_n, eta_s         " << d.eta_n << ", " << d.eta_s
-     << " kg/s (smallest equal pair)\n";
+  os << "  eta_n, eta_s         " << d.eta_n << ", " << d.eta_s << " kg/s (smallest equal pair)\n";
   os << "  critical time step   " << d.critical_dt << " s\n";
-  os << "  time step            " << d.dt << " s (" << d.dt / d.critical_dt
-     << " of critical)\n";
+  os << "  time step            " << d.dt << " s (" << d.dt / d.critical_dt << " of critical)\n";
   os << "  neighbour skin       " << w.nl.skin << " m\n";
   os << "  walls                " << w.walls.size() << "\n";
   auto point = [](const Vec3& v) {

@@ -98,7 +98,8 @@ void World::build_neighbours(const std::vector<Index>& prev_of_new_in) {
   nl.build(p, prev_of_new);
   std::vector<Index> new_of_prev(old_n, -1);
   for (std::size_t k = 0; k < prev_of_new.size(); ++k)
-    if (prev_of_new[k] >= 0 && std::size_t(prev_of_new[k]) < old_n) new_of_prev[prev_of_new[k]] = Index(k);
+    if (prev_of_new[k] >= 0 && std::size_t(prev_of_new[k]) < old_n)
+      new_of_prev[prev_of_new[k]] = Index(k);
   if (prev_of_new.empty())
     for (std::size_t k = 0; k < std::min(old_n, p.size()); ++k) new_of_prev[k] = Index(k);
   build_wall_candidates(new_of_prev);
@@ -228,8 +229,8 @@ void World::check_stability() const {
     const double speed = p.v[i].norm();
     if (bad_x || bad_v || speed > limit) {
       std::ostringstream os;
-      os << "unstable at step " << step_count << " (t = " << time << " s): particle "
-         << p.id[i] << " at (" << p.x[i].transpose() << ") has ";
+      os << "unstable at step " << step_count << " (t = " << time << " s): particle " << p.id[i]
+         << " at (" << p.x[i].transpose() << ") has ";
       if (bad_x || bad_v)
         os << "a non-finite position or velocity";
       else

@@ -23,15 +23,15 @@ namespace terron {
 // stiffness: v = gain (F_target - F) / (k_contacts dt), clamped to max_speed.
 struct Servo {
   Index wall = -1;
-  double target_force = 0.0;  // [N], compressive, along the wall's normal
-  double gain = 0.1;          // fraction of the force error closed per step
-  double max_speed = 0.1;     // [m/s]
+  double target_force = 0.0;           // [N], compressive, along the wall's normal
+  double gain = 0.1;                   // fraction of the force error closed per step
+  double max_speed = 0.1;              // [m/s]
   Vec3 fixed_velocity = Vec3::Zero();  // velocity components kept outside the normal
 };
 
 struct EnergyBreakdown {
-  double kinetic_translation = 0, kinetic_rotation = 0, elastic_normal = 0,
-         elastic_tangential = 0, gravity_potential = 0;
+  double kinetic_translation = 0, kinetic_rotation = 0, elastic_normal = 0, elastic_tangential = 0,
+         gravity_potential = 0;
   double total() const {
     return kinetic_translation + kinetic_rotation + elastic_normal + elastic_tangential +
            gravity_potential;
