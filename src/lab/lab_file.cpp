@@ -151,12 +151,8 @@ bool is_lab_file(const std::string& path) {
 int run_lab_file(const std::string& path, const RunOptions& o) {
   const std::string text = slurp(path);
   const LabFile f = read_lab(path, text);
-  const fs::path out = o.output_dir.empty() ? fs::path("out") / f.name : fs::path(o.output_dir);
-  const fs::path tmp = out.string() + ".incomplete";
-  if (fs::exists(out) && !o.force)
-    throw Error("output folder " + out.string() +
-                " already holds results of an earlier run; pass --force to replace them once "
-                "this run has finished, or choose another folder with -o");
+  const OutputFolders folders = check_output_folders(o, f.name);
+  const fs::path out = folders.final_dir, tmp = folders.work_dir;
   std::error_code ec;
   fs::remove_all(tmp, ec);
   fs::create_directories(tmp);
@@ -229,8 +225,7 @@ int run_lab_file(const std::string& path, const RunOptions& o) {
                            "\" \"" + tmp.string() + "\"";
   if (std::system(plot.c_str()) != 0)
     std::fprintf(stderr, "terron: warning: the PNG plots could not be made (%s)\n", plot.c_str());
-  if (fs::exists(out)) fs::remove_all(out);
-  fs::rename(tmp, out);
+  publish_output(folders);
   if (!o.quiet) std::fprintf(stderr, "terron: results in %s\n", out.string().c_str());
   return 0;
 }

@@ -262,13 +262,23 @@ std::string rs_hash_hex(std::uint64_t h) {
   return os.str();
 }
 
-int run_scenario(const Scenario& s, const RunOptions& o) {
-  const fs::path out = o.output_dir.empty() ? fs::path("out") / s.name : fs::path(o.output_dir);
-  const fs::path tmp = out.string() + ".incomplete";
+OutputFolders check_output_folders(const RunOptions& o, const std::string& name) {
+  const fs::path out = o.output_dir.empty() ? fs::path("out") / name : fs::path(o.output_dir);
   if (fs::exists(out) && !o.force)
     throw Error("output folder " + out.string() +
                 " already holds results of an earlier run; pass --force to replace them once "
                 "this run has finished, or choose another folder with -o");
+  return {out.string(), out.string() + ".incomplete"};
+}
+
+void publish_output(const OutputFolders& f) {
+  if (fs::exists(f.final_dir)) fs::remove_all(f.final_dir);
+  fs::rename(f.work_dir, f.final_dir);
+}
+
+int run_scenario(const Scenario& s, const RunOptions& o) {
+  const OutputFolders folders = check_output_folders(o, s.name);
+  const fs::path out = folders.final_dir, tmp = folders.work_dir;
 
   World w;
   build_world(s, w);
@@ -369,8 +379,7 @@ int run_scenario(const Scenario& s, const RunOptions& o) {
     return code;
   }
   fs::remove(checkpoint, ec);
-  if (fs::exists(out)) fs::remove_all(out);
-  fs::rename(tmp, out);
+  publish_output(folders);
   if (!o.quiet)
     std::fprintf(stderr, "terron: finished %s: %lld steps, t = %.4g s; results in %s\n",
                  s.name.c_str(), (long long)w.step_count, w.time, out.string().c_str());
