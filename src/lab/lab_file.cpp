@@ -220,7 +220,10 @@ int run_lab_file(const std::string& path, const RunOptions& o) {
   }
   std::ofstream(tmp / "summary.json") << j.dump(2) << "\n";
   // Plots are a convenience: a missing matplotlib warns, it does not fail the run.
-  const std::string plot = "python3 \"" +
+  // Debian's python3-matplotlib belongs to /usr/bin/python3, which may not be
+  // the python3 first on PATH.
+  const std::string python = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
+  const std::string plot = python + " \"" +
                            (fs::path(TERRON_SOURCE_ROOT) / "tools" / "plot_lab.py").string() +
                            "\" \"" + tmp.string() + "\"";
   if (std::system(plot.c_str()) != 0)
