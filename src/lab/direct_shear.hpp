@@ -13,7 +13,7 @@ struct DirectShearSpec {
   double shear_velocity = 0.05;         // m/s (the paper's 1.3 mm/s is far too slow, ERRATA)
   double shear_distance = 0.02;         // m
   double consolidation_max_time = 0.2;  // s, platen servo before shearing
-  double servo_gain = 0.05;             // fraction of the force error closed per step
+  double servo_gain = 0.3;  // fraction of the force error closed per step (0.05 lagged 40 % low)
   double record_every = 2e-4;           // m of shear displacement between curve points
 };
 
