@@ -11,6 +11,7 @@ endif()
 option(TERRON_NATIVE "Tune for this machine's CPU (-march=native)" ON)
 option(TERRON_WITH_VTK "Build the tests that read our VTK files back with VTK's own reader (needs libvtk9-dev, which Debian's paraview package conflicts with)" ON)
 option(TERRON_BUILD_TESTS "Build the test suite" ON)
+option(TERRON_BUILD_BENCHMARKS "Build the benchmarks in tools/bench" ON)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
@@ -46,6 +47,10 @@ target_compile_definitions(terron_lib PUBLIC TOML_EXCEPTIONS=1 TERRON_SOURCE_ROO
 
 add_executable(terron src/app/main.cpp)
 target_link_libraries(terron PRIVATE terron_lib)
+
+if(TERRON_BUILD_BENCHMARKS)
+  add_subdirectory(tools/bench)
+endif()
 
 if(TERRON_BUILD_TESTS)
   enable_testing()

@@ -99,8 +99,9 @@ struct MeshContact {
 
 // Appends the touching contacts (overlap > 0) of a sphere (centre in the body frame) against
 // the candidate triangles (e.g. from MeshSearch at the last neighbour rebuild). Appends
-// nothing when no candidate is touched. Candidates may be in any order and may contain
-// triangles far away; the result does not depend on their order. Thread-safe.
+// nothing when no candidate is touched. Candidates must be valid triangle indices of `mesh`
+// (from which `topo` was built); they may be in any order and include triangles far away,
+// and the result does not depend on their order. Thread-safe.
 void sphere_mesh_contacts(const TriangleMesh& mesh, const MeshTopology& topo, const Vec3& centre,
                           double radius, const Index* candidates, std::size_t num_candidates,
                           std::vector<MeshContact>& out);

@@ -7,3 +7,6 @@ target_link_libraries(bench_bed PRIVATE terron_lib)
 # steps of a blade moving through a bed; numbers in BENCHMARKS.md.
 add_executable(bench_blade_step bench_blade_step.cpp)
 target_link_libraries(bench_blade_step PRIVATE terron_lib)
+# bench_mesh_search: ns per candidate query, grid vs FCL, coarse and fine blade.
+add_executable(bench_mesh_search bench_mesh_search.cpp)
+target_link_libraries(bench_mesh_search PRIVATE terron_lib fcl)

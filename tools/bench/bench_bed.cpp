@@ -5,6 +5,10 @@
 //   bench_bed --particles 50000 --steps 2000 --out DIR [--threads N]
 //             [--settle-only | --time-only] [--settle-factor F] [--settle-max-time T]
 //
+// Settling: lattice start, gravity, Cundall local damping 0.3, dt = 0.5 x
+// critical (--settle-factor; the timing run always uses --dt-factor, 0.2),
+// until the mean speed is below 1e-3 m/s (--settle-speed) or the simulated
+// time reaches --settle-max-time (2 s). About 110,000 steps for 50,000 spheres.
 // The settled bed is written to DIR/bed.txt and reused when present, so a
 // timing run of terron and one of LIGGGHTS start from identical particles;
 // DIR/liggghts_bed.data and DIR/liggghts_vars.in hold the same bed and
@@ -48,7 +52,7 @@ struct Options {
   int threads = 0;  // 0: leave OpenMP's default (OMP_NUM_THREADS)
   bool settle_only = false, time_only = false;
   double dt_factor = 0.2;        // timing run: dt = factor * World::critical_time_step()
-  double settle_factor = 0.2;    // settling run's factor (a larger one settles sooner)
+  double settle_factor = 0.5;    // settling run's factor: a static bed only needs a stable dt
   double settle_max_time = 2.0;  // [s] simulated time limit of the settling run
   double settle_speed = 1e-3;    // [m/s] mean particle speed that counts as settled
 };
@@ -138,9 +142,12 @@ void setup_world(World& w) {
   w.nl.skin = kSkin;
 }
 
-// Particles on a square lattice of spacing 2 r_max 1.02, each shifted at
-// random inside its own lattice cell (so no two overlap and columns do not
-// stack perfectly), in a square box sized for a bed about as deep as wide.
+// Particles on a lattice whose nearest neighbours are 2 r_max 1.02 apart:
+// square layers of that spacing, every other layer shifted by half a spacing
+// and the layers s/sqrt(2) apart (so spheres drop into the hollows of the
+// layer below instead of standing in columns), each sphere shifted at random
+// in its layer's plane by less than its clearance (so none overlap), in a
+// square box sized for a bed about as deep as wide.
 Box make_lattice(World& w, std::size_t n) {
   Rng rng(42);
   const double s = 2.0 * kRmax * 1.02;
@@ -148,20 +155,26 @@ Box make_lattice(World& w, std::size_t n) {
   const double solid = double(n) * 4.0 / 3.0 * M_PI * mean_r3;
   const double side = std::cbrt(solid / 0.6);  // packing fraction of a poured bed ~0.6
   const int nx = std::max(2, int(std::round(side / s)));
-  const int nz = int((n + std::size_t(nx) * nx - 1) / (std::size_t(nx) * nx));
+  // Shifted layers hold one sphere fewer per row.
+  const std::size_t per2 = std::size_t(nx) * nx + std::size_t(nx - 1) * (nx - 1);
+  const int nz = int(2 * ((n + per2 - 1) / per2));
   Box b;
   b.lx = b.ly = nx * s;
-  b.h = (nz + 1) * s;
+  const double dz = s / std::sqrt(2.0);
+  b.h = (nz - 1) * dz + 2.0 * s;
   std::size_t k = 0;
-  for (int iz = 0; iz < nz && k < n; ++iz)
-    for (int iy = 0; iy < nx && k < n; ++iy)
-      for (int ix = 0; ix < nx && k < n; ++ix, ++k) {
+  for (int iz = 0; iz < nz && k < n; ++iz) {
+    const int odd = iz % 2, m = nx - odd;
+    const double shift = odd ? s : 0.5 * s;
+    for (int iy = 0; iy < m && k < n; ++iy)
+      for (int ix = 0; ix < m && k < n; ++ix, ++k) {
         const double r = rng.uniform(kRmin, kRmax);
-        const double play = 0.5 * s - r;
-        const Vec3 c((ix + 0.5) * s + rng.uniform(-play, play), (iy + 0.5) * s + rng.uniform(-play, play),
-                     (iz + 0.5) * s);
+        const double play = (0.5 * s - r) / std::sqrt(2.0);  // |shift| < s/2 - r
+        const Vec3 c(shift + ix * s + rng.uniform(-play, play), shift + iy * s + rng.uniform(-play, play),
+                     0.5 * s + iz * dz);
         w.p.add(std::uint32_t(k), c, r, kDensity, 0);
       }
+  }
   return b;
 }
 
