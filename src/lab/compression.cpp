@@ -36,11 +36,19 @@ CompressionResult run_unconfined_compression(World w, double D, const Compressio
   const double z0 = w.walls[ip].origin.z();
   double next = 0, isum = 0;
   int in = 0;
+  // The platen force is averaged over each recording interval: single steps
+  // see the rattle of individual contacts, not the load the specimen carries.
+  double force_sum = 0;
+  int force_n = 0;
   for (;;) {
     w.step();
+    force_sum += w.walls[ip].force.z();
+    ++force_n;
     const double strain = (z0 - w.walls[ip].origin.z()) / top;
     if (strain >= next || strain >= spec.final_strain) {
-      const double stress = w.walls[ip].force.z() / area;
+      const double stress = force_sum / force_n / area;
+      force_sum = 0;
+      force_n = 0;
       res.curve.push_back({strain, stress});
       if (stress > res.ucs) res.ucs = stress, res.strain_at_peak = strain;
       const EnergyBreakdown e = w.energy();
