@@ -81,151 +81,6 @@ double pair_kernel(PairKernelArgs& a) {
   return worst;
 }
 
-// The most common law (viscous damping, tangential history, no cohesion, no
-// rolling) on blocks of 64 touching pairs: gathered into block arrays, the
-// same equations as evaluate_contact (law.hpp) under `omp simd`, written
-// back. About twice as fast as the scalar law (BENCHMARKS.md); a test holds
-// it to the scalar law to round-off (tests/test_blocked_kernel.cpp).
-constexpr int kBlock = 64;
-double pair_kernel_blocked(PairKernelArgs& a) {
-  const auto& p = a.p;
-  const std::int64_t n = std::int64_t(a.active.size());
-  const double* X = p.x[0].data();
-  const double* V = p.v[0].data();
-  const double* W = p.w[0].data();
-  const double* R = p.r.data();
-  const double* IM = p.inv_m.data();
-  const double* M = p.m.data();
-  double* S = a.nl.history.shear.empty() ? nullptr : a.nl.history.shear[0].data();
-  const Index* PI = a.nl.pi.data();
-  const Index* PJ = a.nl.pj.data();
-  const Index* ACT = a.active.data();
-  double* F = a.F.empty() ? nullptr : a.F[0].data();
-  double* TI = a.Ti.empty() ? nullptr : a.Ti[0].data();
-  double* TJ = a.Tj.empty() ? nullptr : a.Tj[0].data();
-  const double dt = a.dt;
-  const bool single = a.nmat == 1;
-  double worst = 0.0;
-  const std::int64_t nb = (n + kBlock - 1) / kBlock;
-#pragma omp parallel for schedule(static) reduction(max : worst) if (n > kParallelMin)
-  for (std::int64_t b = 0; b < nb; ++b) {
-    alignas(64) double dx[3][kBlock], dv[3][kBlock], wi[3][kBlock], wj[3][kBlock], sh[3][kBlock];
-    alignas(64) double ri[kBlock], rj[kBlock], imi[kBlock], imj[kBlock], msum[kBlock];
-    alignas(64) double kc[kBlock], ksr[kBlock], bn[kBlock], bs[kBlock], mu[kBlock];
-    alignas(64) double fo[3][kBlock], ti[3][kBlock], tj[3][kBlock];
-    const std::int64_t q0 = b * kBlock;
-    const int m = int(std::min<std::int64_t>(kBlock, n - q0));
-    for (int l = 0; l < m; ++l) {
-      const Index k = ACT[q0 + l];
-      const Index i = PI[k], j = PJ[k];
-      for (int c = 0; c < 3; ++c) {
-        dx[c][l] = X[3 * j + c] - X[3 * i + c];
-        dv[c][l] = V[3 * i + c] - V[3 * j + c];
-        wi[c][l] = W[3 * i + c];
-        wj[c][l] = W[3 * j + c];
-        sh[c][l] = S[3 * k + c];
-      }
-      ri[l] = R[i];
-      rj[l] = R[j];
-      imi[l] = IM[i];
-      imj[l] = IM[j];
-      msum[l] = M[i] + M[j];
-      const PairConstants& pc =
-          single ? a.table[0] : a.table[p.material[i] * a.nmat + p.material[j]];
-      kc[l] = pc.k_coef;
-      ksr[l] = pc.ks_ratio;
-      bn[l] = pc.beta_n;
-      bs[l] = pc.beta_s;
-      mu[l] = pc.tan_phi;
-    }
-    const bool hentz = a.normal == NormalModel::hentz;
-#pragma omp simd reduction(max : worst)
-    for (int l = 0; l < m; ++l) {
-      const double d = std::sqrt(dx[0][l] * dx[0][l] + dx[1][l] * dx[1][l] + dx[2][l] * dx[2][l]);
-      const double invd = 1.0 / d;
-      const double nx = dx[0][l] * invd, ny = dx[1][l] * invd, nz = dx[2][l] * invd;
-      const double delta = ri[l] + rj[l] - d;
-      const double ai = ri[l] - 0.5 * delta, aj = rj[l] - 0.5 * delta;
-      // vc = v_i - v_j + (ai w_i + aj w_j) x n
-      const double ox = ai * wi[0][l] + aj * wj[0][l];
-      const double oy = ai * wi[1][l] + aj * wj[1][l];
-      const double oz = ai * wi[2][l] + aj * wj[2][l];
-      const double vcx = dv[0][l] + (oy * nz - oz * ny);
-      const double vcy = dv[1][l] + (oz * nx - ox * nz);
-      const double vcz = dv[2][l] + (ox * ny - oy * nx);
-      const double spin = 0.5 * ((wi[0][l] + wj[0][l]) * nx + (wi[1][l] + wj[1][l]) * ny +
-                                 (wi[2][l] + wj[2][l]) * nz);
-      const double rmin = std::min(ri[l], rj[l]);
-      const double kn = hentz ? kc[l] * M_PI * rmin * rmin / (ri[l] + rj[l]) : kc[l];
-      const double inv_sum = imi[l] + imj[l];
-      const double meff = inv_sum > 0 ? 1.0 / inv_sum : 0.5 * msum[l];  // as the scalar law
-      const double ks = ksr[l] * kn;
-      const double vn = vcx * nx + vcy * ny + vcz * nz;
-      const double fn_el = kn * delta;
-      const double fn_damp = 2.0 * bn[l] * std::sqrt(kn * meff) * vn;
-      const double eta_s = 2.0 * bs[l] * std::sqrt(ks * meff);
-      const double vtx = vcx - vn * nx, vty = vcy - vn * ny, vtz = vcz - vn * nz;
-      double sx = sh[0][l], sy = sh[1][l], sz = sh[2][l];
-      const double old2 = sx * sx + sy * sy + sz * sz;
-      {
-        const double sn = sx * nx + sy * ny + sz * nz;
-        double px = sx - sn * nx, py = sy - sn * ny, pz = sz - sn * nz;
-        const double th = spin * dt;
-        const double cx = ny * pz - nz * py, cy = nz * px - nx * pz, cz = nx * py - ny * px;
-        px += th * cx;
-        py += th * cy;
-        pz += th * cz;
-        const double new2 = px * px + py * py + pz * pz;
-        const double sc = (old2 > 0.0 && new2 > 0.0) ? std::sqrt(old2 / (new2 > 0.0 ? new2 : 1.0)) : 0.0;
-        sx = px * sc;
-        sy = py * sc;
-        sz = pz * sc;
-      }
-      sx -= ks * dt * vtx;
-      sy -= ks * dt * vty;
-      sz -= ks * dt * vtz;
-      double ftx = sx - eta_s * vtx, fty = sy - eta_s * vty, ftz = sz - eta_s * vtz;
-      const double cap = std::max(fn_el, 0.0) * mu[l];
-      const double ft2 = ftx * ftx + fty * fty + ftz * ftz;
-      const bool slip = ft2 > cap * cap;
-      const double f = slip ? cap / std::sqrt(slip ? ft2 : 1.0) : 1.0;
-      ftx *= f;
-      fty *= f;
-      ftz *= f;
-      sx = slip ? ftx : sx;
-      sy = slip ? fty : sy;
-      sz = slip ? ftz : sz;
-      sh[0][l] = sx;
-      sh[1][l] = sy;
-      sh[2][l] = sz;
-      const double fn = fn_el + fn_damp;
-      fo[0][l] = -fn * nx + ftx;
-      fo[1][l] = -fn * ny + fty;
-      fo[2][l] = -fn * nz + ftz;
-      const double tx = ny * ftz - nz * fty, ty = nz * ftx - nx * ftz, tz = nx * fty - ny * ftx;
-      ti[0][l] = ai * tx;
-      ti[1][l] = ai * ty;
-      ti[2][l] = ai * tz;
-      tj[0][l] = aj * tx;
-      tj[1][l] = aj * ty;
-      tj[2][l] = aj * tz;
-      worst = std::max(worst, delta / rmin);
-    }
-    for (int l = 0; l < m; ++l) {
-      const std::int64_t q = q0 + l;
-      const Index k = ACT[q];
-      for (int c = 0; c < 3; ++c) {
-        S[3 * k + c] = sh[c][l];
-        F[3 * q + c] = fo[c][l];
-        TI[3 * q + c] = ti[c][l];
-        TJ[3 * q + c] = tj[c][l];
-      }
-      a.nl.history.flags[k] |= kTouching;
-    }
-  }
-  return worst;
-}
-
 using PairKernelFn = double (*)(PairKernelArgs&);
 
 template <DampingModel D, TangentialModel T, CohesionModel C>
@@ -250,11 +105,7 @@ PairKernelFn pick_tangential(const ContactModel& m) {
              ? pick_cohesion<D, TangentialModel::none>(m.cohesion, m.rolling)
              : pick_cohesion<D, TangentialModel::history>(m.cohesion, m.rolling);
 }
-PairKernelFn pick_pair_kernel(const ContactModel& m, bool allow_blocked) {
-  if (allow_blocked && m.damping == DampingModel::viscous &&
-      m.tangential == TangentialModel::history && m.cohesion == CohesionModel::none &&
-      m.rolling == RollingModel::none)
-    return &pair_kernel_blocked;
+PairKernelFn pick_pair_kernel(const ContactModel& m) {
   return m.damping == DampingModel::none ? pick_tangential<DampingModel::none>(m)
                                          : pick_tangential<DampingModel::viscous>(m);
 }
@@ -351,7 +202,7 @@ void World::compute_pair_forces() {
                       pair_force_,
                       pair_torque_i_,
                       pair_torque_j_};
-  const double worst = pick_pair_kernel(model, blocked_kernel)(args);
+  const double worst = pick_pair_kernel(model)(args);
   timer.stop(Phase::pair_forces);
 
   // Pass 3: scatter in list order.

@@ -54,7 +54,6 @@ class World {
   Rng rng;
   PhaseTimer timer;
   bool reorder_on_build = true;
-  bool blocked_kernel = true;  // the vectorised law where the sub-models allow it
 
   // Call after particles, walls, materials or the model change.
   void prepare();
