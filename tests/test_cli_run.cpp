@@ -98,3 +98,24 @@ TEST(Cli, CheckPrintsDerivedQuantitiesAndListModelsNamesUnits) {
     EXPECT_NE(models.find(k), std::string::npos) << k;
   fs::remove_all(d);
 }
+
+TEST(Cli, LabFilesAreCheckedStrictly) {
+  const fs::path d = temp_dir("lab");
+  const std::string shipped = std::string(TERRON_SOURCE_DIR) + "/scenarios/direct_shear.toml";
+  EXPECT_EQ(run_terron("check " + shipped), 0);
+  std::ifstream in(shipped);
+  std::string text((std::istreambuf_iterator<char>(in)), {});
+  const auto p = text.find("shear_velocity =");
+  ASSERT_NE(p, std::string::npos);
+  text.replace(p, 14, "shear_velocty");
+  std::ofstream(d / "bad.toml") << text;
+  const std::string cmd = std::string(TERRON_BINARY) + " check " + (d / "bad.toml").string() +
+                          " 2> " + (d / "err.txt").string();
+  const int rc = std::system(cmd.c_str());
+  EXPECT_EQ(WEXITSTATUS(rc), 2);
+  std::ifstream e(d / "err.txt");
+  const std::string err((std::istreambuf_iterator<char>(e)), {});
+  EXPECT_NE(err.find("unknown key 'shear_velocty' in [direct_shear]"), std::string::npos) << err;
+  EXPECT_NE(err.find("bad.toml:"), std::string::npos) << err;
+  fs::remove_all(d);
+}

@@ -44,6 +44,10 @@ int main(int argc, char** argv) {
     }
     if (threads > 0) omp_set_num_threads(threads);
     if (*check) {
+      if (terron::is_lab_file(check_path)) {
+        std::cout << terron::check_lab_file(check_path);
+        return 0;
+      }
       const terron::Scenario s = terron::read_scenario(check_path);
       terron::World w;
       terron::build_world(s, w);

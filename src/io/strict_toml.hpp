@@ -17,6 +17,8 @@ class StrictTable {
       : t_(t), file_(std::move(file)), section_(std::move(section)) {}
 
   bool has(const std::string& key) const { return t_.contains(key); }
+  // Marks a key read by other means (an array of numbers, read from the node).
+  void touch(const std::string& key) { used_.insert(key); }
   double number(const std::string& key, double fallback);
   double number(const std::string& key);  // required
   std::int64_t integer(const std::string& key, std::int64_t fallback);

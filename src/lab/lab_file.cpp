@@ -98,7 +98,7 @@ LabFile read_lab(const std::string& path, const std::string& text) {
     const toml::array* arr = root["direct_shear"]["normal_pressures"].as_array();
     if (!arr || arr->empty())
       d.fail("normal_pressures", "expected a non-empty array of pressures [Pa]");
-    d.number("normal_pressures", 0.0);  // marks the key as read (array checked above)
+    d.touch("normal_pressures");
     for (const auto& e : *arr) {
       auto v = e.value<double>();
       if (!v || !(*v > 0)) d.fail("normal_pressures", "every pressure must be a number > 0 Pa");
@@ -142,6 +142,35 @@ nlohmann::json specimen_json(const SpecimenSpec& s, const SpecimenReport& r) {
 }
 
 }  // namespace
+
+std::string check_lab_file(const std::string& path) {
+  const LabFile f = read_lab(path, slurp(path));
+  const SpecimenSpec& s = f.specimen;
+  std::ostringstream os;
+  os << "lab file " << f.name << " (" << path << "): " << f.test << "\n";
+  os << "  specimen             " << s.diameter << " m across, " << s.height << " m high, radii "
+     << s.radius_min << " .. " << s.radius_max << " m, "
+     << (s.seeds > 0 ? std::to_string(s.seeds) + " seeds" : std::string("seeds to fill the height"))
+     << "\n";
+  os << "  at rest              KE / sum(m g r) < " << s.settle_kinetic_ratio << "\n";
+  os << "  contact model        cohesion=" << keyword_of(s.model, "cohesion")
+     << ", bond distance factor " << s.model.bond_distance_factor << ", bonds start unloaded "
+     << (s.model.bond_starts_unloaded ? "yes" : "no") << "\n";
+  os << "  soil                 phi_mu " << s.soil.friction_angle_deg << " deg, c_mu "
+     << s.soil.cohesion << " Pa, t " << s.soil.tensile_strength << " Pa, E "
+     << s.soil.youngs_modulus << " Pa, nu " << s.soil.poisson_ratio << "\n";
+  if (f.test == "direct_shear") {
+    os << "  normal pressures    ";
+    for (double p : f.pressures) os << " " << p;
+    os << " Pa\n  shear                " << f.shear.shear_distance << " m at "
+       << f.shear.shear_velocity << " m/s\n";
+  } else {
+    os << "  platen               " << f.compression.platen_velocity << " m/s to strain "
+       << f.compression.final_strain << "\n";
+  }
+  os << "lab file is valid\n";
+  return os.str();
+}
 
 bool is_lab_file(const std::string& path) {
   const std::string text = slurp(path);

@@ -12,5 +12,7 @@ namespace terron {
 // True when the TOML file has a top-level `test` key.
 bool is_lab_file(const std::string& path);
 int run_lab_file(const std::string& path, const RunOptions& o);
+// Validates a lab file and describes what it would run, without running.
+std::string check_lab_file(const std::string& path);
 
 }  // namespace terron
