@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "contact/surface_dispatch.hpp"
 #include "core/error.hpp"
 #include "world/world.hpp"
 
@@ -152,6 +153,11 @@ void wall_kernel(const ParticleStore& p, Wall& w, const std::vector<PairConstant
   }
 }
 
+template <DampingModel D, TangentialModel T, CohesionModel C, RollingModel R>
+struct WallKernel {
+  static constexpr auto run = &wall_kernel<D, T, C, R>;
+};
+
 }  // namespace
 
 void World::compute_pair_forces() {
@@ -237,25 +243,7 @@ void World::compute_wall_forces() {
   using Fn =
       void (*)(const ParticleStore&, Wall&, const std::vector<PairConstants>&, std::size_t,
                NormalModel, double, std::vector<Vec3>&, std::vector<Vec3>&, std::vector<double>&);
-  Fn fn;
-  const bool damp = model.damping == DampingModel::viscous;
-  const bool tang = model.tangential == TangentialModel::history;
-  const bool coh = model.cohesion != CohesionModel::none;
-  const bool roll = model.rolling == RollingModel::constant;
-  // Walls see cohesion as adhesion in the cap ("contact"), never as bonds.
-  constexpr auto N = CohesionModel::none, K = CohesionModel::contact;
-  constexpr auto DN = DampingModel::none, DV = DampingModel::viscous;
-  constexpr auto TN = TangentialModel::none, TH = TangentialModel::history;
-  constexpr auto RN = RollingModel::none, RC = RollingModel::constant;
-  const int code = (damp << 3) | (tang << 2) | (coh << 1) | int(roll);
-  static const Fn table[16] = {
-      wall_kernel<DN, TN, N, RN>, wall_kernel<DN, TN, N, RC>, wall_kernel<DN, TN, K, RN>,
-      wall_kernel<DN, TN, K, RC>, wall_kernel<DN, TH, N, RN>, wall_kernel<DN, TH, N, RC>,
-      wall_kernel<DN, TH, K, RN>, wall_kernel<DN, TH, K, RC>, wall_kernel<DV, TN, N, RN>,
-      wall_kernel<DV, TN, N, RC>, wall_kernel<DV, TN, K, RN>, wall_kernel<DV, TN, K, RC>,
-      wall_kernel<DV, TH, N, RN>, wall_kernel<DV, TH, N, RC>, wall_kernel<DV, TH, K, RN>,
-      wall_kernel<DV, TH, K, RC>};
-  fn = table[code];
+  const Fn fn = pick_surface_kernel<Fn, WallKernel>(model);
   std::vector<Vec3>& F = wall_force_;
   std::vector<Vec3>& T = wall_torque_;
   std::vector<double>& kn = wall_kn_;

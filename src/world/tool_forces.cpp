@@ -12,6 +12,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "contact/surface_dispatch.hpp"
 #include "world/world.hpp"
 
 namespace terron {
@@ -82,8 +83,8 @@ void tool_kernel(ToolKernelArgs& a) {
         in.m_eff = p.inv_m[i] > 0 ? p.m[i] : 0.0;
         in.r_eff = r;
         ContactOutput o;
-        if (!evaluate_contact<D, T, C == CohesionModel::bond ? CohesionModel::none : C, R>(
-                in, pc, a.dt, shear, flags, 0.0, o))
+        if (!evaluate_contact < D, T, C == CohesionModel::bond ? CohesionModel::none : C,
+            R > (in, pc, a.dt, shear, flags, 0.0, o))
           continue;  // not reached: the geometry keeps only contacts with overlap > 0
         ToolContactOut t;
         t.q = Index(q);
@@ -105,25 +106,10 @@ void tool_kernel(ToolKernelArgs& a) {
 
 using ToolKernelFn = void (*)(ToolKernelArgs&);
 
-ToolKernelFn pick_tool_kernel(const ContactModel& m) {
-  // Walls and tools see cohesion as adhesion in the cap ("contact"), never as bonds.
-  constexpr auto N = CohesionModel::none, K = CohesionModel::contact;
-  constexpr auto DN = DampingModel::none, DV = DampingModel::viscous;
-  constexpr auto TN = TangentialModel::none, TH = TangentialModel::history;
-  constexpr auto RN = RollingModel::none, RC = RollingModel::constant;
-  static const ToolKernelFn table[16] = {
-      tool_kernel<DN, TN, N, RN>, tool_kernel<DN, TN, N, RC>, tool_kernel<DN, TN, K, RN>,
-      tool_kernel<DN, TN, K, RC>, tool_kernel<DN, TH, N, RN>, tool_kernel<DN, TH, N, RC>,
-      tool_kernel<DN, TH, K, RN>, tool_kernel<DN, TH, K, RC>, tool_kernel<DV, TN, N, RN>,
-      tool_kernel<DV, TN, N, RC>, tool_kernel<DV, TN, K, RN>, tool_kernel<DV, TN, K, RC>,
-      tool_kernel<DV, TH, N, RN>, tool_kernel<DV, TH, N, RC>, tool_kernel<DV, TH, K, RN>,
-      tool_kernel<DV, TH, K, RC>};
-  const int code = (int(m.damping == DampingModel::viscous) << 3) |
-                   (int(m.tangential == TangentialModel::history) << 2) |
-                   (int(m.cohesion != CohesionModel::none) << 1) |
-                   int(m.rolling == RollingModel::constant);
-  return table[code];
-}
+template <DampingModel D, TangentialModel T, CohesionModel C, RollingModel R>
+struct ToolKernel {
+  static constexpr auto run = &tool_kernel<D, T, C, R>;
+};
 
 }  // namespace
 
@@ -195,7 +181,7 @@ void World::compute_tool_forces() {
   const auto t0 = std::chrono::steady_clock::now();
   const int nth = omp_get_max_threads();
   if (int(tool_scratch_.size()) < nth) tool_scratch_.resize(nth);
-  const ToolKernelFn fn = pick_tool_kernel(model);
+  const ToolKernelFn fn = pick_surface_kernel<ToolKernelFn, ToolKernel>(model);
   for (Tool& tool : tools) {
     ToolKernelArgs args{p,  tool,         pw_table_.data(), materials.size(), model.normal,
                         dt, tool_scratch_};
