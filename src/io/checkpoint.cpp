@@ -322,7 +322,7 @@ void write_all(Writer& out, const World& w, const RunState& rs, std::uint64_t sc
 
   const std::size_t ns = w.servos.size();
   std::vector<std::int32_t> s_wall(ns);
-  std::vector<double> s_force(ns), s_gain(ns), s_speed(ns);
+  std::vector<double> s_force(ns), s_gain(ns), s_speed(ns), s_igain(ns), s_esum(ns), s_ksm(ns);
   std::vector<Vec3> s_fixed(ns);
   for (std::size_t k = 0; k < ns; ++k) {
     const Servo& s = w.servos[k];
@@ -331,8 +331,14 @@ void write_all(Writer& out, const World& w, const RunState& rs, std::uint64_t sc
     s_gain[k] = s.gain;
     s_speed[k] = s.max_speed;
     s_fixed[k] = s.fixed_velocity;
+    s_igain[k] = s.integral_gain;
+    s_esum[k] = s.error_sum;
+    s_ksm[k] = s.stiffness_smoothed;
   }
   out.group("/servos");
+  out.array("/servos/integral_gain", s_igain);
+  out.array("/servos/error_sum", s_esum);
+  out.array("/servos/stiffness_smoothed", s_ksm);
   out.array("/servos/wall", s_wall);
   out.array("/servos/target_force", s_force);
   out.array("/servos/gain", s_gain);
@@ -478,7 +484,6 @@ class Reader {
     return std::string(buf.data());
   }
 
- private:
   // H5Lexists fails (rather than answering no) when a parent group is missing,
   // so walk the path one link at a time.
   bool exists(const std::string& name) const {
@@ -490,6 +495,8 @@ class Reader {
     }
     return true;
   }
+
+ private:
   Hid open_dataset(const std::string& name) const {
     if (!exists(name))
       fail(path_, "dataset " + name +
@@ -786,6 +793,15 @@ void load_checkpoint(const std::string& path, World& w, RunState& rs,
   const std::vector<double> s_speed = in.array<double>("/servos/max_speed");
   const std::vector<Vec3> s_fixed = in.vec3s("/servos/fixed_velocity");
   const std::size_t ns = s_wall.size();
+  // Files written before the servo had an integral term: proportional servos.
+  std::vector<double> s_igain(ns, 0.0), s_esum(ns, 0.0), s_ksm(ns, 0.0);
+  if (in.exists("/servos/integral_gain")) {
+    s_igain = in.array<double>("/servos/integral_gain");
+    s_esum = in.array<double>("/servos/error_sum");
+    s_ksm = in.array<double>("/servos/stiffness_smoothed");
+    if (s_igain.size() != ns || s_esum.size() != ns || s_ksm.size() != ns)
+      fail(path, "servo arrays have different lengths");
+  }
   if (s_force.size() != ns || s_gain.size() != ns || s_speed.size() != ns || s_fixed.size() != ns)
     fail(path, "servo arrays have different lengths");
   std::vector<Servo> servos(ns);
@@ -797,6 +813,9 @@ void load_checkpoint(const std::string& path, World& w, RunState& rs,
     servos[k].gain = s_gain[k];
     servos[k].max_speed = s_speed[k];
     servos[k].fixed_velocity = s_fixed[k];
+    servos[k].integral_gain = s_igain[k];
+    servos[k].error_sum = s_esum[k];
+    servos[k].stiffness_smoothed = s_ksm[k];
   }
 
   RunState r;

@@ -34,8 +34,7 @@ CompressionResult run_unconfined_compression(World w, double D, const Compressio
   dmean /= double(std::max<std::size_t>(1, w.p.size()));
   const double rho = w.materials[0].density;
   const double z0 = w.walls[ip].origin.z();
-  double next = 0, isum = 0;
-  int in = 0;
+  double next = 0;
   // The platen force is averaged over each recording interval: single steps
   // see the rattle of individual contacts, not the load the specimen carries.
   double force_sum = 0;
@@ -56,8 +55,6 @@ CompressionResult run_unconfined_compression(World w, double D, const Compressio
       if (el > 0)
         res.kinetic_to_elastic_max =
             std::max(res.kinetic_to_elastic_max, (e.kinetic_translation + e.kinetic_rotation) / el);
-      isum += spec.platen_velocity / top * dmean * std::sqrt(rho / std::max(std::abs(stress), 1.0));
-      ++in;
       next += spec.record_every_strain;
       if (spec.stop_below_fraction_of_peak > 0 && res.ucs > 0 && strain > 2 * res.strain_at_peak &&
           stress < spec.stop_below_fraction_of_peak * res.ucs)
@@ -75,7 +72,10 @@ CompressionResult run_unconfined_compression(World w, double D, const Compressio
   }
   if (n >= 2 && n * sxx - sx * sx > 0)
     res.youngs_modulus = (n * sxy - sx * sy) / (n * sxx - sx * sx);
-  res.inertial_number = in ? isum / in : 0.0;
+  // Unconfined: the stress scale is the strength itself (early points carry
+  // almost no stress, and p -> 0 would send I to infinity).
+  res.inertial_number =
+      spec.platen_velocity / top * dmean * std::sqrt(rho / std::max(res.ucs, 1.0));
   res.wall_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   return res;

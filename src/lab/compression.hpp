@@ -13,7 +13,7 @@ struct CompressionSpec {
   double platen_velocity = 0.05;  // m/s (the paper's 1 mm/min is far too slow, ERRATA)
   double final_strain = 0.20;
   double stop_below_fraction_of_peak = 0.0;  // >0: stop once past the peak and below this
-  double record_every_strain = 5e-4;
+  double record_every_strain = 1e-4;  // the peak comes at ~0.2-0.5 % strain: resolve the rise
 };
 
 struct CompressionPoint {

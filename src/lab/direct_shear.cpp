@@ -68,24 +68,29 @@ DirectShearResult run_direct_shear(World w, double D, double H, const DirectShea
   servo.wall = 5;
   servo.target_force = spec.normal_pressure * full_area;
   servo.gain = spec.servo_gain;
-  servo.max_speed = 0.1;
+  servo.integral_gain = 0.0;
+  servo.max_speed = spec.servo_max_speed;
   w.servos = {servo};
-  // Consolidate: until the platen force, averaged over 200 steps, is within
-  // 1 % of the target and the grains are at rest.
+  // Consolidate: proportional servo until the platen force, averaged over 200
+  // steps, is within 5 % of the target (the approach would wind the integral
+  // up), then PI until three such averages in a row are within 1 % and the
+  // grains are at rest.
   const double t0 = w.time;
-  while (w.time - t0 < spec.consolidation_max_time) {
+  int settled_windows = 0;
+  while (w.time - t0 < spec.consolidation_max_time && settled_windows < 3) {
     double sum = 0;
     for (int k = 0; k < 200; ++k) {
       w.step();
       sum += w.walls[5].force.z();
     }
-    if (std::abs(sum / 200 - servo.target_force) < 0.01 * servo.target_force &&
-        kinetic_ratio(w) < 1e-4)
-      break;
+    const double err = std::abs(sum / 200 - servo.target_force) / servo.target_force;
+    if (err < 0.05) w.servos[0].integral_gain = spec.servo_integral_gain;
+    settled_windows = err < 0.01 && kinetic_ratio(w) < 1e-4 ? settled_windows + 1 : 0;
   }
 
   DirectShearResult res;
   res.particles = w.p.size();
+  res.consolidation_seconds = w.time - t0;
   const Vec3 v(spec.shear_velocity, 0, 0);
   w.walls[2].velocity = v;
   w.walls[4].velocity = v;
@@ -124,15 +129,17 @@ DirectShearResult run_direct_shear(World w, double D, double H, const DirectShea
       p.normal_stress = n / p.area;
       p.platen_rise = w.walls[5].origin.z() - z0;
       res.curve.push_back(p);
-      sum_n += n / full_area;
+      if (res.curve.size() > 1) sum_n += n / full_area;  // the first point is a single step
       const EnergyBreakdown e = w.energy();
       const double elastic = e.elastic_normal + e.elastic_tangential;
       if (elastic > 0)
         res.kinetic_to_elastic_max = std::max(
             res.kinetic_to_elastic_max, (e.kinetic_translation + e.kinetic_rotation) / elastic);
-      const double p_mean = std::max(n / full_area, 1.0);
-      inertial_sum += spec.shear_velocity / H * dmean * std::sqrt(rho / p_mean);
-      ++inertial_n;
+      if (res.curve.size() > 1) {  // the first point is a single step's force
+        const double p_mean = std::max(n / full_area, 1.0);
+        inertial_sum += spec.shear_velocity / H * dmean * std::sqrt(rho / p_mean);
+        ++inertial_n;
+      }
       next += spec.record_every;
     }
     if (disp >= spec.shear_distance) break;
@@ -145,7 +152,7 @@ DirectShearResult run_direct_shear(World w, double D, double H, const DirectShea
   for (const auto& p : res.curve)
     if (p.displacement >= 0.8 * spec.shear_distance) rsum += p.shear_stress, ++rn;
   res.residual_shear_stress = rn ? rsum / rn : 0.0;
-  res.normal_stress_mean = res.curve.empty() ? 0.0 : sum_n / double(res.curve.size());
+  res.normal_stress_mean = res.curve.size() > 1 ? sum_n / double(res.curve.size() - 1) : 0.0;
   res.inertial_number = inertial_n ? inertial_sum / double(inertial_n) : 0.0;
   res.wall_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();

@@ -14,6 +14,10 @@ struct DirectShearSpec {
   double shear_distance = 0.02;         // m
   double consolidation_max_time = 0.2;  // s, platen servo before shearing
   double servo_gain = 0.3;  // fraction of the force error closed per step (0.05 lagged 40 % low)
+  double servo_integral_gain = 1e-4;  // per step on the summed error (removes the dilatancy lag)
+  // A low limit clips the platen's retreat from force spikes but not its
+  // approach after drops, which biased the mean force high (+5 % with 0.1 m/s).
+  double servo_max_speed = 0.5;  // m/s
   double record_every = 2e-4;           // m of shear displacement between curve points
 };
 
@@ -35,6 +39,7 @@ struct DirectShearResult {
   double inertial_number = 0;                // shear rate d sqrt(rho/p) (mean)
   double kinetic_to_elastic_max = 0;         // max KE / elastic energy during shear
   double wall_seconds = 0;
+  double consolidation_seconds = 0;  // simulated time the servo took to reach the pressure
   std::size_t particles = 0;
 };
 

@@ -14,6 +14,8 @@
 #include "lab/compression.hpp"
 #include "lab/direct_shear.hpp"
 #include "lab/specimen.hpp"
+#include "lab/specimen_cache.hpp"
+#include "world/runner.hpp"
 
 namespace fs = std::filesystem;
 
@@ -187,7 +189,13 @@ int run_lab_file(const std::string& path, const RunOptions& o) {
   fs::create_directories(tmp);
   if (!o.quiet) std::fprintf(stderr, "terron: making the specimen (%s)\n", f.name.c_str());
   SpecimenReport rep;
-  const World specimen = make_specimen(f.specimen, rep);
+  // Kept beside the results: a rerun or a sweep with the same specimen
+  // settings loads it instead of depositing it again.
+  const fs::path cache = out.parent_path() / "specimens";
+  bool reused = false;
+  const World specimen = load_or_make_specimen(f.specimen, cache.string(), rep, &reused);
+  if (!o.quiet && reused)
+    std::fprintf(stderr, "terron: reused the specimen saved in %s\n", cache.string().c_str());
   nlohmann::json j;
   j["program"] = "terron";
   j["status"] = "finished";
@@ -195,6 +203,9 @@ int run_lab_file(const std::string& path, const RunOptions& o) {
   j["name"] = f.name;
   j["file"] = path;
   j["specimen"] = specimen_json(f.specimen, rep);
+  j["specimen"]["checkpoint"] =
+      (cache / ("specimen-" + rs_hash_hex(specimen_hash(f.specimen)) + ".h5")).string();
+  j["specimen"]["reused"] = reused;
   j["soil"] = {{"friction_angle_deg", f.specimen.soil.friction_angle_deg},
                {"cohesion_Pa", f.specimen.soil.cohesion},
                {"tensile_strength_Pa", f.specimen.soil.tensile_strength},
@@ -226,6 +237,10 @@ int run_lab_file(const std::string& path, const RunOptions& o) {
                        {"wall_seconds", r.wall_seconds}});
     }
     j["shear_velocity_m_s"] = f.shear.shear_velocity;
+    j["servo"] = {{"gain", f.shear.servo_gain},
+                  {"integral_gain", f.shear.servo_integral_gain},
+                  {"max_speed_m_s", f.shear.servo_max_speed},
+                  {"deviation_window_m", f.shear.record_every}};
     j["shear_distance_m"] = f.shear.shear_distance;
     j["area_correction"] =
         "shear and normal stress use the overlap area of the two halves' circular sections";

@@ -148,13 +148,25 @@ double World::wall_max_displacement() const {
 }
 
 void World::move_walls_and_servos() {
-  for (const Servo& s : servos) {
+  for (Servo& s : servos) {
     Wall& w = walls[s.wall];
     // Compressive force the particles exert along the wall's normal.
     const double f = -w.force.dot(w.normal);
-    const double k = std::max(w.contact_stiffness, 1e-300);
-    double v = s.gain * (s.target_force - f) / (k * dt);
-    if (w.contact_stiffness <= 0.0) v = s.max_speed;  // no contact yet: approach
+    const double e = s.target_force - f;
+    double v = s.max_speed;  // no contact yet: approach, and keep the integral at rest
+    if (w.contact_stiffness > 0.0) {
+      s.stiffness_smoothed =
+          s.stiffness_smoothed > 0.0
+              ? s.stiffness_smoothed + (w.contact_stiffness - s.stiffness_smoothed) / 500.0
+              : w.contact_stiffness;
+    }
+    if (s.stiffness_smoothed > 0.0) {
+      const double v_try =
+          (s.gain * e + s.integral_gain * (s.error_sum + e)) / (s.stiffness_smoothed * dt);
+      // Anti-windup: the sum only grows while the wall is not at its speed limit.
+      if (std::abs(v_try) < s.max_speed) s.error_sum += e;
+      v = v_try;
+    }
     v = std::clamp(v, -s.max_speed, s.max_speed);
     const Vec3 tangential = s.fixed_velocity - s.fixed_velocity.dot(w.normal) * w.normal;
     w.velocity = tangential + v * w.normal;

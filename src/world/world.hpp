@@ -20,13 +20,20 @@ namespace terron {
 
 // Drives a wall along its normal so that the particles push on it with
 // target_force; the speed follows the force error through the wall's contact
-// stiffness: v = gain (F_target - F) / (k_contacts dt), clamped to max_speed.
+// stiffness: v = (gain e + integral_gain sum(e)) / (k_contacts dt), e = F_target - F,
+// clamped to max_speed. k is the contact stiffness smoothed over ~500 steps:
+// with the instantaneous k, steps are long when few grains touch (force low)
+// and short when many do, so the mean force settled 4-11 % above the target
+// on a sheared 24 mm box. The integral term drives the mean error to zero.
 struct Servo {
   Index wall = -1;
   double target_force = 0.0;           // [N], compressive, along the wall's normal
   double gain = 0.1;                   // fraction of the force error closed per step
+  double integral_gain = 0.0;          // per step, on the summed error; 0: proportional only
   double max_speed = 0.1;              // [m/s]
   Vec3 fixed_velocity = Vec3::Zero();  // velocity components kept outside the normal
+  double error_sum = 0.0;              // [N], state of the integral term
+  double stiffness_smoothed = 0.0;     // [N/m], state; 0 until the first contact
 };
 
 struct EnergyBreakdown {

@@ -10,3 +10,6 @@ target_link_libraries(bench_blade_step PRIVATE terron_lib)
 # bench_mesh_search: ns per candidate query, grid vs FCL, coarse and fine blade.
 add_executable(bench_mesh_search bench_mesh_search.cpp)
 target_link_libraries(bench_mesh_search PRIVATE terron_lib fcl)
+# bench_lab_rate: the loading-rate study of the direct shear and compression tests.
+add_executable(bench_lab_rate bench_lab_rate.cpp)
+target_link_libraries(bench_lab_rate PRIVATE terron_lib)

@@ -1,0 +1,308 @@
+#include "calibrate/fits.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <numeric>
+#include <stdexcept>
+#include <string>
+
+namespace terron {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDegToRad = kPi / 180.0;
+constexpr double kRangeRelTol = 1e-9;
+
+std::string fmt(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+
+bool finite(double v) { return std::isfinite(v); }
+
+void require_finite(double v, const char* what, const char* where) {
+  if (!finite(v)) {
+    throw std::invalid_argument(std::string(where) + ": " + what + " must be finite, got " +
+                                fmt(v));
+  }
+}
+
+void require_angle(double phi_deg, const char* where) {
+  if (!finite(phi_deg) || phi_deg < 0.0 || phi_deg >= 90.0) {
+    throw std::invalid_argument(std::string(where) + ": friction angle " + fmt(phi_deg) +
+                                " deg is outside [0, 90)");
+  }
+}
+
+// Tolerance scales with the range ends so that grid values that went through arithmetic (e.g.
+// a degree-to-radian round trip) still count as inside.
+bool outside(double v, double lo, double hi) {
+  const double tol = kRangeRelTol * std::max(std::abs(lo), std::abs(hi));
+  return v < lo - tol || v > hi + tol;
+}
+
+bool range_set(double lo, double hi) { return finite(lo) && finite(hi) && lo <= hi; }
+
+std::string range_str(double lo, double hi, const char* unit) {
+  return "[" + fmt(lo) + ", " + fmt(hi) + "] " + unit;
+}
+
+}  // namespace
+
+LinearFit fit_line(const std::vector<double>& x, const std::vector<double>& y) {
+  if (x.size() != y.size()) {
+    throw std::invalid_argument("fit_line: x has " + std::to_string(x.size()) +
+                                " values but y has " + std::to_string(y.size()));
+  }
+  const std::size_t n = x.size();
+  if (n < 2) {
+    throw std::invalid_argument("fit_line: need at least 2 points to fit a line, got " +
+                                std::to_string(n));
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!finite(x[i]) || !finite(y[i])) {
+      throw std::invalid_argument("fit_line: point " + std::to_string(i) + " (" + fmt(x[i]) + ", " +
+                                  fmt(y[i]) + ") is not finite");
+    }
+  }
+  const auto [xmin, xmax] = std::minmax_element(x.begin(), x.end());
+  if (*xmin == *xmax) {
+    throw std::invalid_argument("fit_line: all x are equal (" + fmt(*xmin) +
+                                "), so the slope is undefined");
+  }
+
+  // Centred two-pass sums: the uncentred normal equations lose digits when |xbar| >> spread,
+  // which is the case for normal stresses of tens of kPa varying by tens of kPa.
+  const double nd = static_cast<double>(n);
+  const double xbar = std::accumulate(x.begin(), x.end(), 0.0) / nd;
+  const double ybar = std::accumulate(y.begin(), y.end(), 0.0) / nd;
+  double sxx = 0.0, sxy = 0.0, syy = 0.0;  // sxx > 0: x has distinct values (checked above)
+  for (std::size_t i = 0; i < n; ++i) {
+    const double dx = x[i] - xbar, dy = y[i] - ybar;
+    sxx += dx * dx;
+    sxy += dx * dy;
+    syy += dy * dy;
+  }
+
+  LinearFit f;
+  f.n = n;
+  f.slope = sxy / sxx;
+  f.intercept = ybar - f.slope * xbar;
+  f.residuals.resize(n);
+  double ssr = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    f.residuals[i] = y[i] - (f.intercept + f.slope * x[i]);
+    ssr += f.residuals[i] * f.residuals[i];
+  }
+  f.r2 = syy > 0.0 ? 1.0 - ssr / syy : 1.0;
+  if (n > 2) {
+    const double s2 = ssr / (nd - 2.0);
+    f.se_slope = std::sqrt(s2 / sxx);
+    f.se_intercept = std::sqrt(s2 * (1.0 / nd + xbar * xbar / sxx));
+  }  // n == 2: zero degrees of freedom, the NaN defaults stand.
+  return f;
+}
+
+std::vector<double> predict(const LinearFit& fit, const std::vector<double>& x) {
+  std::vector<double> y(x.size());
+  for (std::size_t i = 0; i < x.size(); ++i) y[i] = fit.intercept + fit.slope * x[i];
+  return y;
+}
+
+MohrCoulombFit fit_mohr_coulomb(const std::vector<double>& sigma_n_pa,
+                                const std::vector<double>& tau_peak_pa) {
+  MohrCoulombFit m;
+  m.line = fit_line(sigma_n_pa, tau_peak_pa);
+  m.cohesion_pa = m.line.intercept;
+  m.se_cohesion_pa = m.line.se_intercept;
+  m.phi_deg = std::atan(m.line.slope) / kDegToRad;
+  m.se_phi_deg = m.line.se_slope / (1.0 + m.line.slope * m.line.slope) / kDegToRad;
+  m.r2 = m.line.r2;
+  m.residuals = m.line.residuals;
+  m.n = m.line.n;
+  return m;
+}
+
+// (1 - sin phi) / (2 cos phi): the cohesion per unit UCS of the Mohr circle through the origin.
+static double ucs_factor(double stress_pa, double phi_deg, const char* where) {
+  require_angle(phi_deg, where);
+  if (!finite(stress_pa) || stress_pa < 0.0) {
+    throw std::invalid_argument(std::string(where) + ": stress must be finite and >= 0 Pa, got " +
+                                fmt(stress_pa));
+  }
+  const double p = phi_deg * kDegToRad;
+  return (1.0 - std::sin(p)) / (2.0 * std::cos(p));
+}
+
+double cohesion_from_ucs(double ucs_pa, double phi_deg) {
+  return ucs_pa * ucs_factor(ucs_pa, phi_deg, "cohesion_from_ucs");
+}
+
+double ucs_from_cohesion(double cohesion_pa, double phi_deg) {
+  return cohesion_pa / ucs_factor(cohesion_pa, phi_deg, "ucs_from_cohesion");
+}
+
+QuadraticFit fit_slope_vs_friction(const std::vector<double>& phi_mu_deg,
+                                   const std::vector<double>& slope) {
+  std::vector<double> u(phi_mu_deg.size());
+  for (std::size_t i = 0; i < u.size(); ++i) u[i] = phi_mu_deg[i] * phi_mu_deg[i];
+  const LinearFit l = fit_line(u, slope);
+  QuadraticFit q;
+  q.a = l.slope;
+  q.b = l.intercept;
+  q.se_a = l.se_slope;
+  q.se_b = l.se_intercept;
+  q.r2 = l.r2;
+  q.residuals = l.residuals;
+  q.n = l.n;
+  return q;
+}
+
+Inversion invert(const CalibrationRelations& rel, double target_phi_deg, double target_c_pa,
+                 bool allow_extrapolation) {
+  require_finite(target_phi_deg, "target phi", "invert");
+  require_finite(target_c_pa, "target c", "invert");
+  if (target_c_pa <= 0.0) {
+    throw std::invalid_argument("invert: target cohesion must be > 0 Pa, got " + fmt(target_c_pa));
+  }
+  if (!range_set(rel.phimu_min, rel.phimu_max) || !range_set(rel.cmu_min, rel.cmu_max)) {
+    throw std::invalid_argument("invert: swept ranges are unset or reversed: phi_mu " +
+                                range_str(rel.phimu_min, rel.phimu_max, "deg") + ", c_mu " +
+                                range_str(rel.cmu_min, rel.cmu_max, "Pa"));
+  }
+  const double s = rel.phi_of_phimu.slope;
+  if (!finite(s) || s <= 0.0 || !finite(rel.phi_of_phimu.intercept)) {
+    throw std::invalid_argument("invert: the fitted phi(phi_mu) slope is " + fmt(s) +
+                                " deg/deg; it must be positive and finite, otherwise phi is not "
+                                "monotone in phi_mu and cannot be inverted");
+  }
+  Inversion inv;
+  inv.phi_mu_deg = (target_phi_deg - rel.phi_of_phimu.intercept) / s;
+  const double k = rel.slope_of_phimu.eval(inv.phi_mu_deg);
+  if (!finite(k) || k <= 0.0) {
+    throw std::domain_error("invert: at phi_mu = " + fmt(inv.phi_mu_deg) + " deg (for target phi " +
+                            fmt(target_phi_deg) + " deg) the fitted c/c_mu = " + fmt(k) +
+                            " is not positive, so no micro-cohesion gives c = " + fmt(target_c_pa) +
+                            " Pa");
+  }
+  inv.c_mu_pa = target_c_pa / k;
+
+  std::string miss;
+  if (outside(inv.phi_mu_deg, rel.phimu_min, rel.phimu_max)) {
+    miss += "target phi = " + fmt(target_phi_deg) + " deg needs phi_mu = " + fmt(inv.phi_mu_deg) +
+            " deg, outside the swept range " + range_str(rel.phimu_min, rel.phimu_max, "deg");
+  }
+  if (outside(inv.c_mu_pa, rel.cmu_min, rel.cmu_max)) {
+    if (!miss.empty()) miss += "; ";
+    miss += "target c = " + fmt(target_c_pa) + " Pa needs c_mu = " + fmt(inv.c_mu_pa) +
+            " Pa, outside the swept range " + range_str(rel.cmu_min, rel.cmu_max, "Pa");
+  }
+  inv.extrapolated = !miss.empty();
+  if (inv.extrapolated && !allow_extrapolation) {
+    throw std::domain_error("invert: " + miss +
+                            ". Widen the calibration grid to cover it, or set "
+                            "allow_extrapolation = true to accept an extrapolated value");
+  }
+  return inv;
+}
+
+SecantUpdate secant_correct(const CalibrationRelations& rel, const CalibrationIterate& cur,
+                            double target_phi_deg, double target_c_pa,
+                            const std::optional<CalibrationIterate>& prev) {
+  const char* where = "secant_correct";
+  for (double v : {target_phi_deg, cur.phi_mu_deg, cur.phi_got_deg})
+    require_finite(v, "angle", where);
+  for (double v : {target_c_pa, cur.c_mu_pa, cur.c_got_pa}) {
+    if (!finite(v) || v <= 0.0) {
+      throw std::invalid_argument(
+          std::string(where) + ": target c, c_mu and c_got must be finite and > 0 Pa, got " +
+          fmt(target_c_pa) + ", " + fmt(cur.c_mu_pa) + ", " + fmt(cur.c_got_pa));
+    }
+  }
+
+  SecantUpdate u;
+  // A prev with bad numbers only disables the secant: the fitted relation still gives a step.
+  bool have_prev =
+      prev.has_value() && prev->c_mu_pa > 0.0 && finite(prev->c_got_pa) && finite(prev->c_mu_pa);
+  const double dpm = have_prev ? cur.phi_mu_deg - prev->phi_mu_deg : 0.0;
+  have_prev = have_prev && dpm != 0.0;
+
+  double s = rel.phi_of_phimu.slope;
+  if (have_prev) {
+    const double sec = (cur.phi_got_deg - prev->phi_got_deg) / dpm;
+    if (finite(sec) && sec > 0.0) {
+      s = sec;
+      u.secant_phi = true;
+    }
+  }
+  if (!finite(s) || s <= 0.0) {
+    throw std::invalid_argument("secant_correct: no positive slope d phi / d phi_mu (fitted " +
+                                fmt(rel.phi_of_phimu.slope) + "), cannot correct phi_mu");
+  }
+  u.dphi_dphimu = s;
+  u.phi_mu_deg = cur.phi_mu_deg + (target_phi_deg - cur.phi_got_deg) / s;
+
+  const double k = cur.c_got_pa / cur.c_mu_pa;
+  double k_hat = std::numeric_limits<double>::quiet_NaN();
+  if (have_prev) {
+    const double dk = (k - prev->c_got_pa / prev->c_mu_pa) / dpm;
+    const double kh = k + dk * (u.phi_mu_deg - cur.phi_mu_deg);
+    if (finite(dk) && dk > 0.0 && finite(kh) && kh > 0.0) {
+      k_hat = kh;
+      u.secant_c = true;
+    }
+  }
+  if (!u.secant_c) {
+    const double g0 = rel.slope_of_phimu.eval(cur.phi_mu_deg);
+    const double g1 = rel.slope_of_phimu.eval(u.phi_mu_deg);
+    if (!(finite(g0) && finite(g1) && g0 > 0.0 && g1 > 0.0)) {
+      throw std::invalid_argument(
+          "secant_correct: fitted c/c_mu is not positive at phi_mu = " + fmt(cur.phi_mu_deg) +
+          " or " + fmt(u.phi_mu_deg) + " deg, cannot predict c_mu");
+    }
+    k_hat = k * g1 / g0;
+  }
+  u.k_predicted = k_hat;
+  u.c_mu_pa = target_c_pa / k_hat;
+  u.extrapolated =
+      (range_set(rel.phimu_min, rel.phimu_max) &&
+       outside(u.phi_mu_deg, rel.phimu_min, rel.phimu_max)) ||
+      (range_set(rel.cmu_min, rel.cmu_max) && outside(u.c_mu_pa, rel.cmu_min, rel.cmu_max));
+  return u;
+}
+
+std::string LinearFit::to_string() const {
+  return "y = " + fmt(intercept) + " (se " + fmt(se_intercept) + ") + " + fmt(slope) + " (se " +
+         fmt(se_slope) + ") x, R^2 = " + fmt(r2) + ", n = " + std::to_string(n);
+}
+
+std::string MohrCoulombFit::to_string() const {
+  return "c = " + fmt(cohesion_pa) + " Pa (se " + fmt(se_cohesion_pa) + "), phi = " + fmt(phi_deg) +
+         " deg (se " + fmt(se_phi_deg) + "), R^2 = " + fmt(r2) + ", n = " + std::to_string(n);
+}
+
+std::string QuadraticFit::to_string() const {
+  return "c/c_mu = " + fmt(a) + " (se " + fmt(se_a) + ") phi_mu^2 + " + fmt(b) + " (se " +
+         fmt(se_b) + "), R^2 = " + fmt(r2) + ", n = " + std::to_string(n);
+}
+
+std::string CalibrationRelations::to_string() const {
+  return "phi [deg] = " + fmt(phi_of_phimu.intercept) + " + " + fmt(phi_of_phimu.slope) +
+         " phi_mu; " + slope_of_phimu.to_string() + "; swept phi_mu " +
+         range_str(phimu_min, phimu_max, "deg") + ", c_mu " + range_str(cmu_min, cmu_max, "Pa");
+}
+
+std::string Inversion::to_string() const {
+  return "phi_mu = " + fmt(phi_mu_deg) + " deg, c_mu = " + fmt(c_mu_pa) + " Pa" +
+         (extrapolated ? " (extrapolated)" : "");
+}
+
+std::string SecantUpdate::to_string() const {
+  return "phi_mu = " + fmt(phi_mu_deg) + " deg, c_mu = " + fmt(c_mu_pa) + " Pa (d phi/d phi_mu " +
+         fmt(dphi_dphimu) + (secant_phi ? " secant" : " fitted") + ", c/c_mu " + fmt(k_predicted) +
+         (secant_c ? " secant" : " fitted") + ")" + (extrapolated ? " (extrapolated)" : "");
+}
+
+}  // namespace terron

@@ -1,0 +1,179 @@
+// Statistics of the micro-macro calibration (paper ../shared/seed/paper.md, ERRATA.md).
+//
+// The calibration sweeps micro parameters, measures macro strength in virtual lab tests, fits
+// the relations below and inverts them for the micro parameters of a target soil:
+//
+//   Mohr-Coulomb envelope (direct shear):   tau_peak = c + sigma_n tan(phi)
+//   Unconfined compression through M-C:     c = UCS (1 - sin phi) / (2 cos phi)
+//   Eq. (7), written forward:               phi = intercept + slope * phi_mu
+//                                           (the paper prints the inverse,
+//                                            phi_mu = 0.23 phi - 0.53)
+//   Eq. (8):                                c / c_mu = a phi_mu^2 + b   (paper: a = 0.15, b = 0.18)
+//
+// Eq. (7) is fitted forward (phi on phi_mu) because phi_mu is the controlled variable of the sweep
+// and phi the measured, noisy one; OLS assumes the error is in y.
+//
+// Units: angles in degrees everywhere in the API (phi, phi_mu; eq. 8 uses phi_mu in degrees);
+// stresses in Pa (sigma_n, tau, c, UCS, and c_mu, which ERRATA.md adopts as a stress).
+// ERRATA.md "Results to reproduce in form": the coefficients depend on particle size
+// distribution, packing and force system, so Terron's numbers differ from the paper's; only the
+// form (linear in phi_mu; c linear in c_mu with a slope quadratic in phi_mu) must hold.
+#pragma once
+
+#include <cstddef>
+#include <limits>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace terron {
+
+// Ordinary least squares y = intercept + slope x.
+// Standard errors are the classical ones: s^2 = SSR / (n - 2), se_slope = sqrt(s^2 / Sxx),
+// se_intercept = sqrt(s^2 (1/n + xbar^2 / Sxx)). With n == 2 the line passes through both points
+// and there are no degrees of freedom left to estimate the scatter, so both standard errors are
+// NaN (not 0, which would claim a perfect estimate). r2 is 1 - SSR/SST; it is 1 when all y are
+// equal (SST == 0) and the fit is exact.
+struct LinearFit {
+  double intercept = 0.0;
+  double slope = 0.0;
+  double se_intercept = std::numeric_limits<double>::quiet_NaN();
+  double se_slope = std::numeric_limits<double>::quiet_NaN();
+  double r2 = 0.0;
+  std::vector<double> residuals;  // y_i - (intercept + slope x_i), in input order
+  std::size_t n = 0;
+
+  std::string to_string() const;
+};
+
+// Throws std::invalid_argument for fewer than 2 points, mismatched sizes, non-finite values, or
+// all x equal (the slope is then undefined).
+LinearFit fit_line(const std::vector<double>& x, const std::vector<double>& y);
+
+// intercept + slope * x for each x.
+std::vector<double> predict(const LinearFit& fit, const std::vector<double>& x);
+
+// Envelope tau = c + sigma_n tan(phi) from peak shear stresses at several normal stresses.
+// se_phi_deg comes from the delta method on phi = atan(slope): d phi / d slope = 1 / (1 + slope^2).
+struct MohrCoulombFit {
+  double cohesion_pa = 0.0;
+  double se_cohesion_pa = std::numeric_limits<double>::quiet_NaN();
+  double phi_deg = 0.0;
+  double se_phi_deg = std::numeric_limits<double>::quiet_NaN();
+  double r2 = 0.0;
+  std::vector<double> residuals;  // tau_i - envelope(sigma_i) [Pa]
+  std::size_t n = 0;
+  LinearFit line;  // the underlying fit, tau [Pa] on sigma_n [Pa]
+
+  std::string to_string() const;
+};
+
+// Same input errors as fit_line.
+MohrCoulombFit fit_mohr_coulomb(const std::vector<double>& sigma_n_pa,
+                                const std::vector<double>& tau_peak_pa);
+
+// Unconfined compression: the Mohr circle through the origin with diameter UCS touches the
+// envelope, giving c = UCS (1 - sin phi) / (2 cos phi). phi in [0, 90) deg; throws
+// std::invalid_argument otherwise or for a negative / non-finite stress.
+double cohesion_from_ucs(double ucs_pa, double phi_deg);
+double ucs_from_cohesion(double cohesion_pa, double phi_deg);
+
+// Eq. (8): c/c_mu = a phi_mu^2 + b, fitted as a line in u = phi_mu^2 (a = slope, b = intercept),
+// so the standard errors are the OLS ones of that line.
+struct QuadraticFit {
+  double a = 0.0;  // [1/deg^2]
+  double b = 0.0;  // [-]
+  double se_a = std::numeric_limits<double>::quiet_NaN();
+  double se_b = std::numeric_limits<double>::quiet_NaN();
+  double r2 = 0.0;
+  std::vector<double> residuals;  // slope_i - (a phi_mu_i^2 + b) [-]
+  std::size_t n = 0;
+
+  double eval(double phi_mu_deg) const { return a * phi_mu_deg * phi_mu_deg + b; }
+  std::string to_string() const;
+};
+
+// phi_mu_deg: the micro-friction of each sweep point; slope: the fitted c/c_mu at that phi_mu.
+// Same input errors as fit_line (phi_mu values that are all equal in magnitude count as equal x).
+QuadraticFit fit_slope_vs_friction(const std::vector<double>& phi_mu_deg,
+                                   const std::vector<double>& slope);
+
+// The fitted relations plus the swept ranges, outside which the fits are extrapolations.
+// The ranges default to NaN so that forgetting to set them is caught by invert().
+struct CalibrationRelations {
+  LinearFit phi_of_phimu;       // macro phi [deg] = intercept + slope * phi_mu [deg] (eq. 7)
+  QuadraticFit slope_of_phimu;  // c / c_mu = a phi_mu^2 + b (eq. 8)
+  double phimu_min = std::numeric_limits<double>::quiet_NaN();  // [deg]
+  double phimu_max = std::numeric_limits<double>::quiet_NaN();  // [deg]
+  double cmu_min = std::numeric_limits<double>::quiet_NaN();    // [Pa]
+  double cmu_max = std::numeric_limits<double>::quiet_NaN();    // [Pa]
+
+  std::string to_string() const;
+};
+
+struct Inversion {
+  double phi_mu_deg = 0.0;
+  double c_mu_pa = 0.0;
+  bool extrapolated = false;  // phi_mu or c_mu lies outside the swept range
+
+  std::string to_string() const;
+};
+
+// phi_mu = (phi - intercept) / slope; c_mu = c / (a phi_mu^2 + b).
+// A value counts as outside its swept range when it lies beyond it by more than 1e-9 times the
+// larger magnitude of the range ends (so round-off at a grid end is not an extrapolation).
+// Throws:
+//   std::invalid_argument  non-finite targets, target_c_pa <= 0, unset/reversed ranges, or a
+//                          slope of eq. 7 that is not positive and finite (phi would not grow
+//                          with phi_mu, so the relation has no unique inverse);
+//   std::domain_error      c/c_mu <= 0 at the solved phi_mu (no positive c_mu can give c), or,
+//                          unless allow_extrapolation, phi_mu or c_mu outside the swept range;
+//                          the message names the target, the value needed and the range.
+Inversion invert(const CalibrationRelations& rel, double target_phi_deg, double target_c_pa,
+                 bool allow_extrapolation = false);
+
+// One verification run: the micro parameters used and the macro values they produced.
+struct CalibrationIterate {
+  double phi_mu_deg = 0.0;
+  double c_mu_pa = 0.0;
+  double phi_got_deg = 0.0;
+  double c_got_pa = 0.0;
+};
+
+struct SecantUpdate {
+  double phi_mu_deg = 0.0;
+  double c_mu_pa = 0.0;
+  double dphi_dphimu = 0.0;   // slope used for the phi step [deg/deg]
+  double k_predicted = 0.0;   // predicted c/c_mu at the new phi_mu [-]
+  bool secant_phi = false;    // the phi step used the two-iterate secant slope
+  bool secant_c = false;      // the c/c_mu prediction used the two-iterate secant
+  bool extrapolated = false;  // outside the swept ranges of rel (false where they are unset)
+
+  std::string to_string() const;
+};
+
+// Corrects micro parameters after a verification run missed the targets. The exact rule:
+//
+// Friction. phi_mu_new = phi_mu + (phi_target - phi_got) / s, where s is the secant slope
+//   (phi_got - phi_got_prev) / (phi_mu - phi_mu_prev) when a previous iterate is given and that
+//   slope is finite and > 0, and otherwise the fitted slope rel.phi_of_phimu.slope. The fitted
+//   slope keeps the step well scaled on the first correction; the secant then captures the local
+//   curvature of the real phi(phi_mu), so the iteration converges superlinearly.
+//
+// Cohesion. The model is c = c_mu k(phi_mu): c is proportional to c_mu at fixed phi_mu (eq. 8,
+//   ERRATA). The run measures k exactly at the current point, k = c_got / c_mu, so the only
+//   unknown is how k changes with the phi_mu step. Predict it as
+//     k_hat = k + (k - k_prev) / (phi_mu - phi_mu_prev) * (phi_mu_new - phi_mu)
+//   (secant between iterates, k_prev = c_got_prev / c_mu_prev) when a previous iterate is given,
+//   that secant slope is finite and > 0 (k grows with phi_mu) and k_hat > 0; otherwise
+//     k_hat = k * g(phi_mu_new) / g(phi_mu),  g = rel.slope_of_phimu (the fitted eq. 8 shape).
+//   Then c_mu_new = c_target / k_hat. When phi_mu does not move this is exactly
+//   c_mu_new = c_mu * c_target / c_got.
+//
+// Throws std::invalid_argument for non-finite input, c_mu, c_got or target_c <= 0, or when neither
+// the secant nor the fitted relation gives a positive slope / positive k_hat.
+SecantUpdate secant_correct(const CalibrationRelations& rel, const CalibrationIterate& current,
+                            double target_phi_deg, double target_c_pa,
+                            const std::optional<CalibrationIterate>& previous = std::nullopt);
+
+}  // namespace terron

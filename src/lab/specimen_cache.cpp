@@ -1,0 +1,106 @@
+#include "lab/specimen_cache.hpp"
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "core/error.hpp"
+#include "core/hash.hpp"
+#include "io/checkpoint.hpp"
+#include "world/run_state.hpp"
+#include "world/runner.hpp"
+
+namespace fs = std::filesystem;
+
+namespace terron {
+
+namespace {
+
+void put_material(std::ostream& os, const Material& m) {
+  os << m.name << ' ' << m.density << ' ' << m.youngs_modulus << ' ' << m.poisson_ratio << ' '
+     << m.friction_angle_deg << ' ' << m.cohesion << ' ' << m.tensile_strength << ' '
+     << m.damping_normal << ' ' << m.damping_tangential << ' ' << m.rolling_friction << ' '
+     << m.stiffness_normal << ' ' << m.stiffness_ratio << '\n';
+}
+
+nlohmann::json report_json(const SpecimenReport& r) {
+  return {{"seeds", r.seeds},
+          {"particles", r.particles},
+          {"bonds", r.bonds},
+          {"height_m", r.height},
+          {"porosity", r.porosity},
+          {"coordination", r.coordination},
+          {"settle_time_s", r.settle_time}};
+}
+
+}  // namespace
+
+std::uint64_t specimen_hash(const SpecimenSpec& s) {
+  std::ostringstream os;
+  os.precision(17);
+  os << "terron specimen 1\n"
+     << s.diameter << ' ' << s.height << ' ' << s.radius_min << ' ' << s.radius_max << ' '
+     << s.seeds << ' ' << s.seed << ' ' << s.settle_kinetic_ratio << ' ' << s.settle_max_time << ' '
+     << s.local_damping << ' ' << s.precompression << ' ' << s.form_bonds << ' '
+     << s.time_step_fraction << '\n';
+  put_material(os, s.soil);
+  put_material(os, s.wall);
+  const ContactModel& m = s.model;
+  os << int(m.normal) << ' ' << int(m.damping) << ' ' << int(m.tangential) << ' ' << int(m.cohesion)
+     << ' ' << int(m.rolling) << ' ' << m.bond_distance_factor << ' ' << m.bond_starts_unloaded
+     << ' ' << m.bond_reform << '\n';
+  const std::string text = os.str();
+  Fnv1a h;
+  h.bytes(text.data(), text.size());
+  return h.h;
+}
+
+World load_or_make_specimen(const SpecimenSpec& spec, const std::string& cache_dir,
+                            SpecimenReport& report, bool* reused) {
+  if (reused) *reused = false;
+  if (cache_dir.empty()) return make_specimen(spec, report);
+  const std::uint64_t hash = specimen_hash(spec);
+  const fs::path base = fs::path(cache_dir) / ("specimen-" + rs_hash_hex(hash));
+  const fs::path h5 = base.string() + ".h5", js = base.string() + ".json";
+  if (fs::exists(h5) && fs::exists(js)) {
+    World w;
+    w.materials = {spec.soil, spec.wall};
+    w.model = spec.model;
+    Wall bottom, mould;
+    bottom.name = "base";
+    mould.name = "mould";
+    mould.shape = WallShape::cylinder;
+    w.walls = {bottom, mould};
+    w.prepare();
+    RunState rs;
+    load_checkpoint(h5.string(), w, rs, hash);
+    std::ifstream in(js);
+    nlohmann::json j;
+    try {
+      in >> j;
+      report.seeds = j.at("seeds");
+      report.particles = j.at("particles");
+      report.bonds = j.at("bonds");
+      report.height = j.at("height_m");
+      report.porosity = j.at("porosity");
+      report.coordination = j.at("coordination");
+      report.settle_time = j.at("settle_time_s");
+    } catch (const std::exception& e) {
+      throw Error(js.string() + ": not a specimen report (" + e.what() +
+                  "); delete it and its .h5 to make the specimen again");
+    }
+    if (reused) *reused = true;
+    return w;
+  }
+  World w = make_specimen(spec, report);
+  fs::create_directories(cache_dir);
+  save_checkpoint(h5.string(), w, RunState{}, hash);
+  const fs::path tmp = js.string() + ".tmp";
+  std::ofstream(tmp) << report_json(report).dump(2) << "\n";
+  fs::rename(tmp, js);
+  return w;
+}
+
+}  // namespace terron

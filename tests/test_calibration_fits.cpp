@@ -1,0 +1,359 @@
+// Tests of the calibration statistics (src/calibrate/fits.hpp): OLS with its standard errors,
+// the Mohr-Coulomb envelope, UCS -> cohesion, eq. (8), inversion and the secant correction.
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "calibrate/fits.hpp"
+
+namespace terron {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDeg = kPi / 180.0;
+
+// A fixed, zero-mean-ish pattern so that the noisy tests are reproducible without an RNG.
+double noise(int i) { return 0.3 * std::sin(1.7 * i + 0.4) + 0.1 * std::cos(4.1 * i); }
+
+struct OlsReference {
+  double intercept, slope, se_intercept, se_slope;
+};
+
+// Independent computation: beta = (X^T X)^-1 X^T y, cov = s^2 (X^T X)^-1 with X = [1, x].
+OlsReference eigen_ols(const std::vector<double>& x, const std::vector<double>& y) {
+  const int n = static_cast<int>(x.size());
+  Eigen::MatrixXd X(n, 2);
+  Eigen::VectorXd Y(n);
+  for (int i = 0; i < n; ++i) {
+    X(i, 0) = 1.0;
+    X(i, 1) = x[i];
+    Y(i) = y[i];
+  }
+  const Eigen::Matrix2d xtx_inv = (X.transpose() * X).inverse();
+  const Eigen::Vector2d beta = xtx_inv * X.transpose() * Y;
+  const Eigen::VectorXd r = Y - X * beta;
+  const double s2 = r.squaredNorm() / (n - 2);
+  const Eigen::Matrix2d cov = s2 * xtx_inv;
+  return {beta(0), beta(1), std::sqrt(cov(0, 0)), std::sqrt(cov(1, 1))};
+}
+
+TEST(FitLine, ExactDataRecoversCoefficients) {
+  const std::vector<double> x = {-2.0, 0.5, 1.0, 3.25, 7.0, 11.5};
+  std::vector<double> y;
+  for (double xi : x) y.push_back(3.5 - 1.25 * xi);
+  const LinearFit f = fit_line(x, y);
+  EXPECT_NEAR(f.intercept, 3.5, 1e-12);
+  EXPECT_NEAR(f.slope, -1.25, 1e-12);
+  EXPECT_NEAR(f.r2, 1.0, 1e-12);
+  EXPECT_NEAR(f.se_slope, 0.0, 1e-12);
+  EXPECT_NEAR(f.se_intercept, 0.0, 1e-12);
+  EXPECT_EQ(f.n, x.size());
+  ASSERT_EQ(f.residuals.size(), x.size());
+  for (double r : f.residuals) EXPECT_NEAR(r, 0.0, 1e-12);
+}
+
+TEST(FitLine, NoisyStandardErrorsMatchEigenCovariance) {
+  const double a0 = 2.0, b0 = 0.75;
+  std::vector<double> x, y;
+  for (int i = 0; i < 20; ++i) {
+    x.push_back(0.5 * i + 1.0);
+    y.push_back(a0 + b0 * x.back() + noise(i));
+  }
+  const LinearFit f = fit_line(x, y);
+  const OlsReference ref = eigen_ols(x, y);
+  EXPECT_NEAR(f.intercept, ref.intercept, 1e-10);
+  EXPECT_NEAR(f.slope, ref.slope, 1e-10);
+  EXPECT_NEAR(f.se_intercept, ref.se_intercept, 1e-10);
+  EXPECT_NEAR(f.se_slope, ref.se_slope, 1e-10);
+  EXPECT_GT(f.se_slope, 0.0);
+  EXPECT_LT(f.r2, 1.0);
+  EXPECT_GT(f.r2, 0.9);
+  // The true coefficients lie within 3 standard errors of the estimates.
+  EXPECT_LT(std::abs(f.intercept - a0), 3.0 * f.se_intercept);
+  EXPECT_LT(std::abs(f.slope - b0), 3.0 * f.se_slope);
+  // predict() + residuals reproduce the data (to 1e-12).
+  const std::vector<double> yhat = predict(f, x);
+  for (std::size_t i = 0; i < x.size(); ++i) EXPECT_NEAR(yhat[i] + f.residuals[i], y[i], 1e-12);
+}
+
+TEST(FitLine, TwoPointsGiveExactLineAndNaNErrors) {
+  const LinearFit f = fit_line({1.0, 3.0}, {2.0, 8.0});
+  EXPECT_NEAR(f.slope, 3.0, 1e-12);
+  EXPECT_NEAR(f.intercept, -1.0, 1e-12);
+  EXPECT_TRUE(std::isnan(f.se_slope));
+  EXPECT_TRUE(std::isnan(f.se_intercept));
+}
+
+TEST(FitLine, BadInputThrowsInvalidArgument) {
+  EXPECT_THROW(fit_line({}, {}), std::invalid_argument);
+  EXPECT_THROW(fit_line({1.0}, {2.0}), std::invalid_argument);
+  EXPECT_THROW(fit_line({1.0, 2.0, 3.0}, {1.0, 2.0}), std::invalid_argument);
+  EXPECT_THROW(fit_line({2.0, 2.0, 2.0}, {1.0, 2.0, 3.0}), std::invalid_argument);
+  EXPECT_THROW(fit_line({1.0, NAN, 3.0}, {1.0, 2.0, 3.0}), std::invalid_argument);
+  EXPECT_THROW(fit_mohr_coulomb({30e3}, {20e3}), std::invalid_argument);
+  EXPECT_THROW(fit_slope_vs_friction({2.0, -2.0}, {0.5, 0.7}), std::invalid_argument);
+  try {
+    fit_line({1.0, 1.0}, {1.0, 2.0});
+    FAIL() << "equal x accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("equal"), std::string::npos) << e.what();
+  }
+}
+
+TEST(MohrCoulomb, RecoversCohesionAndFrictionFromFourPressures) {
+  const std::vector<double> sigma = {30e3, 50e3, 70e3, 90e3};
+  std::vector<double> tau;
+  for (double s : sigma) tau.push_back(10e3 + s * std::tan(30.0 * kDeg));
+  const MohrCoulombFit m = fit_mohr_coulomb(sigma, tau);
+  EXPECT_NEAR(m.cohesion_pa, 10e3, 1e-12 * 10e3);
+  EXPECT_NEAR(m.phi_deg, 30.0, 1e-12 * 30.0);
+  EXPECT_NEAR(m.r2, 1.0, 1e-12);
+  EXPECT_EQ(m.n, 4u);
+  for (double r : m.residuals) EXPECT_NEAR(r, 0.0, 1e-12 * 10e3);
+}
+
+TEST(MohrCoulomb, FrictionAngleErrorFollowsDeltaMethod) {
+  const std::vector<double> sigma = {30e3, 50e3, 70e3, 90e3};
+  std::vector<double> tau;
+  for (int i = 0; i < 4; ++i)
+    tau.push_back(10e3 + sigma[i] * std::tan(30.0 * kDeg) + 800 * noise(i));
+  const MohrCoulombFit m = fit_mohr_coulomb(sigma, tau);
+  const double s = m.line.slope;
+  // d atan(s)/ds by central difference, to check the 1/(1+s^2) factor independently.
+  const double h = 1e-6;
+  const double dphi_ds = (std::atan(s + h) - std::atan(s - h)) / (2 * h);
+  EXPECT_NEAR(m.se_phi_deg, m.line.se_slope * dphi_ds / kDeg, 1e-8 * m.se_phi_deg);
+  EXPECT_NEAR(m.se_cohesion_pa, m.line.se_intercept, 0.0);
+  EXPECT_GT(m.se_phi_deg, 0.0);
+  EXPECT_LT(std::abs(m.phi_deg - 30.0), 3.0 * m.se_phi_deg);
+  EXPECT_LT(std::abs(m.cohesion_pa - 10e3), 3.0 * m.se_cohesion_pa);
+}
+
+TEST(Ucs, CohesionMatchesHandValuesAndRoundTrips) {
+  const double ucs = 100e3;
+  EXPECT_NEAR(cohesion_from_ucs(ucs, 0.0), ucs / 2.0, 1e-12 * ucs);
+  // phi = 30: (1 - 0.5) / (2 cos 30) = 1 / (2 sqrt 3) = 0.288675...
+  EXPECT_NEAR(cohesion_from_ucs(ucs, 30.0), ucs / (2.0 * std::sqrt(3.0)), 1e-12 * ucs);
+  EXPECT_NEAR(cohesion_from_ucs(ucs, 30.0) / ucs, 0.288675, 1e-6);
+  for (double phi : {0.0, 10.0, 22.2, 45.0, 80.0}) {
+    EXPECT_NEAR(ucs_from_cohesion(cohesion_from_ucs(ucs, phi), phi), ucs, 1e-12 * ucs) << phi;
+  }
+  EXPECT_THROW(cohesion_from_ucs(ucs, 90.0), std::invalid_argument);
+  EXPECT_THROW(cohesion_from_ucs(ucs, -1.0), std::invalid_argument);
+  EXPECT_THROW(cohesion_from_ucs(-1.0, 30.0), std::invalid_argument);
+  EXPECT_THROW(ucs_from_cohesion(10e3, 90.0), std::invalid_argument);
+}
+
+TEST(Eq8, RecoversPaperCoefficientsFromFourMicroFrictions) {
+  const std::vector<double> pm = {2.0, 4.2, 6.4, 8.6};
+  std::vector<double> k;
+  for (double p : pm) k.push_back(0.15 * p * p + 0.18);
+  const QuadraticFit q = fit_slope_vs_friction(pm, k);
+  EXPECT_NEAR(q.a, 0.15, 1e-12);
+  EXPECT_NEAR(q.b, 0.18, 1e-12);
+  EXPECT_NEAR(q.r2, 1.0, 1e-12);
+  EXPECT_NEAR(q.eval(5.0), 0.15 * 25.0 + 0.18, 1e-12);
+  for (double r : q.residuals) EXPECT_NEAR(r, 0.0, 1e-12);
+}
+
+TEST(Eq8, NoisyStandardErrorsMatchEigenInPhiMuSquared) {
+  std::vector<double> pm, k, u;
+  for (int i = 0; i < 8; ++i) {
+    pm.push_back(2.0 + 0.95 * i);
+    u.push_back(pm.back() * pm.back());
+    k.push_back(0.15 * u.back() + 0.18 + 0.2 * noise(i));
+  }
+  const QuadraticFit q = fit_slope_vs_friction(pm, k);
+  const OlsReference ref = eigen_ols(u, k);
+  EXPECT_NEAR(q.a, ref.slope, 1e-10);
+  EXPECT_NEAR(q.b, ref.intercept, 1e-10);
+  EXPECT_NEAR(q.se_a, ref.se_slope, 1e-10);
+  EXPECT_NEAR(q.se_b, ref.se_intercept, 1e-10);
+  EXPECT_LT(std::abs(q.a - 0.15), 3.0 * q.se_a);
+  EXPECT_LT(std::abs(q.b - 0.18), 3.0 * q.se_b);
+}
+
+// Relations fitted from the synthetic forward model phi = 5 + 2 phi_mu, c/c_mu = 0.15 phi_mu^2 +
+// 0.18, swept at the paper's grid (phi_mu 2..8.6 deg, c_mu 40..120 kPa).
+CalibrationRelations synthetic_relations() {
+  const std::vector<double> pm = {2.0, 4.2, 6.4, 8.6};
+  std::vector<double> phi, k;
+  for (double p : pm) {
+    phi.push_back(5.0 + 2.0 * p);
+    k.push_back(0.15 * p * p + 0.18);
+  }
+  CalibrationRelations rel;
+  rel.phi_of_phimu = fit_line(pm, phi);
+  rel.slope_of_phimu = fit_slope_vs_friction(pm, k);
+  rel.phimu_min = 2.0;
+  rel.phimu_max = 8.6;
+  rel.cmu_min = 40e3;
+  rel.cmu_max = 120e3;
+  return rel;
+}
+
+TEST(Invert, RecoversGeneratingMicroParametersInsideRange) {
+  const CalibrationRelations rel = synthetic_relations();
+  const double pm = 5.0, cmu = 80e3;
+  const Inversion inv = invert(rel, 5.0 + 2.0 * pm, cmu * (0.15 * pm * pm + 0.18), false);
+  EXPECT_NEAR(inv.phi_mu_deg, pm, 1e-10);
+  EXPECT_NEAR(inv.c_mu_pa, cmu, 1e-10 * cmu);
+  EXPECT_FALSE(inv.extrapolated);
+  // A target that maps exactly onto a grid end is inside (the relative tolerance absorbs
+  // round-off).
+  const Inversion edge = invert(rel, 5.0 + 2.0 * 8.6, 120e3 * (0.15 * 8.6 * 8.6 + 0.18), false);
+  EXPECT_FALSE(edge.extrapolated);
+  EXPECT_NEAR(edge.phi_mu_deg, 8.6, 1e-10);
+}
+
+TEST(Invert, OutsideRangeThrowsUnlessExtrapolationAllowed) {
+  const CalibrationRelations rel = synthetic_relations();
+  const double phi_t = 30.0, c_t = 2e6;  // needs phi_mu = 12.5 deg > 8.6
+  try {
+    invert(rel, phi_t, c_t, false);
+    FAIL() << "extrapolation accepted";
+  } catch (const std::domain_error& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("range"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("phi_mu = 12.5"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("allow_extrapolation"), std::string::npos) << msg;
+  }
+  const Inversion inv = invert(rel, phi_t, c_t, true);
+  EXPECT_TRUE(inv.extrapolated);
+  EXPECT_NEAR(inv.phi_mu_deg, 12.5, 1e-10);
+  EXPECT_NEAR(inv.c_mu_pa, c_t / (0.15 * 12.5 * 12.5 + 0.18), 1e-10 * c_t);
+  // c_mu alone outside: phi_mu = 5 is inside but c_mu = 10 kPa < 40 kPa.
+  EXPECT_THROW(invert(rel, 15.0, 10e3 * 3.93, false), std::domain_error);
+  EXPECT_TRUE(invert(rel, 15.0, 10e3 * 3.93, true).extrapolated);
+}
+
+// The paper's own relations (eq. 7 inverted to the forward form, eq. 8) for its Table 1 target
+// (phi = 22.2 deg, c = 72.6 kPa) need c_mu ~ 21.9 kPa, below the 40..120 kPa it swept.
+TEST(Invert, PaperTableOneTargetNeedsExtrapolatedMicroCohesion) {
+  CalibrationRelations rel;
+  rel.phi_of_phimu.intercept = 0.53 / 0.23;
+  rel.phi_of_phimu.slope = 1.0 / 0.23;
+  rel.slope_of_phimu.a = 0.15;
+  rel.slope_of_phimu.b = 0.18;
+  rel.phimu_min = 2.0;
+  rel.phimu_max = 8.6;
+  rel.cmu_min = 40e3;
+  rel.cmu_max = 120e3;
+  EXPECT_THROW(invert(rel, 22.2, 72.6e3, false), std::domain_error);
+  const Inversion inv = invert(rel, 22.2, 72.6e3, true);
+  EXPECT_NEAR(inv.phi_mu_deg, 0.23 * 22.2 - 0.53, 1e-12);
+  EXPECT_NEAR(inv.c_mu_pa, 72.6e3 / (0.15 * 4.576 * 4.576 + 0.18), 1e-9 * 72.6e3);
+  EXPECT_TRUE(inv.extrapolated);
+}
+
+TEST(Invert, RefusesRelationsThatCannotBeInverted) {
+  CalibrationRelations rel = synthetic_relations();
+  rel.phi_of_phimu.slope = -0.5;
+  EXPECT_THROW(invert(rel, 15.0, 300e3, true), std::invalid_argument);
+  rel.phi_of_phimu.slope = 0.0;
+  EXPECT_THROW(invert(rel, 15.0, 300e3, true), std::invalid_argument);
+  rel = synthetic_relations();
+  rel.slope_of_phimu.a = 0.01;
+  rel.slope_of_phimu.b = -1.0;  // c/c_mu = 0.01 * 25 - 1 < 0 at phi_mu = 5
+  EXPECT_THROW(invert(rel, 15.0, 300e3, true), std::domain_error);
+  rel = synthetic_relations();
+  EXPECT_THROW(invert(rel, 15.0, -1.0, true), std::invalid_argument);
+  CalibrationRelations unset;  // ranges default to NaN
+  unset.phi_of_phimu = rel.phi_of_phimu;
+  unset.slope_of_phimu = rel.slope_of_phimu;
+  EXPECT_THROW(invert(unset, 15.0, 300e3, true), std::invalid_argument);
+}
+
+// A forward model that is not of the fitted form, standing in for the DEM runs.
+double model_phi(double pm) { return 5.0 + 2.0 * pm + 0.05 * pm * pm; }
+double model_c(double pm, double cmu) {
+  return cmu * (0.15 * pm * pm + 0.18) * (1.0 + 0.1 * std::sin(pm));
+}
+
+TEST(Secant, ConvergesOnNonlinearForwardModelWithinSixIterations) {
+  // Sweep the nonlinear model at the grid and fit the relations, as the calibration would.
+  const std::vector<double> pm = {2.0, 4.2, 6.4, 8.6};
+  std::vector<double> phi, k;
+  for (double p : pm) {
+    phi.push_back(model_phi(p));
+    k.push_back(model_c(p, 1.0));
+  }
+  CalibrationRelations rel;
+  rel.phi_of_phimu = fit_line(pm, phi);
+  rel.slope_of_phimu = fit_slope_vs_friction(pm, k);
+  rel.phimu_min = 2.0;
+  rel.phimu_max = 8.6;
+  rel.cmu_min = 40e3;
+  rel.cmu_max = 120e3;
+
+  const double phi_t = 18.0, c_t = 250e3;
+  const Inversion start = invert(rel, phi_t, c_t, true);
+  CalibrationIterate cur{start.phi_mu_deg, start.c_mu_pa, model_phi(start.phi_mu_deg),
+                         model_c(start.phi_mu_deg, start.c_mu_pa)};
+  std::optional<CalibrationIterate> prev;
+  int iterations = 0;
+  auto converged = [&] {
+    return std::abs(cur.phi_got_deg - phi_t) < 0.01 && std::abs(cur.c_got_pa / c_t - 1.0) < 1e-3;
+  };
+  while (!converged() && iterations < 6) {
+    const SecantUpdate u = secant_correct(rel, cur, phi_t, c_t, prev);
+    EXPECT_EQ(u.secant_phi, prev.has_value()) << "iteration " << iterations;
+    prev = cur;
+    cur = {u.phi_mu_deg, u.c_mu_pa, model_phi(u.phi_mu_deg), model_c(u.phi_mu_deg, u.c_mu_pa)};
+    ++iterations;
+  }
+  EXPECT_LE(iterations, 6);
+  EXPECT_NEAR(cur.phi_got_deg, phi_t, 0.01);
+  EXPECT_NEAR(cur.c_got_pa / c_t, 1.0, 1e-3);
+}
+
+TEST(Secant, FirstStepFollowsTheDocumentedRule) {
+  const CalibrationRelations rel = synthetic_relations();  // fitted slope 2, g = 0.15 p^2 + 0.18
+  // phi missed by +1 deg: step -1/2 deg; c/c_mu measured as 3.0 and scaled by the fitted shape.
+  const CalibrationIterate cur{5.0, 80e3, 16.0, 240e3};
+  const SecantUpdate u = secant_correct(rel, cur, 15.0, 300e3);
+  EXPECT_FALSE(u.secant_phi);
+  EXPECT_FALSE(u.secant_c);
+  EXPECT_NEAR(u.dphi_dphimu, 2.0, 1e-12);
+  EXPECT_NEAR(u.phi_mu_deg, 4.5, 1e-12);
+  const double k_hat = 3.0 * (0.15 * 4.5 * 4.5 + 0.18) / (0.15 * 25.0 + 0.18);
+  EXPECT_NEAR(u.k_predicted, k_hat, 1e-12);
+  EXPECT_NEAR(u.c_mu_pa, 300e3 / k_hat, 1e-9 * 300e3);
+  // phi on target: phi_mu stays, and c_mu scales by c_target / c_got exactly.
+  const SecantUpdate v = secant_correct(rel, {5.0, 80e3, 15.0, 240e3}, 15.0, 300e3);
+  EXPECT_NEAR(v.phi_mu_deg, 5.0, 1e-12);
+  EXPECT_NEAR(v.c_mu_pa, 80e3 * 300e3 / 240e3, 1e-9 * 80e3);
+}
+
+TEST(Secant, FallsBackToFittedSlopeWhenSecantIsNotPositive) {
+  const CalibrationRelations rel = synthetic_relations();
+  const CalibrationIterate prev{4.0, 80e3, 17.0, 200e3};  // phi fell as phi_mu rose: secant < 0
+  const CalibrationIterate cur{5.0, 80e3, 16.0, 240e3};
+  const SecantUpdate u = secant_correct(rel, cur, 15.0, 300e3, prev);
+  EXPECT_FALSE(u.secant_phi);
+  EXPECT_NEAR(u.dphi_dphimu, 2.0, 1e-12);
+  EXPECT_TRUE(u.secant_c);  // c/c_mu rose from 2.5 to 3.0: secant slope 0.5 per deg
+  EXPECT_NEAR(u.k_predicted, 3.0 + 0.5 * (4.5 - 5.0), 1e-12);
+  const CalibrationIterate good_prev{4.0, 80e3, 14.0, 200e3};  // secant slope 2 deg/deg
+  const SecantUpdate w = secant_correct(rel, cur, 15.0, 300e3, good_prev);
+  EXPECT_TRUE(w.secant_phi);
+  EXPECT_NEAR(w.phi_mu_deg, 4.5, 1e-12);
+  EXPECT_THROW(secant_correct(rel, {5.0, 80e3, 16.0, 0.0}, 15.0, 300e3), std::invalid_argument);
+  EXPECT_THROW(secant_correct(rel, {5.0, -1.0, 16.0, 1.0}, 15.0, 300e3), std::invalid_argument);
+}
+
+TEST(ToString, NamesTheNumbersAndUnits) {
+  const CalibrationRelations rel = synthetic_relations();
+  EXPECT_NE(rel.phi_of_phimu.to_string().find("R^2 = 1"), std::string::npos);
+  EXPECT_NE(rel.to_string().find("[2, 8.6] deg"), std::string::npos) << rel.to_string();
+  EXPECT_NE(invert(rel, 30.0, 2e6, true).to_string().find("extrapolated"), std::string::npos);
+  const MohrCoulombFit m = fit_mohr_coulomb({30e3, 50e3, 70e3}, {20e3, 31e3, 43e3});
+  EXPECT_NE(m.to_string().find("deg"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace terron
