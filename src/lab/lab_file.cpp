@@ -15,6 +15,7 @@
 #include "lab/direct_shear.hpp"
 #include "lab/specimen.hpp"
 #include "lab/specimen_cache.hpp"
+#include "lab/lab_reader.hpp"
 #include "world/runner.hpp"
 
 namespace fs = std::filesystem;
@@ -22,29 +23,6 @@ namespace fs = std::filesystem;
 namespace terron {
 
 namespace {
-
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(path + ": cannot open the lab file (missing or unreadable)");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-toml::table parse(const std::string& text, const std::string& path) {
-  try {
-    return toml::parse(text, path);
-  } catch (const toml::parse_error& e) {
-    throw Error(path + ":" + std::to_string(e.source().begin.line) +
-                ": not valid TOML: " + std::string(e.description()));
-  }
-}
-
-double positive(StrictTable& t, const std::string& key, double fallback, const char* unit) {
-  const double v = t.number(key, fallback);
-  if (!(v > 0)) t.fail(key, std::string("must be > 0 ") + unit);
-  return v;
-}
 
 struct LabFile {
   std::string name, test;
@@ -55,68 +33,30 @@ struct LabFile {
 };
 
 LabFile read_lab(const std::string& path, const std::string& text) {
-  const toml::table root = parse(text, path);
+  const toml::table root = parse_toml(text, path);
   StrictTable top(root, path, "");
   LabFile f;
   f.test = top.string("test");
   if (f.test != "direct_shear" && f.test != "unconfined_compression")
     top.fail("test", "allowed: \"direct_shear\" or \"unconfined_compression\"");
   f.name = top.string("name");
-  SpecimenSpec& s = f.specimen;
-  s.seed = std::uint64_t(top.integer("seed", 1));
-  std::vector<Material> mats;
-  for (StrictTable& mt : top.array_of_tables("materials")) mats.push_back(read_material(mt));
+  const std::uint64_t seed = std::uint64_t(top.integer("seed", 1));
+  const std::vector<Material> mats = read_materials(top);
+  ContactModel model;
   if (top.has("contact")) {
     StrictTable c = top.table("contact");
-    read_contact_model(c, s.model);
+    read_contact_model(c, model);
   }
   StrictTable sp = top.table("specimen");
-  auto material = [&](const std::string& key) {
-    const std::string n = sp.string(key);
-    for (const auto& m : mats)
-      if (m.name == n) return m;
-    sp.fail(key, "no [[materials]] entry has this name");
-  };
-  s.soil = material("soil");
-  s.wall = material("wall");
-  s.diameter = positive(sp, "diameter", 0, "m");
-  s.height = positive(sp, "height", 0, "m");
-  s.radius_min = positive(sp, "radius_min", 0, "m");
-  s.radius_max = positive(sp, "radius_max", 0, "m");
-  if (s.radius_max < s.radius_min) sp.fail("radius_max", "must be >= radius_min");
-  s.seeds = sp.integer("seeds", 0);
-  s.settle_kinetic_ratio = positive(sp, "settle_kinetic_ratio", s.settle_kinetic_ratio, "");
-  s.settle_max_time = positive(sp, "settle_max_time", s.settle_max_time, "s");
-  s.local_damping = sp.number("local_damping", s.local_damping);
-  if (!(s.local_damping >= 0 && s.local_damping < 1)) sp.fail("local_damping", "allowed: [0, 1)");
-  s.precompression = sp.number("precompression", 0.0);
-  if (!(s.precompression >= 0)) sp.fail("precompression", "must be >= 0 Pa");
-  s.time_step_fraction = sp.number("safety_factor", s.time_step_fraction);
-  if (!(s.time_step_fraction > 0 && s.time_step_fraction <= 1))
-    sp.fail("safety_factor", "allowed: 0 < safety_factor <= 1");
-  sp.finish();
+  f.specimen = read_specimen(sp, mats, model, seed);
   if (f.test == "direct_shear") {
     StrictTable d = top.table("direct_shear");
-    const toml::array* arr = root["direct_shear"]["normal_pressures"].as_array();
-    if (!arr || arr->empty())
-      d.fail("normal_pressures", "expected a non-empty array of pressures [Pa]");
-    d.touch("normal_pressures");
-    for (const auto& e : *arr) {
-      auto v = e.value<double>();
-      if (!v || !(*v > 0)) d.fail("normal_pressures", "every pressure must be a number > 0 Pa");
-      f.pressures.push_back(*v);
-    }
-    f.shear.shear_velocity = positive(d, "shear_velocity", f.shear.shear_velocity, "m/s");
-    f.shear.shear_distance = positive(d, "shear_distance", f.shear.shear_distance, "m");
-    f.shear.consolidation_max_time =
-        positive(d, "consolidation_max_time", f.shear.consolidation_max_time, "s");
+    f.pressures = positive_numbers(d, root["direct_shear"], "normal_pressures", "Pa");
+    read_direct_shear(d, f.shear);
     d.finish();
   } else {
     StrictTable c = top.table("unconfined_compression");
-    f.compression.platen_velocity =
-        positive(c, "platen_velocity", f.compression.platen_velocity, "m/s");
-    f.compression.final_strain = positive(c, "final_strain", f.compression.final_strain, "");
-    if (f.compression.final_strain >= 1) c.fail("final_strain", "allowed: 0 < strain < 1");
+    read_compression(c, f.compression);
     c.finish();
   }
   top.finish();
@@ -146,7 +86,7 @@ nlohmann::json specimen_json(const SpecimenSpec& s, const SpecimenReport& r) {
 }  // namespace
 
 std::string check_lab_file(const std::string& path) {
-  const LabFile f = read_lab(path, slurp(path));
+  const LabFile f = read_lab(path, slurp_file(path, "lab file"));
   const SpecimenSpec& s = f.specimen;
   std::ostringstream os;
   os << "lab file " << f.name << " (" << path << "): " << f.test << "\n";
@@ -175,12 +115,12 @@ std::string check_lab_file(const std::string& path) {
 }
 
 bool is_lab_file(const std::string& path) {
-  const std::string text = slurp(path);
-  return parse(text, path).contains("test");
+  const std::string text = slurp_file(path, "lab file");
+  return parse_toml(text, path).contains("test");
 }
 
 int run_lab_file(const std::string& path, const RunOptions& o) {
-  const std::string text = slurp(path);
+  const std::string text = slurp_file(path, "lab file");
   const LabFile f = read_lab(path, text);
   const OutputFolders folders = check_output_folders(o, f.name);
   const fs::path out = folders.final_dir, tmp = folders.work_dir;

@@ -160,7 +160,7 @@ void World::move_walls_and_servos() {
               ? s.stiffness_smoothed + (w.contact_stiffness - s.stiffness_smoothed) / 500.0
               : w.contact_stiffness;
     }
-    if (s.stiffness_smoothed > 0.0) {
+    if (w.contact_stiffness > 0.0) {
       const double v_try =
           (s.gain * e + s.integral_gain * (s.error_sum + e)) / (s.stiffness_smoothed * dt);
       // Anti-windup: the sum only grows while the wall is not at its speed limit.

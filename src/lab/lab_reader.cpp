@@ -1,0 +1,112 @@
+#include "lab/lab_reader.hpp"
+
+#include <fstream>
+#include <sstream>
+
+#include "core/error.hpp"
+#include "io/scenario.hpp"
+
+namespace terron {
+
+std::string slurp_file(const std::string& path, const char* what) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(path + ": cannot open the " + what + " (missing or unreadable)");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+toml::table parse_toml(const std::string& text, const std::string& path) {
+  try {
+    return toml::parse(text, path);
+  } catch (const toml::parse_error& e) {
+    throw Error(path + ":" + std::to_string(e.source().begin.line) +
+                ": not valid TOML: " + std::string(e.description()));
+  }
+}
+
+double positive_number(StrictTable& t, const std::string& key, double fallback, const char* unit) {
+  const double v = t.number(key, fallback);
+  if (!(v > 0)) t.fail(key, std::string("must be > 0 ") + unit);
+  return v;
+}
+
+std::vector<double> positive_numbers(StrictTable& t, const toml::node_view<const toml::node>& node,
+                                     const std::string& key, const char* unit, bool allow_zero) {
+  const toml::array* arr = node[key].as_array();
+  const std::string bound = allow_zero ? ">= 0 " : "> 0 ";
+  if (!arr || arr->empty())
+    t.fail(key, std::string("expected a non-empty array of numbers ") + bound + unit);
+  t.touch(key);
+  std::vector<double> out;
+  for (const auto& e : *arr) {
+    const auto v = e.value<double>();
+    if (!v || !(allow_zero ? *v >= 0 : *v > 0))
+      t.fail(key, "every entry must be a number " + bound + unit);
+    out.push_back(*v);
+  }
+  return out;
+}
+
+std::vector<Material> read_materials(StrictTable& top) {
+  std::vector<Material> mats;
+  for (StrictTable& mt : top.array_of_tables("materials")) mats.push_back(read_material(mt));
+  return mats;
+}
+
+SpecimenSpec read_specimen(StrictTable& sp, const std::vector<Material>& mats,
+                           const ContactModel& model, std::uint64_t seed) {
+  SpecimenSpec s;
+  s.seed = seed;
+  s.model = model;
+  auto material = [&](const std::string& key) {
+    const std::string n = sp.string(key);
+    for (const auto& m : mats)
+      if (m.name == n) return m;
+    sp.fail(key, "no [[materials]] entry has this name");
+  };
+  s.soil = material("soil");
+  s.wall = material("wall");
+  s.diameter = positive_number(sp, "diameter", 0, "m");
+  s.height = positive_number(sp, "height", 0, "m");
+  s.radius_min = positive_number(sp, "radius_min", 0, "m");
+  s.radius_max = positive_number(sp, "radius_max", 0, "m");
+  if (s.radius_max < s.radius_min) sp.fail("radius_max", "must be >= radius_min");
+  if (s.diameter < 4 * s.radius_max)
+    sp.fail("diameter", "must be at least 4 radius_max (two grains across)");
+  s.seeds = sp.integer("seeds", 0);
+  if (s.seeds < 0) sp.fail("seeds", "must be >= 0 (0: as many as the height needs)");
+  s.settle_kinetic_ratio =
+      positive_number(sp, "settle_kinetic_ratio", s.settle_kinetic_ratio, "");
+  s.settle_max_time = positive_number(sp, "settle_max_time", s.settle_max_time, "s");
+  s.local_damping = sp.number("local_damping", s.local_damping);
+  if (!(s.local_damping >= 0 && s.local_damping < 1)) sp.fail("local_damping", "allowed: [0, 1)");
+  s.precompression = sp.number("precompression", 0.0);
+  if (!(s.precompression >= 0)) sp.fail("precompression", "must be >= 0 Pa");
+  s.time_step_fraction = sp.number("safety_factor", s.time_step_fraction);
+  if (!(s.time_step_fraction > 0 && s.time_step_fraction <= 1))
+    sp.fail("safety_factor", "allowed: 0 < safety_factor <= 1");
+  sp.finish();
+  return s;
+}
+
+void read_direct_shear(StrictTable& d, DirectShearSpec& f) {
+  f.shear_velocity = positive_number(d, "shear_velocity", f.shear_velocity, "m/s");
+  f.shear_distance = positive_number(d, "shear_distance", f.shear_distance, "m");
+  f.consolidation_max_time =
+      positive_number(d, "consolidation_max_time", f.consolidation_max_time, "s");
+  f.servo_gain = d.number("servo_gain", f.servo_gain);
+  if (!(f.servo_gain > 0 && f.servo_gain < 1)) d.fail("servo_gain", "allowed: 0 < gain < 1");
+  f.servo_integral_gain = d.number("servo_integral_gain", f.servo_integral_gain);
+  if (!(f.servo_integral_gain >= 0 && f.servo_integral_gain < 0.01))
+    d.fail("servo_integral_gain", "allowed: 0 <= integral gain < 0.01 (per step)");
+  f.record_every = positive_number(d, "record_every", f.record_every, "m");
+}
+
+void read_compression(StrictTable& c, CompressionSpec& f) {
+  f.platen_velocity = positive_number(c, "platen_velocity", f.platen_velocity, "m/s");
+  f.final_strain = positive_number(c, "final_strain", f.final_strain, "");
+  if (f.final_strain >= 1) c.fail("final_strain", "allowed: 0 < strain < 1");
+}
+
+}  // namespace terron

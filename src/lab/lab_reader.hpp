@@ -1,0 +1,33 @@
+// Readers shared by lab files and calibration files: the [specimen]-like
+// tables, the test settings and arrays of numbers, each refusing bad values
+// with file:line: [section] key = value and what was expected.
+#pragma once
+#include <string>
+#include <toml++/toml.h>
+#include <vector>
+
+#include "contact/material.hpp"
+#include "io/strict_toml.hpp"
+#include "lab/compression.hpp"
+#include "lab/direct_shear.hpp"
+#include "lab/specimen.hpp"
+
+namespace terron {
+
+std::string slurp_file(const std::string& path, const char* what);
+toml::table parse_toml(const std::string& text, const std::string& path);
+double positive_number(StrictTable& t, const std::string& key, double fallback, const char* unit);
+// A non-empty array of numbers > 0 (or >= 0 with allow_zero) under key.
+std::vector<double> positive_numbers(StrictTable& t, const toml::node_view<const toml::node>& node,
+                                     const std::string& key, const char* unit,
+                                     bool allow_zero = false);
+// [[materials]] entries of the file.
+std::vector<Material> read_materials(StrictTable& top);
+// A specimen table: geometry, radii, deposition; soil and wall by material name.
+SpecimenSpec read_specimen(StrictTable& sp, const std::vector<Material>& materials,
+                           const ContactModel& model, std::uint64_t seed);
+// [direct_shear] settings other than the pressures; [unconfined_compression].
+void read_direct_shear(StrictTable& d, DirectShearSpec& spec);
+void read_compression(StrictTable& c, CompressionSpec& spec);
+
+}  // namespace terron
