@@ -9,6 +9,8 @@
 #include "contact/registry.hpp"
 #include "core/error.hpp"
 #include "io/scenario.hpp"
+#include "calibrate/calibrate.hpp"
+#include "calibrate/calibration_file.hpp"
 #include "lab/lab_file.hpp"
 #include "world/runner.hpp"
 #include "world/setup.hpp"
@@ -32,6 +34,16 @@ int main(int argc, char** argv) {
   run->add_option("--stop-after", opts.stop_after,
                   "stop at this simulated time [s] with a checkpoint (exit code 4)");
 
+  auto* calibrate = app.add_subcommand(
+      "calibrate", "calibrate micro parameters to a lab-measured soil (sweep, fit, invert, verify)");
+  std::string calibration_path;
+  terron::CalibrateOptions cal;
+  calibrate->add_option("file", calibration_path, "calibration file (TOML)")->required();
+  calibrate->add_option("-o,--output", cal.run.output_dir, "output folder (default out/<name>)");
+  calibrate->add_flag("--force", cal.run.force, "replace an existing output folder once finished");
+  calibrate->add_flag("-q,--quiet", cal.run.quiet, "no progress on stderr");
+  calibrate->add_option("--jobs", cal.jobs, "cases run at once (default: the cores)");
+
   auto* check = app.add_subcommand("check", "validate a scenario and print derived quantities");
   std::string check_path;
   check->add_option("scenario", check_path, "scenario file (TOML)")->required();
@@ -44,6 +56,10 @@ int main(int argc, char** argv) {
     }
     if (threads > 0) omp_set_num_threads(threads);
     if (*check) {
+      if (terron::is_calibration_file(check_path)) {
+        std::cout << terron::describe_calibration(terron::read_calibration_file(check_path));
+        return 0;
+      }
       if (terron::is_lab_file(check_path)) {
         std::cout << terron::check_lab_file(check_path);
         return 0;
@@ -55,6 +71,7 @@ int main(int argc, char** argv) {
       std::cout << "scenario is valid\n";
       return 0;
     }
+    if (*calibrate) return terron::run_calibration_file(calibration_path, cal);
     if (*run) {
       if (terron::is_lab_file(scenario_path)) return terron::run_lab_file(scenario_path, opts);
       const terron::Scenario s = terron::read_scenario(scenario_path);

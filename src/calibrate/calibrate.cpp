@@ -1,0 +1,412 @@
+#include "calibrate/calibrate.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <stdexcept>
+
+#include "calibrate/calibration_file.hpp"
+#include "calibrate/calibration_report.hpp"
+#include "calibrate/fits.hpp"
+#include "calibrate/lab_cases.hpp"
+#include "core/error.hpp"
+#include "lab/specimen_cache.hpp"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace terron {
+
+namespace {
+
+json line_json(const LinearFit& f) {
+  return {{"intercept", f.intercept},
+          {"slope", f.slope},
+          {"se_intercept", f.se_intercept},
+          {"se_slope", f.se_slope},
+          {"r2", f.r2},
+          {"residuals", f.residuals},
+          {"n", f.n}};
+}
+
+// NaN (a fit through two points has no standard error) is not valid JSON: null.
+json clean(json j) {
+  if (j.is_number_float() && !std::isfinite(j.get<double>())) return nullptr;
+  if (j.is_structured())
+    for (auto& v : j) v = clean(v);
+  return j;
+}
+
+std::string kpa(double p) {
+  std::ostringstream os;
+  os << p * 1e-3 << "kPa";
+  return os.str();
+}
+
+LabCase shear_case(double phi_mu, double c_mu, double pressure, double E, double ratio,
+                   const std::string& stage) {
+  LabCase c;
+  c.kind = LabCase::Kind::shear;
+  c.micro_friction_deg = phi_mu;
+  c.micro_cohesion = c_mu;
+  c.tensile_strength = ratio * c_mu;
+  c.youngs_modulus = E;
+  c.normal_pressure = pressure;
+  std::ostringstream os;
+  os << stage << " shear phi_mu " << phi_mu << " deg c_mu " << kpa(c_mu) << " at " << kpa(pressure);
+  c.label = os.str();
+  return c;
+}
+
+LabCase compression_case(double phi_mu, double c_mu, double E, double ratio,
+                         const std::string& stage) {
+  LabCase c;
+  c.kind = LabCase::Kind::compression;
+  c.micro_friction_deg = phi_mu;
+  c.micro_cohesion = c_mu;
+  c.tensile_strength = ratio * c_mu;
+  c.youngs_modulus = E;
+  std::ostringstream os;
+  os << stage << " compression phi_mu " << phi_mu << " deg c_mu " << kpa(c_mu);
+  c.label = os.str();
+  return c;
+}
+
+void write_curve(const fs::path& file, const LabCase& c, const LabCaseResult& r) {
+  std::ofstream o(file);
+  if (c.kind == LabCase::Kind::shear) {
+    o << "displacement_m,shear_stress_Pa,platen_rise_m\n";
+    for (const auto& p : r.curve) o << p[0] << "," << p[1] << "," << p[2] << "\n";
+  } else {
+    o << "strain,axial_stress_Pa\n";
+    for (const auto& p : r.curve) o << p[0] << "," << p[1] << "\n";
+  }
+}
+
+struct Achieved {
+  MohrCoulombFit envelope;
+  double ucs = 0, phi = 0, c = 0, E = 0;
+};
+
+}  // namespace
+
+int run_calibration_file(const std::string& path, const CalibrateOptions& opt) {
+  const auto t_start = std::chrono::steady_clock::now();
+  const CalibrationSpec spec = read_calibration_file(path);
+  const OutputFolders folders = check_output_folders(opt.run, spec.name);
+  const fs::path out = folders.final_dir, tmp = folders.work_dir;
+  const fs::path cache = out.parent_path();
+  std::error_code ec;
+  fs::remove_all(tmp, ec);
+  fs::create_directories(tmp / "curves");
+  const bool quiet = opt.run.quiet;
+
+  // One specimen per test for the whole calibration, as the paper does.
+  if (!quiet)
+    std::fprintf(stderr, "terron: calibrate %s: making the specimens\n", spec.name.c_str());
+  SpecimenReport shear_rep, comp_rep;
+  bool shear_reused = false, comp_reused = false;
+  const World shear_specimen = load_or_make_specimen(
+      spec.shear_specimen, (cache / "specimens").string(), shear_rep, &shear_reused);
+  const World comp_specimen = load_or_make_specimen(
+      spec.compression_specimen, (cache / "specimens").string(), comp_rep, &comp_reused);
+  LabCaseSetup setup;
+  setup.shear_specimen = &shear_specimen;
+  setup.compression_specimen = &comp_specimen;
+  setup.shear_spec = spec.shear_specimen;
+  setup.compression_spec = spec.compression_specimen;
+  setup.shear = spec.shear;
+  setup.compression = spec.compression;
+  setup.compression.stop_below_fraction_of_peak = 0.5;  // the peak is what the fit needs
+  setup.cache_dir = (cache / "cases").string();
+  setup.jobs = opt.jobs;
+  setup.quiet = quiet;
+  const double E0 = spec.shear_specimen.soil.youngs_modulus;
+  const double ratio = spec.tensile_to_cohesion;
+  std::size_t cases_run = 0, cases_reused = 0;
+  json curves = json::array();
+  auto run = [&](const std::vector<LabCase>& cases, const std::string& stage) {
+    const std::vector<LabCaseResult> r = run_lab_cases(cases, setup);
+    for (std::size_t k = 0; k < cases.size(); ++k) {
+      (r[k].reused ? cases_reused : cases_run)++;
+      const std::string file = "curves/" + stage + "_" + r[k].hash + ".csv";
+      write_curve(tmp / file, cases[k], r[k]);
+      curves.push_back({{"stage", stage},
+                        {"test", cases[k].kind == LabCase::Kind::shear ? "shear" : "compression"},
+                        {"micro_friction_deg", cases[k].micro_friction_deg},
+                        {"micro_cohesion_Pa", cases[k].micro_cohesion},
+                        {"normal_pressure_Pa", cases[k].normal_pressure},
+                        {"file", file}});
+    }
+    return r;
+  };
+
+  // ---- 1. Sweep ----
+  std::vector<LabCase> sweep;
+  for (double f : spec.micro_friction_deg)
+    for (double p : spec.normal_pressures)
+      sweep.push_back(shear_case(f, spec.shear_micro_cohesion, p, E0, ratio, "sweep"));
+  for (double f : spec.micro_friction_deg)
+    for (double c : spec.micro_cohesion)
+      sweep.push_back(compression_case(f, c, E0, ratio, "sweep"));
+  if (!quiet) std::fprintf(stderr, "terron: calibrate: sweep of %zu cases\n", sweep.size());
+  const std::vector<LabCaseResult> sr = run(sweep, "sweep");
+
+  // ---- 2. Fits ----
+  const std::size_t nf = spec.micro_friction_deg.size(), np = spec.normal_pressures.size(),
+                    nc = spec.micro_cohesion.size();
+  json j_shear = json::array(), j_comp = json::array(), j_env = json::array(),
+       j_clines = json::array();
+  std::vector<double> phi_macro(nf), slope_c(nf);
+  std::vector<double> E_ratio;
+  for (std::size_t i = 0; i < nf; ++i) {
+    std::vector<double> peaks(np);
+    for (std::size_t k = 0; k < np; ++k) {
+      const LabCaseResult& r = sr[i * np + k];
+      peaks[k] = r.peak;
+      j_shear.push_back({{"micro_friction_deg", spec.micro_friction_deg[i]},
+                         {"micro_cohesion_Pa", spec.shear_micro_cohesion},
+                         {"normal_pressure_Pa", spec.normal_pressures[k]},
+                         {"peak_shear_stress_Pa", r.peak},
+                         {"residual_shear_stress_Pa", r.residual},
+                         {"normal_stress_mean_Pa", r.normal_stress_mean},
+                         {"normal_pressure_max_deviation", r.normal_pressure_max_deviation},
+                         {"inertial_number", r.inertial_number},
+                         {"kinetic_to_elastic_max", r.kinetic_to_elastic_max},
+                         {"wall_seconds", r.wall_seconds}});
+    }
+    const MohrCoulombFit mc = fit_mohr_coulomb(spec.normal_pressures, peaks);
+    phi_macro[i] = mc.phi_deg;
+    j_env.push_back({{"micro_friction_deg", spec.micro_friction_deg[i]},
+                     {"cohesion_Pa", mc.cohesion_pa},
+                     {"se_cohesion_Pa", mc.se_cohesion_pa},
+                     {"friction_angle_deg", mc.phi_deg},
+                     {"se_friction_angle_deg", mc.se_phi_deg},
+                     {"r2", mc.r2},
+                     {"residuals_Pa", mc.residuals}});
+    std::vector<double> cmacro(nc);
+    for (std::size_t k = 0; k < nc; ++k) {
+      const LabCaseResult& r = sr[nf * np + i * nc + k];
+      cmacro[k] = cohesion_from_ucs(r.peak, mc.phi_deg);
+      if (r.youngs_modulus > 0) E_ratio.push_back(r.youngs_modulus / E0);
+      j_comp.push_back({{"micro_friction_deg", spec.micro_friction_deg[i]},
+                        {"micro_cohesion_Pa", spec.micro_cohesion[k]},
+                        {"ucs_Pa", r.peak},
+                        {"strain_at_peak", r.strain_at_peak},
+                        {"youngs_modulus_Pa", r.youngs_modulus},
+                        {"macro_cohesion_Pa", cmacro[k]},
+                        {"inertial_number", r.inertial_number},
+                        {"kinetic_to_elastic_max", r.kinetic_to_elastic_max},
+                        {"wall_seconds", r.wall_seconds}});
+    }
+    const LinearFit cl = fit_line(spec.micro_cohesion, cmacro);
+    slope_c[i] = cl.slope;
+    json jl = line_json(cl);
+    jl["micro_friction_deg"] = spec.micro_friction_deg[i];
+    jl["macro_friction_deg_used"] = mc.phi_deg;
+    j_clines.push_back(jl);
+  }
+  CalibrationRelations rel;
+  rel.phi_of_phimu = fit_line(spec.micro_friction_deg, phi_macro);
+  rel.slope_of_phimu = fit_slope_vs_friction(spec.micro_friction_deg, slope_c);
+  rel.phimu_min = *std::min_element(spec.micro_friction_deg.begin(), spec.micro_friction_deg.end());
+  rel.phimu_max = *std::max_element(spec.micro_friction_deg.begin(), spec.micro_friction_deg.end());
+  rel.cmu_min = *std::min_element(spec.micro_cohesion.begin(), spec.micro_cohesion.end());
+  rel.cmu_max = *std::max_element(spec.micro_cohesion.begin(), spec.micro_cohesion.end());
+  const QuadraticFit& q = rel.slope_of_phimu;
+  json fits = {
+      {"envelopes", j_env},
+      {"friction_line", line_json(rel.phi_of_phimu)},
+      {"friction_line_form", "phi [deg] = intercept + slope * phi_mu [deg] (paper eq. 7)"},
+      {"cohesion_lines", j_clines},
+      {"cohesion_lines_form", "c = intercept + slope * c_mu, c from the UCS by Mohr-Coulomb"},
+      {"slope_fit",
+       {{"a", q.a},
+        {"b", q.b},
+        {"se_a", q.se_a},
+        {"se_b", q.se_b},
+        {"r2", q.r2},
+        {"residuals", q.residuals},
+        {"slopes", slope_c}}},
+      {"slope_fit_form", "c / c_mu = a * phi_mu[deg]^2 + b (paper eq. 8)"}};
+
+  // ---- 3. Inversion ----
+  Inversion inv;
+  try {
+    inv =
+        invert(rel, spec.target.friction_angle_deg, spec.target.cohesion, spec.allow_extrapolation);
+  } catch (const std::exception& e) {
+    // The sweep is kept (cases/), so a rerun with a wider grid reuses it.
+    throw Error(path + ": " + e.what() + "\n  fitted: " + rel.to_string());
+  }
+  if (!quiet)
+    std::fprintf(stderr, "terron: calibrate: inverted: phi_mu %.3f deg, c_mu %.0f Pa%s\n",
+                 inv.phi_mu_deg, inv.c_mu_pa, inv.extrapolated ? " (extrapolated)" : "");
+
+  // ---- 4. Verification ----
+  double E_mean_ratio = 0;
+  for (double r : E_ratio) E_mean_ratio += r / double(E_ratio.size());
+  double phi_mu = inv.phi_mu_deg, c_mu = inv.c_mu_pa;
+  double E = E0;
+  if (spec.calibrate_youngs_modulus && E_mean_ratio > 0)
+    E = spec.target.youngs_modulus / E_mean_ratio;  // macro E is proportional to contact E
+  json j_ver = json::array();
+  std::optional<CalibrationIterate> previous;
+  bool verified = false;
+  Achieved got;
+  for (int it = 1; it <= spec.max_iterations; ++it) {
+    const std::string stage = "verify" + std::to_string(it);
+    std::vector<LabCase> cases;
+    for (double p : spec.normal_pressures)
+      cases.push_back(shear_case(phi_mu, c_mu, p, E, ratio, stage));
+    cases.push_back(compression_case(phi_mu, c_mu, E, ratio, stage));
+    if (!quiet)
+      std::fprintf(stderr, "terron: calibrate: verification %d at phi_mu %.3f deg, c_mu %.0f Pa\n",
+                   it, phi_mu, c_mu);
+    const std::vector<LabCaseResult> vr = run(cases, stage);
+    std::vector<double> peaks;
+    for (std::size_t k = 0; k < np; ++k) peaks.push_back(vr[k].peak);
+    got.envelope = fit_mohr_coulomb(spec.normal_pressures, peaks);
+    got.phi = got.envelope.phi_deg;
+    got.ucs = vr[np].peak;
+    got.c = cohesion_from_ucs(got.ucs, got.phi);
+    got.E = vr[np].youngs_modulus;
+    const double dphi = got.phi - spec.target.friction_angle_deg;
+    const double dc = got.c / spec.target.cohesion - 1.0;
+    const double dE = spec.target.youngs_modulus > 0 && got.E > 0
+                          ? got.E / spec.target.youngs_modulus - 1.0
+                          : 0.0;
+    bool ok =
+        std::abs(dphi) <= spec.friction_tolerance_deg && std::abs(dc) <= spec.cohesion_tolerance;
+    if (spec.calibrate_youngs_modulus) ok = ok && std::abs(dE) <= spec.youngs_modulus_tolerance;
+    j_ver.push_back({{"iteration", it},
+                     {"micro_friction_deg", phi_mu},
+                     {"micro_cohesion_Pa", c_mu},
+                     {"contact_youngs_modulus_Pa", E},
+                     {"peak_shear_stress_Pa", peaks},
+                     {"envelope_cohesion_Pa", got.envelope.cohesion_pa},
+                     {"friction_angle_deg", got.phi},
+                     {"ucs_Pa", got.ucs},
+                     {"cohesion_Pa", got.c},
+                     {"youngs_modulus_Pa", got.E},
+                     {"friction_error_deg", dphi},
+                     {"cohesion_error", dc},
+                     {"youngs_modulus_error", dE},
+                     {"within_tolerance", ok}});
+    if (!quiet)
+      std::fprintf(stderr,
+                   "terron: calibrate: got phi %.2f deg (target %.2f), c %.0f Pa (target %.0f)%s\n",
+                   got.phi, spec.target.friction_angle_deg, got.c, spec.target.cohesion,
+                   ok ? ": within tolerance" : "");
+    if (ok) {
+      verified = true;
+      break;
+    }
+    if (it == spec.max_iterations) break;
+    const CalibrationIterate cur{phi_mu, c_mu, got.phi, got.c};
+    try {
+      const SecantUpdate up =
+          secant_correct(rel, cur, spec.target.friction_angle_deg, spec.target.cohesion, previous);
+      previous = cur;
+      phi_mu = up.phi_mu_deg;
+      c_mu = up.c_mu_pa;
+    } catch (const std::exception& e) {
+      j_ver.back()["correction_refused"] = e.what();
+      break;
+    }
+    if (spec.calibrate_youngs_modulus && got.E > 0) E *= spec.target.youngs_modulus / got.E;
+  }
+  const json verification_result = j_ver.back();
+
+  // ---- Results ----
+  json j;
+  j["program"] = "terron";
+  j["calibration"] = spec.name;
+  j["file"] = path;
+  j["status"] = verified ? "verified" : "not within tolerance";
+  j["target"] = {{"friction_angle_deg", spec.target.friction_angle_deg},
+                 {"cohesion_Pa", spec.target.cohesion},
+                 {"youngs_modulus_Pa", spec.target.youngs_modulus}};
+  j["tolerance"] = {{"friction_deg", spec.friction_tolerance_deg},
+                    {"cohesion_fraction", spec.cohesion_tolerance},
+                    {"youngs_modulus_fraction", spec.youngs_modulus_tolerance}};
+  j["specimens"] = {{"shear",
+                     {{"particles", shear_rep.particles},
+                      {"porosity", shear_rep.porosity},
+                      {"coordination", shear_rep.coordination},
+                      {"reused", shear_reused},
+                      {"diameter_m", spec.shear_specimen.diameter},
+                      {"height_m", spec.shear_specimen.height}}},
+                    {"compression",
+                     {{"particles", comp_rep.particles},
+                      {"porosity", comp_rep.porosity},
+                      {"coordination", comp_rep.coordination},
+                      {"reused", comp_reused},
+                      {"diameter_m", spec.compression_specimen.diameter},
+                      {"height_m", spec.compression_specimen.height}}}};
+  j["settings"] = {{"shear_velocity_m_s", spec.shear.shear_velocity},
+                   {"shear_distance_m", spec.shear.shear_distance},
+                   {"platen_velocity_m_s", spec.compression.platen_velocity},
+                   {"shear_micro_cohesion_Pa", spec.shear_micro_cohesion},
+                   {"tensile_to_cohesion", spec.tensile_to_cohesion},
+                   {"bond_distance_factor", spec.shear_specimen.model.bond_distance_factor},
+                   {"bond_starts_unloaded", spec.shear_specimen.model.bond_starts_unloaded},
+                   {"loading", "rigid platens"}};
+  j["sweep"] = {{"shear", j_shear}, {"compression", j_comp}};
+  j["fits"] = fits;
+  j["inversion"] = {{"micro_friction_deg", inv.phi_mu_deg},
+                    {"micro_cohesion_Pa", inv.c_mu_pa},
+                    {"extrapolated", inv.extrapolated}};
+  j["verification"] = j_ver;
+  j["youngs_modulus_check"] = {
+      {"contact_youngs_modulus_Pa", E0},
+      {"macro_to_contact_ratio_mean", E_mean_ratio},
+      {"ratios", E_ratio},
+      {"note",
+       "initial modulus of the compression tests (10-50 % of the peak) over the contacts' E"}};
+  Material soil = spec.shear_specimen.soil;
+  soil.name = "soil_" + spec.name;
+  soil.friction_angle_deg = verification_result["micro_friction_deg"];
+  soil.cohesion = verification_result["micro_cohesion_Pa"];
+  soil.tensile_strength = ratio * soil.cohesion;
+  soil.youngs_modulus = verification_result["contact_youngs_modulus_Pa"];
+  j["soil"] = {{"name", soil.name},
+               {"density", soil.density},
+               {"youngs_modulus", soil.youngs_modulus},
+               {"poisson_ratio", soil.poisson_ratio},
+               {"friction_angle_deg", soil.friction_angle_deg},
+               {"cohesion", soil.cohesion},
+               {"tensile_strength", soil.tensile_strength},
+               {"damping_normal", soil.damping_normal},
+               {"damping_tangential", soil.damping_tangential},
+               {"radius_min", spec.shear_specimen.radius_min},
+               {"radius_max", spec.shear_specimen.radius_max},
+               {"macro_friction_angle_deg", spec.target.friction_angle_deg},
+               {"macro_cohesion_Pa", spec.target.cohesion},
+               {"bulk_density", spec.target.bulk_density},
+               {"adhesion", spec.target.adhesion},
+               {"soil_metal_friction_deg", spec.target.soil_metal_friction_deg},
+               {"bond_distance_factor", spec.shear_specimen.model.bond_distance_factor}};
+  j["curves"] = curves;
+  j["cases_run"] = cases_run;
+  j["cases_reused"] = cases_reused;
+  j["wall_seconds"] =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  j = clean(j);
+  std::ofstream(tmp / "calibration.json") << j.dump(2) << "\n";
+  write_soil_toml(tmp / "soil.toml", j);
+  write_calibration_report(tmp, j);
+  publish_output(folders);
+  if (!quiet)
+    std::fprintf(stderr, "terron: calibrate: %s; %zu cases run, %zu reused; results in %s\n",
+                 verified ? "verified" : "NOT within tolerance", cases_run, cases_reused,
+                 out.string().c_str());
+  return verified ? 0 : 3;
+}
+
+}  // namespace terron

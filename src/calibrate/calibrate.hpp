@@ -1,0 +1,29 @@
+// `terron calibrate FILE`: the paper's micro-macro calibration from sweep to
+// verified micro parameters (seed/paper.md eqs. 7 and 8, ERRATA.md):
+//   1. sweep direct shear over micro-friction x normal pressure and unconfined
+//      compression over micro-friction x micro-cohesion, on one shear and one
+//      compression specimen;
+//   2. fit a Mohr-Coulomb envelope per micro-friction, phi(phi_mu) as a line,
+//      macro c = UCS (1 - sin phi) / (2 cos phi) against c_mu as a line per
+//      phi_mu, and its slope c/c_mu = a phi_mu^2 + b;
+//   3. invert for the target phi and c;
+//   4. verify by running both tests at the inverted parameters, correcting by
+//      secant steps until within tolerance or out of iterations.
+// Writes calibration.json, soil.toml, report.md, curves/ and PNG figures.
+#pragma once
+#include <string>
+
+#include "world/runner.hpp"
+
+namespace terron {
+
+struct CalibrateOptions {
+  RunOptions run;  // output folder, --force, --quiet
+  int jobs = 0;    // cases at once; 0: the cores
+};
+
+// Returns the exit code: 0 verified within tolerance, 3 finished but the
+// verification missed the tolerance (the report says by how much).
+int run_calibration_file(const std::string& path, const CalibrateOptions& options);
+
+}  // namespace terron

@@ -1,0 +1,163 @@
+#include "calibrate/calibration_file.hpp"
+
+#include <algorithm>
+#include <sstream>
+
+#include "core/error.hpp"
+#include "io/scenario.hpp"
+#include "io/strict_toml.hpp"
+#include "lab/lab_reader.hpp"
+
+namespace terron {
+
+namespace {
+
+// A grid must be at least `min` distinct values for the fit it feeds.
+void check_grid(StrictTable& t, const std::string& key, const std::vector<double>& v,
+                std::size_t min, const char* why) {
+  std::vector<double> u = v;
+  std::sort(u.begin(), u.end());
+  u.erase(std::unique(u.begin(), u.end()), u.end());
+  if (u.size() < min)
+    t.fail(key, "needs at least " + std::to_string(min) + " different values (" + why + "), got " +
+                    std::to_string(u.size()));
+}
+
+}  // namespace
+
+bool is_calibration_file(const std::string& path) {
+  return parse_toml(slurp_file(path, "file"), path).contains("calibrate");
+}
+
+CalibrationSpec read_calibration_file(const std::string& path) {
+  const std::string text = slurp_file(path, "calibration file");
+  const toml::table root = parse_toml(text, path);
+  StrictTable top(root, path, "");
+  CalibrationSpec c;
+  c.path = path;
+  c.name = top.string("calibrate");
+  if (c.name.empty() || c.name.find('/') != std::string::npos)
+    top.fail("calibrate", "expected the run's name (no '/')");
+  c.seed = std::uint64_t(top.integer("seed", 1));
+
+  StrictTable tg = top.table("target");
+  CalibrationTarget& t = c.target;
+  t.friction_angle_deg = tg.number("friction_angle_deg");
+  if (!(t.friction_angle_deg > 0 && t.friction_angle_deg < 60))
+    tg.fail("friction_angle_deg", "allowed: 0 < phi < 60 deg");
+  t.cohesion = tg.number("cohesion");
+  if (!(t.cohesion > 0)) tg.fail("cohesion", "must be > 0 Pa (a cohesionless soil needs no c_mu)");
+  t.youngs_modulus = tg.number("youngs_modulus", 0.0);
+  if (!(t.youngs_modulus >= 0)) tg.fail("youngs_modulus", "must be >= 0 Pa (0: not given)");
+  t.bulk_density = tg.number("bulk_density", 0.0);
+  if (!(t.bulk_density >= 0)) tg.fail("bulk_density", "must be >= 0 kg/m^3 (0: not given)");
+  t.adhesion = tg.number("adhesion", 0.0);
+  if (!(t.adhesion >= 0)) tg.fail("adhesion", "must be >= 0 Pa");
+  t.soil_metal_friction_deg = tg.number("soil_metal_friction_deg", 0.0);
+  if (!(t.soil_metal_friction_deg >= 0 && t.soil_metal_friction_deg < 60))
+    tg.fail("soil_metal_friction_deg", "allowed: 0 <= delta < 60 deg");
+  c.allow_extrapolation = tg.boolean("allow_extrapolation", false);
+  c.calibrate_youngs_modulus = tg.boolean("calibrate_youngs_modulus", false);
+  if (c.calibrate_youngs_modulus && t.youngs_modulus <= 0)
+    tg.fail("calibrate_youngs_modulus", "needs [target] youngs_modulus > 0");
+  tg.finish();
+
+  const std::vector<Material> mats = read_materials(top);
+  ContactModel model;
+  model.cohesion = CohesionModel::bond;
+  if (top.has("contact")) {
+    StrictTable ct = top.table("contact");
+    read_contact_model(ct, model);
+  }
+  if (model.cohesion != CohesionModel::bond)
+    top.fail("contact", "calibration sweeps bonded specimens: [contact] cohesion must be \"bond\"");
+
+  StrictTable sw = top.table("sweep");
+  c.micro_friction_deg = positive_numbers(sw, root["sweep"], "micro_friction_deg", "deg");
+  check_grid(sw, "micro_friction_deg", c.micro_friction_deg, 2, "a line phi(phi_mu)");
+  for (double v : c.micro_friction_deg)
+    if (v >= 60) sw.fail("micro_friction_deg", "every angle must be < 60 deg");
+  c.normal_pressures = positive_numbers(sw, root["sweep"], "normal_pressures", "Pa");
+  check_grid(sw, "normal_pressures", c.normal_pressures, 2, "a Mohr-Coulomb envelope");
+  c.micro_cohesion = positive_numbers(sw, root["sweep"], "micro_cohesion", "Pa");
+  check_grid(sw, "micro_cohesion", c.micro_cohesion, 2, "a line c(c_mu)");
+  const double cmax = *std::max_element(c.micro_cohesion.begin(), c.micro_cohesion.end());
+  c.shear_micro_cohesion =
+      sw.number("shear_micro_cohesion", c.micro_cohesion[c.micro_cohesion.size() / 2]);
+  if (!(c.shear_micro_cohesion >= 0)) sw.fail("shear_micro_cohesion", "must be >= 0 Pa");
+  c.tensile_to_cohesion = positive_number(sw, "tensile_to_cohesion", 1.0, "");
+  sw.finish();
+  // A packing's macro friction exceeds its grains' (interlocking adds to
+  // sliding): a target below the smallest swept phi_mu cannot be reached.
+  const double phimu_min =
+      *std::min_element(c.micro_friction_deg.begin(), c.micro_friction_deg.end());
+  if (t.friction_angle_deg <= phimu_min && !c.allow_extrapolation)
+    tg.fail("friction_angle_deg",
+            "the target is below the smallest swept micro-friction (" + std::to_string(phimu_min) +
+                " deg), and a packing's macro friction exceeds its grains': lower the grid");
+
+  for (const char* key : {"shear_specimen", "compression_specimen"}) {
+    StrictTable sp = top.table(key);
+    SpecimenSpec s = read_specimen(sp, mats, model, c.seed);
+    // Bonds form where tensile > 0: the specimen is bonded at the largest
+    // swept strength, and each case then sets its own.
+    s.soil.cohesion = cmax;
+    s.soil.tensile_strength = cmax * c.tensile_to_cohesion;
+    (std::string(key) == "shear_specimen" ? c.shear_specimen : c.compression_specimen) = s;
+  }
+  {
+    StrictTable d = top.table("direct_shear");
+    read_direct_shear(d, c.shear);
+    d.finish();
+    StrictTable u = top.table("unconfined_compression");
+    read_compression(u, c.compression);
+    u.finish();
+  }
+  if (top.has("verification")) {
+    StrictTable v = top.table("verification");
+    c.friction_tolerance_deg = positive_number(v, "friction_tolerance_deg", 1.0, "deg");
+    c.cohesion_tolerance = positive_number(v, "cohesion_tolerance", 0.05, "(a fraction)");
+    c.youngs_modulus_tolerance =
+        positive_number(v, "youngs_modulus_tolerance", 0.10, "(a fraction)");
+    c.max_iterations = int(v.integer("max_iterations", 3));
+    if (c.max_iterations < 1 || c.max_iterations > 10) v.fail("max_iterations", "allowed: 1 to 10");
+    v.finish();
+  }
+  top.finish();
+  return c;
+}
+
+std::string describe_calibration(const CalibrationSpec& c) {
+  std::ostringstream os;
+  auto list = [&](const std::vector<double>& v, double scale) {
+    std::ostringstream s;
+    for (std::size_t i = 0; i < v.size(); ++i) s << (i ? ", " : "") << v[i] * scale;
+    return s.str();
+  };
+  os << "calibration " << c.name << " (" << c.path << ")\n"
+     << "  target               phi " << c.target.friction_angle_deg << " deg, c "
+     << c.target.cohesion << " Pa"
+     << (c.target.youngs_modulus > 0 ? ", E " + std::to_string(c.target.youngs_modulus) + " Pa"
+                                     : std::string())
+     << "\n"
+     << "  micro-friction       " << list(c.micro_friction_deg, 1) << " deg\n"
+     << "  normal pressures     " << list(c.normal_pressures, 1e-3) << " kPa\n"
+     << "  micro-cohesion       " << list(c.micro_cohesion, 1e-3) << " kPa (shear sweep at "
+     << c.shear_micro_cohesion * 1e-3 << " kPa; tensile = " << c.tensile_to_cohesion << " c_mu)\n"
+     << "  cases                "
+     << c.micro_friction_deg.size() * (c.normal_pressures.size() + c.micro_cohesion.size())
+     << " in the sweep, up to " << c.max_iterations * (c.normal_pressures.size() + 1)
+     << " in the verification\n"
+     << "  shear specimen       " << c.shear_specimen.diameter << " x " << c.shear_specimen.height
+     << " m, shear " << c.shear.shear_distance << " m at " << c.shear.shear_velocity << " m/s\n"
+     << "  compression specimen " << c.compression_specimen.diameter << " x "
+     << c.compression_specimen.height << " m, platen " << c.compression.platen_velocity
+     << " m/s to strain " << c.compression.final_strain << "\n"
+     << "  verification         |phi - target| <= " << c.friction_tolerance_deg
+     << " deg, |c/target - 1| <= " << c.cohesion_tolerance << ", " << c.max_iterations
+     << " runs at most\n"
+     << "calibration file is valid\n";
+  return os.str();
+}
+
+}  // namespace terron

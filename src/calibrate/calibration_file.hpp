@@ -1,0 +1,48 @@
+// Calibration files (`terron calibrate FILE`): the soil a lab measured, the
+// micro-parameter grids to sweep, the two specimens and the two tests, and
+// the verification tolerances. Everything is checked before anything runs.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "lab/compression.hpp"
+#include "lab/direct_shear.hpp"
+#include "lab/specimen.hpp"
+
+namespace terron {
+
+struct CalibrationTarget {
+  double friction_angle_deg = 0;       // macro phi the lab measured
+  double cohesion = 0;                 // Pa, macro c
+  double youngs_modulus = 0;           // Pa, macro E; 0: not given (then only reported)
+  double bulk_density = 0;             // kg/m^3, wet; 0: not given (for the tillage soil file)
+  double adhesion = 0;                 // Pa, soil-metal c_a (for the tillage soil file)
+  double soil_metal_friction_deg = 0;  // delta (for the tillage soil file)
+};
+
+struct CalibrationSpec {
+  std::string name, path;
+  std::uint64_t seed = 1;
+  CalibrationTarget target;
+  std::vector<double> micro_friction_deg, normal_pressures, micro_cohesion;
+  double shear_micro_cohesion = 0;   // Pa, c_mu of the shear sweep (ERRATA: open)
+  double tensile_to_cohesion = 1.0;  // bond tensile strength / c_mu (ERRATA: open)
+  SpecimenSpec shear_specimen, compression_specimen;
+  DirectShearSpec shear;
+  CompressionSpec compression;
+  double friction_tolerance_deg = 1.0;  // verification: |phi - target|
+  double cohesion_tolerance = 0.05;     // verification: |c / target - 1|
+  double youngs_modulus_tolerance = 0.10;
+  int max_iterations = 3;  // verification runs (the first is the inversion's)
+  bool allow_extrapolation = false;
+  bool calibrate_youngs_modulus = false;
+};
+
+bool is_calibration_file(const std::string& path);
+// Reads and validates; throws terron::Error naming file, line, key and value.
+CalibrationSpec read_calibration_file(const std::string& path);
+// What `terron check` prints for a calibration file.
+std::string describe_calibration(const CalibrationSpec& spec);
+
+}  // namespace terron

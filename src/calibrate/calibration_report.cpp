@@ -1,0 +1,119 @@
+#include "calibrate/calibration_report.hpp"
+
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace terron {
+
+namespace {
+
+std::string num(const json& v, int precision = 4) {
+  if (!v.is_number()) return "-";
+  std::ostringstream os;
+  os.precision(precision);
+  os << v.get<double>();
+  return os.str();
+}
+
+std::string pm(const json& v, const json& se, int precision = 4) {
+  return num(v, precision) + (se.is_number() ? " ± " + num(se, 2) : std::string());
+}
+
+}  // namespace
+
+void write_soil_toml(const fs::path& file, const json& j) {
+  const json& s = j.at("soil");
+  std::ofstream o(file);
+  o << "# Calibrated by terron calibrate (" << j.at("file").get<std::string>()
+    << "), status: " << j.at("status").get<std::string>() << ".\n"
+    << "# Macro target: phi " << num(s["macro_friction_angle_deg"]) << " deg, c "
+    << num(s["macro_cohesion_Pa"])
+    << " Pa. Particle radii of the calibration: " << num(s["radius_min"]) << " - "
+    << num(s["radius_max"]) << " m.\n"
+    << "# Paste into a scenario, or give the scenario soil = \"<this folder>/calibration.json\".\n"
+    << "[[materials]]\n"
+    << "name = \"" << s["name"].get<std::string>() << "\"\n";
+  for (const char* k : {"density", "youngs_modulus", "poisson_ratio", "friction_angle_deg",
+                        "cohesion", "tensile_strength", "damping_normal", "damping_tangential"}) {
+    std::ostringstream v;
+    v.precision(17);
+    v << s[k].get<double>();
+    o << k << " = " << v.str() << "\n";
+  }
+}
+
+void write_calibration_report(const fs::path& dir, const json& j) {
+  std::ofstream o(dir / "report.md");
+  const json& t = j["target"];
+  o << "# Calibration `" << j["calibration"].get<std::string>() << "`\n\n"
+    << "Status: **" << j["status"].get<std::string>() << "**. File `"
+    << j["file"].get<std::string>() << "`; " << j["cases_run"] << " cases run, "
+    << j["cases_reused"] << " reused, " << num(j["wall_seconds"], 3) << " s.\n\n";
+  const json& v = j["verification"].back();
+  o << "## Result\n\n| | target | achieved | micro parameter |\n|---|---|---|---|\n"
+    << "| friction angle [deg] | " << num(t["friction_angle_deg"]) << " | "
+    << num(v["friction_angle_deg"]) << " | phi_mu = " << num(v["micro_friction_deg"]) << " deg |\n"
+    << "| cohesion [Pa] | " << num(t["cohesion_Pa"], 5) << " | " << num(v["cohesion_Pa"], 5)
+    << " | c_mu = " << num(v["micro_cohesion_Pa"], 5) << " Pa |\n"
+    << "| Young's modulus [Pa] | " << num(t["youngs_modulus_Pa"]) << " | "
+    << num(v["youngs_modulus_Pa"]) << " | E_contact = " << num(v["contact_youngs_modulus_Pa"])
+    << " Pa |\n\n"
+    << "Tolerance: " << num(j["tolerance"]["friction_deg"]) << " deg and "
+    << num(j["tolerance"]["cohesion_fraction"]) << " of c. Macro c is from the UCS through "
+    << "Mohr-Coulomb with the achieved phi: c = UCS (1 - sin phi) / (2 cos phi).\n\n"
+    << "## Verification runs\n\n| run | phi_mu [deg] | c_mu [Pa] | phi [deg] | c [Pa] | UCS [Pa] "
+       "| within |\n|---|---|---|---|---|---|---|\n";
+  for (const auto& r : j["verification"])
+    o << "| " << r["iteration"] << " | " << num(r["micro_friction_deg"]) << " | "
+      << num(r["micro_cohesion_Pa"], 5) << " | " << num(r["friction_angle_deg"]) << " | "
+      << num(r["cohesion_Pa"], 5) << " | " << num(r["ucs_Pa"], 5) << " | "
+      << (r["within_tolerance"].get<bool>() ? "yes" : "no") << " |\n";
+  const json& f = j["fits"];
+  o << "\n## Fits (each coefficient ± its standard error)\n\n"
+    << "Mohr-Coulomb envelopes of the direct shear sweep (figure `envelopes.png`, curves in "
+       "`shear_curves.png`):\n\n| phi_mu [deg] | c [Pa] | phi [deg] | R^2 |\n|---|---|---|---|\n";
+  for (const auto& e : f["envelopes"])
+    o << "| " << num(e["micro_friction_deg"]) << " | " << pm(e["cohesion_Pa"], e["se_cohesion_Pa"])
+      << " | " << pm(e["friction_angle_deg"], e["se_friction_angle_deg"]) << " | " << num(e["r2"])
+      << " |\n";
+  const json& fl = f["friction_line"];
+  o << "\nMacro against micro friction (paper eq. 7, `friction.png`): phi = "
+    << pm(fl["intercept"], fl["se_intercept"]) << " + " << pm(fl["slope"], fl["se_slope"])
+    << " phi_mu, R^2 = " << num(fl["r2"]) << ".\n\n"
+    << "Macro against micro cohesion per phi_mu (`cohesion.png`, stress-strain curves in "
+       "`compression_curves.png`):\n\n| phi_mu [deg] | slope c/c_mu | intercept [Pa] | R^2 "
+       "|\n|---|---|---|---|\n";
+  for (const auto& l : f["cohesion_lines"])
+    o << "| " << num(l["micro_friction_deg"]) << " | " << pm(l["slope"], l["se_slope"]) << " | "
+      << pm(l["intercept"], l["se_intercept"]) << " | " << num(l["r2"]) << " |\n";
+  const json& q = f["slope_fit"];
+  o << "\nSlope against micro friction (paper eq. 8, `slope.png`): c/c_mu = "
+    << pm(q["a"], q["se_a"]) << " phi_mu^2 + " << pm(q["b"], q["se_b"])
+    << ", R^2 = " << num(q["r2"])
+    << " (paper: a = 0.15, b = 0.18; ERRATA: the coefficients differ per DEM code, the form "
+       "holds).\n\n"
+    << "Inversion: phi_mu = " << num(j["inversion"]["micro_friction_deg"])
+    << " deg, c_mu = " << num(j["inversion"]["micro_cohesion_Pa"], 5) << " Pa"
+    << (j["inversion"]["extrapolated"].get<bool>() ? " (extrapolated)" : "") << ".\n\n"
+    << "Young's modulus check: the initial modulus of the compression sweep is "
+    << num(j["youngs_modulus_check"]["macro_to_contact_ratio_mean"], 3)
+    << " times the contacts' E on average.\n\n"
+    << "## Settings\n\n```\n"
+    << j["settings"].dump(2) << "\n"
+    << j["specimens"].dump(2) << "\n```\n";
+  o.close();
+  const std::string python = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
+  const std::string cmd =
+      python + " \"" + (fs::path(TERRON_SOURCE_ROOT) / "tools" / "plot_calibration.py").string() +
+      "\" \"" + dir.string() + "\"";
+  if (std::system(cmd.c_str()) != 0)
+    std::fprintf(stderr, "terron: warning: the calibration figures could not be made (%s)\n",
+                 cmd.c_str());
+}
+
+}  // namespace terron

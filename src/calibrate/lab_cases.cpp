@@ -1,0 +1,190 @@
+#include "calibrate/lab_cases.hpp"
+
+#include <omp.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <thread>
+
+#include "core/error.hpp"
+#include "core/hash.hpp"
+#include "lab/specimen_cache.hpp"
+#include "world/runner.hpp"
+
+namespace fs = std::filesystem;
+
+namespace terron {
+
+namespace {
+
+nlohmann::json to_json(const LabCaseResult& r) {
+  return {{"peak", r.peak},
+          {"residual", r.residual},
+          {"strain_at_peak", r.strain_at_peak},
+          {"youngs_modulus", r.youngs_modulus},
+          {"normal_stress_mean", r.normal_stress_mean},
+          {"normal_pressure_max_deviation", r.normal_pressure_max_deviation},
+          {"inertial_number", r.inertial_number},
+          {"kinetic_to_elastic_max", r.kinetic_to_elastic_max},
+          {"wall_seconds", r.wall_seconds},
+          {"curve", r.curve}};
+}
+
+bool from_json(const fs::path& file, LabCaseResult& r) {
+  std::ifstream in(file);
+  if (!in) return false;
+  try {
+    nlohmann::json j;
+    in >> j;
+    r.peak = j.at("peak");
+    r.residual = j.at("residual");
+    r.strain_at_peak = j.at("strain_at_peak");
+    r.youngs_modulus = j.at("youngs_modulus");
+    r.normal_stress_mean = j.at("normal_stress_mean");
+    r.normal_pressure_max_deviation = j.at("normal_pressure_max_deviation");
+    r.inertial_number = j.at("inertial_number");
+    r.kinetic_to_elastic_max = j.at("kinetic_to_elastic_max");
+    r.wall_seconds = j.at("wall_seconds");
+    r.curve = j.at("curve").get<std::vector<std::array<double, 3>>>();
+  } catch (const std::exception&) {
+    return false;  // a damaged entry is run again, not trusted
+  }
+  return true;
+}
+
+LabCaseResult run_one(const LabCase& c, const LabCaseSetup& s) {
+  const bool shear = c.kind == LabCase::Kind::shear;
+  World w = shear ? *s.shear_specimen : *s.compression_specimen;
+  Material& soil = w.materials[0];
+  soil.friction_angle_deg = c.micro_friction_deg;
+  soil.cohesion = c.micro_cohesion;
+  soil.tensile_strength = c.tensile_strength;
+  if (c.youngs_modulus > 0) soil.youngs_modulus = c.youngs_modulus;
+  w.prepare();
+  // Stiffer contacts than the specimen's need a shorter step.
+  const SpecimenSpec& sp = shear ? s.shear_spec : s.compression_spec;
+  w.dt = std::min(w.dt, sp.time_step_fraction * w.critical_time_step());
+  LabCaseResult r;
+  if (shear) {
+    DirectShearSpec d = s.shear;
+    d.normal_pressure = c.normal_pressure;
+    const DirectShearResult x = run_direct_shear(std::move(w), sp.diameter, sp.height, d);
+    r.peak = x.peak_shear_stress;
+    r.residual = x.residual_shear_stress;
+    r.strain_at_peak = x.displacement_at_peak;
+    r.normal_stress_mean = x.normal_stress_mean;
+    r.normal_pressure_max_deviation = x.normal_pressure_max_deviation;
+    r.inertial_number = x.inertial_number;
+    r.kinetic_to_elastic_max = x.kinetic_to_elastic_max;
+    r.wall_seconds = x.wall_seconds;
+    for (const auto& p : x.curve)
+      r.curve.push_back({p.displacement, p.shear_stress, p.platen_rise});
+  } else {
+    const CompressionResult x =
+        run_unconfined_compression(std::move(w), sp.diameter, s.compression);
+    r.peak = x.ucs;
+    r.strain_at_peak = x.strain_at_peak;
+    r.youngs_modulus = x.youngs_modulus;
+    r.inertial_number = x.inertial_number;
+    r.kinetic_to_elastic_max = x.kinetic_to_elastic_max;
+    r.wall_seconds = x.wall_seconds;
+    for (const auto& p : x.curve) r.curve.push_back({p.strain, p.stress, 0.0});
+  }
+  return r;
+}
+
+}  // namespace
+
+std::string lab_case_hash(const LabCase& c, const LabCaseSetup& s) {
+  std::ostringstream os;
+  os.precision(17);
+  const bool shear = c.kind == LabCase::Kind::shear;
+  os << "terron case 1 " << (shear ? "shear" : "compression") << ' ' << c.micro_friction_deg << ' '
+     << c.micro_cohesion << ' ' << c.tensile_strength << ' ' << c.youngs_modulus << ' '
+     << c.normal_pressure << '\n';
+  if (shear) {
+    const DirectShearSpec& d = s.shear;
+    os << specimen_hash(s.shear_spec) << ' ' << d.shear_velocity << ' ' << d.shear_distance << ' '
+       << d.consolidation_max_time << ' ' << d.servo_gain << ' ' << d.servo_integral_gain << ' '
+       << d.servo_max_speed << ' ' << d.record_every << '\n';
+  } else {
+    const CompressionSpec& u = s.compression;
+    os << specimen_hash(s.compression_spec) << ' ' << u.platen_velocity << ' ' << u.final_strain
+       << ' ' << u.stop_below_fraction_of_peak << ' ' << u.record_every_strain << '\n';
+  }
+  const std::string text = os.str();
+  Fnv1a h;
+  h.bytes(text.data(), text.size());
+  return rs_hash_hex(h.h);
+}
+
+std::vector<LabCaseResult> run_lab_cases(const std::vector<LabCase>& cases, const LabCaseSetup& s) {
+  std::vector<LabCaseResult> out(cases.size());
+  std::vector<std::size_t> todo;
+  for (std::size_t k = 0; k < cases.size(); ++k) {
+    out[k].hash = lab_case_hash(cases[k], s);
+    if (!s.cache_dir.empty() && from_json(fs::path(s.cache_dir) / (out[k].hash + ".json"), out[k]))
+      out[k].reused = true;
+    else
+      todo.push_back(k);
+  }
+  if (todo.empty()) return out;
+  if (!s.cache_dir.empty()) fs::create_directories(s.cache_dir);
+  const int cores = int(std::max(1u, std::thread::hardware_concurrency()));
+  const int jobs = std::max(1, std::min<int>(s.jobs > 0 ? s.jobs : cores, int(todo.size())));
+  const int threads_per_case = std::max(1, cores / jobs);
+  std::atomic<std::size_t> next{0};
+  std::mutex mu;
+  std::size_t done = 0;
+  std::string first_error;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto worker = [&] {
+    omp_set_num_threads(threads_per_case);
+    for (;;) {
+      const std::size_t i = next++;
+      if (i >= todo.size()) return;
+      const std::size_t k = todo[i];
+      LabCaseResult r;
+      try {
+        r = run_one(cases[k], s);
+      } catch (const std::exception& e) {
+        std::lock_guard<std::mutex> lock(mu);
+        if (first_error.empty()) first_error = cases[k].label + ": " + e.what();
+        next = todo.size();  // stop handing out cases
+        return;
+      }
+      r.hash = out[k].hash;
+      if (!s.cache_dir.empty()) {
+        // Atomic: a case file is either whole or absent.
+        const fs::path f = fs::path(s.cache_dir) / (r.hash + ".json");
+        const fs::path tmp = f.string() + ".tmp" + std::to_string(k);
+        std::ofstream(tmp) << to_json(r).dump() << "\n";
+        fs::rename(tmp, f);
+      }
+      std::lock_guard<std::mutex> lock(mu);
+      out[k] = std::move(r);
+      ++done;
+      if (!s.quiet) {
+        const double el =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        const double left = el / double(done) * double(todo.size() - done);
+        std::fprintf(stderr,
+                     "terron: case %zu/%zu done (%s, %.0f s); %.0f s elapsed, ~%.0f s left\n", done,
+                     todo.size(), cases[k].label.c_str(), out[k].wall_seconds, el, left);
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int j = 0; j < jobs; ++j) pool.emplace_back(worker);
+  for (auto& t : pool) t.join();
+  if (!first_error.empty()) throw Error("calibration case failed: " + first_error);
+  return out;
+}
+
+}  // namespace terron

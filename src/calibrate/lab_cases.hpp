@@ -1,0 +1,55 @@
+// The cases of a calibration: one direct shear or unconfined compression test
+// at one set of micro parameters, on a shared specimen. Cases run in
+// parallel up to the cores, and each result is kept under a hash of its whole
+// input (specimen, test settings, micro parameters), so an interrupted
+// calibration resumes without rerunning what finished.
+#pragma once
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "lab/compression.hpp"
+#include "lab/direct_shear.hpp"
+#include "lab/specimen.hpp"
+
+namespace terron {
+
+struct LabCase {
+  enum class Kind { shear, compression } kind = Kind::shear;
+  double micro_friction_deg = 0;
+  double micro_cohesion = 0;    // Pa
+  double tensile_strength = 0;  // Pa
+  double youngs_modulus = 0;    // Pa, of the contacts
+  double normal_pressure = 0;   // Pa, shear only
+  std::string label;            // for progress and file names
+};
+
+struct LabCaseResult {
+  // Shear: peak and residual shear stress; compression: UCS in `peak`.
+  double peak = 0, residual = 0, strain_at_peak = 0, youngs_modulus = 0;
+  double normal_stress_mean = 0, normal_pressure_max_deviation = 0;
+  double inertial_number = 0, kinetic_to_elastic_max = 0, wall_seconds = 0;
+  std::vector<std::array<double, 3>>
+      curve;  // shear: disp, tau, rise; compression: strain, stress, 0
+  bool reused = false;
+  std::string hash;
+};
+
+struct LabCaseSetup {
+  const World* shear_specimen = nullptr;
+  const World* compression_specimen = nullptr;
+  SpecimenSpec shear_spec, compression_spec;  // geometry and the specimens' hashes
+  DirectShearSpec shear;
+  CompressionSpec compression;
+  std::string cache_dir;  // where finished cases are kept; empty: nowhere
+  int jobs = 0;           // cases at once; 0: the cores
+  bool quiet = false;
+};
+
+// Runs every case (or loads it from the cache); results in the cases' order.
+std::vector<LabCaseResult> run_lab_cases(const std::vector<LabCase>& cases,
+                                         const LabCaseSetup& setup);
+std::string lab_case_hash(const LabCase& c, const LabCaseSetup& setup);
+
+}  // namespace terron

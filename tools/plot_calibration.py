@@ -1,0 +1,132 @@
+#!/usr/bin/env python3
+"""PNG figures of a calibration folder (terron calibrate), after the paper's figures 3-8.
+
+Usage: plot_calibration.py RESULT_DIR   (reads calibration.json and curves/*.csv)
+Writes shear_curves.png, envelopes.png, friction.png, compression_curves.png,
+cohesion.png and slope.png.
+"""
+import csv
+import json
+import math
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+
+def read(path):
+    with open(path) as f:
+        rows = list(csv.DictReader(f))
+    return {k: [float(r[k]) for r in rows] for k in rows[0]} if rows else {}
+
+
+def save(fig, folder, name):
+    fig.tight_layout()
+    fig.savefig(os.path.join(folder, name), dpi=110)
+    plt.close(fig)
+
+
+def main(folder):
+    j = json.load(open(os.path.join(folder, "calibration.json")))
+    sweep = [c for c in j["curves"] if c["stage"] == "sweep"]
+    phis = sorted({c["micro_friction_deg"] for c in sweep})
+
+    # Figure 3: shear stress against displacement, one panel per micro-friction.
+    shear = [c for c in sweep if c["test"] == "shear"]
+    fig, axes = plt.subplots(1, len(phis), figsize=(4 * len(phis), 3.5), squeeze=False)
+    for ax, phi in zip(axes[0], phis):
+        for c in shear:
+            if c["micro_friction_deg"] != phi:
+                continue
+            d = read(os.path.join(folder, c["file"]))
+            ax.plot([x * 1e3 for x in d["displacement_m"]], [y / 1e3 for y in d["shear_stress_Pa"]],
+                    label=f'{c["normal_pressure_Pa"] / 1e3:.0f} kPa')
+        ax.set_title(f"phi_mu = {phi:g} deg")
+        ax.set_xlabel("shear displacement [mm]")
+        ax.set_ylabel("shear stress [kPa]")
+        ax.legend(fontsize=7)
+    save(fig, folder, "shear_curves.png")
+
+    # Figure 4: Mohr-Coulomb envelopes.
+    fig, ax = plt.subplots(figsize=(5, 4))
+    for e in j["fits"]["envelopes"]:
+        pts = [s for s in j["sweep"]["shear"] if s["micro_friction_deg"] == e["micro_friction_deg"]]
+        x = [s["normal_pressure_Pa"] / 1e3 for s in pts]
+        y = [s["peak_shear_stress_Pa"] / 1e3 for s in pts]
+        line = ax.plot(x, y, "o")[0]
+        xs = [0, max(x)]
+        t = math.tan(math.radians(e["friction_angle_deg"]))
+        ax.plot(xs, [e["cohesion_Pa"] / 1e3 + t * v for v in xs], "-", color=line.get_color(),
+                label=f'phi_mu {e["micro_friction_deg"]:g}: phi {e["friction_angle_deg"]:.1f} deg')
+    ax.set_xlabel("normal stress [kPa]")
+    ax.set_ylabel("peak shear stress [kPa]")
+    ax.legend(fontsize=7)
+    save(fig, folder, "envelopes.png")
+
+    # Figure 5: macro against micro friction.
+    fl = j["fits"]["friction_line"]
+    fig, ax = plt.subplots(figsize=(5, 4))
+    x = [e["micro_friction_deg"] for e in j["fits"]["envelopes"]]
+    y = [e["friction_angle_deg"] for e in j["fits"]["envelopes"]]
+    ax.plot(x, y, "o", label="sweep")
+    xs = [min(x), max(x)]
+    ax.plot(xs, [fl["intercept"] + fl["slope"] * v for v in xs], "-",
+            label=f'phi = {fl["intercept"]:.2f} + {fl["slope"]:.3f} phi_mu')
+    v = j["verification"][-1]
+    ax.plot([v["micro_friction_deg"]], [v["friction_angle_deg"]], "s", label="verification")
+    ax.axhline(j["target"]["friction_angle_deg"], ls=":", color="gray", label="target")
+    ax.set_xlabel("micro-friction phi_mu [deg]")
+    ax.set_ylabel("macro friction phi [deg]")
+    ax.legend(fontsize=7)
+    save(fig, folder, "friction.png")
+
+    # Figure 6: stress-strain curves of the compression sweep.
+    comp = [c for c in sweep if c["test"] == "compression"]
+    fig, axes = plt.subplots(1, len(phis), figsize=(4 * len(phis), 3.5), squeeze=False)
+    for ax, phi in zip(axes[0], phis):
+        for c in comp:
+            if c["micro_friction_deg"] != phi:
+                continue
+            d = read(os.path.join(folder, c["file"]))
+            ax.plot([x * 100 for x in d["strain"]], [y / 1e3 for y in d["axial_stress_Pa"]],
+                    label=f'c_mu {c["micro_cohesion_Pa"] / 1e3:g} kPa')
+        ax.set_title(f"phi_mu = {phi:g} deg")
+        ax.set_xlabel("axial strain [%]")
+        ax.set_ylabel("axial stress [kPa]")
+        ax.legend(fontsize=7)
+    save(fig, folder, "compression_curves.png")
+
+    # Figure 7: macro against micro cohesion.
+    fig, ax = plt.subplots(figsize=(5, 4))
+    for l in j["fits"]["cohesion_lines"]:
+        pts = [s for s in j["sweep"]["compression"] if s["micro_friction_deg"] == l["micro_friction_deg"]]
+        x = [s["micro_cohesion_Pa"] / 1e3 for s in pts]
+        y = [s["macro_cohesion_Pa"] / 1e3 for s in pts]
+        line = ax.plot(x, y, "o")[0]
+        xs = [0, max(x)]
+        ax.plot(xs, [l["intercept"] / 1e3 + l["slope"] * v for v in xs], "-", color=line.get_color(),
+                label=f'phi_mu {l["micro_friction_deg"]:g}: slope {l["slope"]:.3f}')
+    ax.set_xlabel("micro-cohesion c_mu [kPa]")
+    ax.set_ylabel("macro cohesion c [kPa]")
+    ax.legend(fontsize=7)
+    save(fig, folder, "cohesion.png")
+
+    # Figure 8: slope c/c_mu against micro-friction.
+    q = j["fits"]["slope_fit"]
+    fig, ax = plt.subplots(figsize=(5, 4))
+    x = [l["micro_friction_deg"] for l in j["fits"]["cohesion_lines"]]
+    ax.plot(x, q["slopes"], "o", label="sweep")
+    xs = [min(x) + (max(x) - min(x)) * k / 50 for k in range(51)]
+    ax.plot(xs, [q["a"] * v * v + q["b"] for v in xs], "-",
+            label=f'c/c_mu = {q["a"]:.4f} phi_mu^2 + {q["b"]:.3f}')
+    ax.set_xlabel("micro-friction phi_mu [deg]")
+    ax.set_ylabel("slope c / c_mu [-]")
+    ax.legend(fontsize=7)
+    save(fig, folder, "slope.png")
+
+
+if __name__ == "__main__":
+    main(sys.argv[1])
