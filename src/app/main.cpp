@@ -12,6 +12,8 @@
 #include "calibrate/calibrate.hpp"
 #include "calibrate/calibration_file.hpp"
 #include "lab/lab_file.hpp"
+#include "tillage/tillage_file.hpp"
+#include "tillage/tillage_pass.hpp"
 #include "world/runner.hpp"
 #include "world/setup.hpp"
 
@@ -60,6 +62,10 @@ int main(int argc, char** argv) {
         std::cout << terron::describe_calibration(terron::read_calibration_file(check_path));
         return 0;
       }
+      if (terron::is_tillage_file(check_path)) {
+        std::cout << terron::describe_tillage(terron::read_tillage_file(check_path));
+        return 0;
+      }
       if (terron::is_lab_file(check_path)) {
         std::cout << terron::check_lab_file(check_path);
         return 0;
@@ -74,6 +80,8 @@ int main(int argc, char** argv) {
     if (*calibrate) return terron::run_calibration_file(calibration_path, cal);
     if (*run) {
       if (terron::is_lab_file(scenario_path)) return terron::run_lab_file(scenario_path, opts);
+      if (terron::is_tillage_file(scenario_path))
+        return terron::run_tillage_file(scenario_path, opts);
       const terron::Scenario s = terron::read_scenario(scenario_path);
       return terron::run_scenario(s, opts);
     }

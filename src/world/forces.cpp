@@ -176,6 +176,10 @@ void World::compute_pair_forces() {
     out.clear();
     for (std::int64_t k = lo; k < hi; ++k) {
       const Index i = nl.pi[k], j = nl.pj[k];
+      // Frozen far field: two frozen grains cannot move apart, so their
+      // contact keeps its history and needs no force.
+      if (skip_frozen_pairs && p.mobility[i] == Mobility::fixed && p.mobility[j] == Mobility::fixed)
+        continue;
       const double s = p.r[i] + p.r[j];
       std::uint8_t& fl = nl.history.flags[k];
       if ((p.x[j] - p.x[i]).squaredNorm() < s * s || (fl & kBonded)) {

@@ -113,8 +113,6 @@ bool stage_finished(const Scenario& s, const World& w, const RunState& rs) {
   return false;
 }
 
-namespace {
-
 std::vector<SurfaceFrame> wall_surfaces(const World& w) {
   std::vector<SurfaceFrame> out;
   Vec3 lo = Vec3::Constant(-0.05), hi = Vec3::Constant(0.05);
@@ -182,6 +180,8 @@ std::string duration_text(double s) {
     os << std::fixed << std::setprecision(1) << s << "s";
   return os.str();
 }
+
+namespace {
 
 nlohmann::json summary_json(const Scenario& s, const World& w, const RunState& rs,
                             const std::string& status, const std::string& message,

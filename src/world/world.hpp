@@ -61,6 +61,8 @@ class World {
   Rng rng;
   PhaseTimer timer;
   bool reorder_on_build = true;
+  // Shortcut for a frozen far field: pairs of two fixed particles get no force.
+  bool skip_frozen_pairs = false;
 
   // Call after particles, walls, materials or the model change.
   void prepare();

@@ -39,12 +39,14 @@ int main(int argc, char** argv) {
   std::vector<double> rates;
   double gain = 0.3, igain = 1e-4, vmax = 0.5, distance = 0.02, strain = 0.2;
   bool print_curve = false;
+  double phimu = 6.4;
   for (int a = 5; a < argc; ++a) {
     if (!std::strcmp(argv[a], "--gain") && a + 1 < argc) gain = std::atof(argv[++a]);
     else if (!std::strcmp(argv[a], "--igain") && a + 1 < argc) igain = std::atof(argv[++a]);
     else if (!std::strcmp(argv[a], "--distance") && a + 1 < argc) distance = std::atof(argv[++a]);
     else if (!std::strcmp(argv[a], "--strain") && a + 1 < argc) strain = std::atof(argv[++a]);
     else if (!std::strcmp(argv[a], "--curve")) print_curve = true;
+    else if (!std::strcmp(argv[a], "--phimu") && a + 1 < argc) phimu = std::atof(argv[++a]);
     else if (!std::strcmp(argv[a], "--vmax") && a + 1 < argc) vmax = std::atof(argv[++a]);
     else rates.push_back(std::atof(argv[a]));
   }
@@ -58,7 +60,7 @@ int main(int argc, char** argv) {
   s.soil.density = 2650;
   s.soil.youngs_modulus = 53.9e6;
   s.soil.poisson_ratio = 0.28;
-  s.soil.friction_angle_deg = 6.4;
+  s.soil.friction_angle_deg = phimu;
   s.soil.cohesion = shear ? 0.0 : load;
   s.soil.tensile_strength = shear ? 0.0 : load;
   s.soil.damping_normal = 0.3;
@@ -84,7 +86,8 @@ int main(int argc, char** argv) {
                 "sigma_mean", "max_dev", "inertial", "KE/elast", "wall_s");
     for (double v : rates) {
       DirectShearSpec ds;
-      ds.normal_pressure = load;
+      ds.normal_pressure = v < 0 ? 90e3 : load;  // a negative rate: the same at 90 kPa
+      v = std::abs(v);
       ds.shear_velocity = v;
       ds.shear_distance = distance;
       ds.servo_gain = gain;

@@ -1,0 +1,195 @@
+#include "tillage/tillage_file.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "core/error.hpp"
+#include "io/scenario.hpp"
+#include "io/strict_toml.hpp"
+#include "lab/lab_reader.hpp"
+
+namespace fs = std::filesystem;
+
+namespace terron {
+
+namespace {
+
+// The calibrated soil written by terron calibrate.
+void read_calibration_soil(StrictTable& t, const std::string& key, const fs::path& file,
+                           TillageSoil& s) {
+  std::ifstream in(file);
+  if (!in) t.fail(key, "cannot open " + file.string() + " (run terron calibrate first)");
+  nlohmann::json j;
+  try {
+    in >> j;
+    const nlohmann::json& c = j.at("soil");
+    Material& m = s.particles;
+    m.name = c.at("name");
+    m.density = c.at("density");
+    m.youngs_modulus = c.at("youngs_modulus");
+    m.poisson_ratio = c.at("poisson_ratio");
+    m.friction_angle_deg = c.at("friction_angle_deg");
+    m.cohesion = c.at("cohesion");
+    m.tensile_strength = c.at("tensile_strength");
+    m.damping_normal = c.at("damping_normal");
+    m.damping_tangential = c.at("damping_tangential");
+    s.macro_friction_angle_deg = c.at("macro_friction_angle_deg");
+    s.macro_cohesion = c.at("macro_cohesion_Pa");
+    s.adhesion = c.at("adhesion");
+    s.soil_metal_friction_deg = c.at("soil_metal_friction_deg");
+    if (c.at("bulk_density").get<double>() > 0) s.bulk_density = c.at("bulk_density");
+    if (j.at("status") != "verified")
+      std::fprintf(stderr,
+                   "terron: warning: %s: the calibration was not verified within tolerance\n",
+                   file.string().c_str());
+  } catch (const std::exception& e) {
+    t.fail(key, file.string() + " is not a calibration.json with a soil (" + e.what() + ")");
+  }
+  s.source = file.string();
+}
+
+}  // namespace
+
+bool is_tillage_file(const std::string& path) {
+  return parse_toml(slurp_file(path, "file"), path).contains("till");
+}
+
+TillageSpec read_tillage_file(const std::string& path) {
+  const toml::table root = parse_toml(slurp_file(path, "tillage file"), path);
+  const fs::path folder = fs::path(path).parent_path();
+  StrictTable top(root, path, "");
+  TillageSpec t;
+  t.path = path;
+  t.name = top.string("till");
+  if (t.name.empty() || t.name.find('/') != std::string::npos)
+    top.fail("till", "expected the run's name (no '/')");
+  t.seed = std::uint64_t(top.integer("seed", 1));
+  t.model.cohesion = CohesionModel::bond;
+  if (top.has("contact")) {
+    StrictTable c = top.table("contact");
+    read_contact_model(c, t.model);
+  }
+
+  StrictTable so = top.table("soil");
+  TillageSoil& s = t.soil;
+  if (so.has("calibration")) {
+    read_calibration_soil(so, "calibration", folder / so.string("calibration"), s);
+  } else {
+    StrictTable mt = so.table("particles");
+    s.particles = read_material(mt);
+    s.macro_friction_angle_deg = so.number("macro_friction_angle_deg");
+    s.macro_cohesion = so.number("macro_cohesion");
+    s.adhesion = so.number("adhesion", 0.0);
+    s.soil_metal_friction_deg = so.number("soil_metal_friction_deg");
+    s.source = "explicit";
+  }
+  // Keys given here override the calibration's.
+  s.adhesion = so.number("adhesion", s.adhesion);
+  s.soil_metal_friction_deg = so.number("soil_metal_friction_deg", s.soil_metal_friction_deg);
+  s.bulk_density = so.number("bulk_density", s.bulk_density);
+  s.radius_min = positive_number(so, "radius_min", 0, "m");
+  s.radius_max = positive_number(so, "radius_max", 0, "m");
+  if (s.radius_max < s.radius_min) so.fail("radius_max", "must be >= radius_min");
+  if (!(s.bulk_density >= 0)) so.fail("bulk_density", "must be >= 0 kg/m^3 (0: as deposited)");
+  if (!(s.macro_friction_angle_deg >= 0 && s.macro_friction_angle_deg < 60))
+    so.fail("macro_friction_angle_deg", "allowed: 0 <= phi < 60 deg");
+  if (!(s.macro_cohesion >= 0)) so.fail("macro_cohesion", "must be >= 0 Pa");
+  if (!(s.adhesion >= 0)) so.fail("adhesion", "must be >= 0 Pa");
+  if (!(s.soil_metal_friction_deg >= 0 && s.soil_metal_friction_deg < 60))
+    so.fail("soil_metal_friction_deg", "allowed: 0 <= delta < 60 deg");
+  so.finish();
+  if (s.particles.tensile_strength <= 0 && s.particles.cohesion > 0)
+    s.particles.tensile_strength = s.particles.cohesion;
+
+  StrictTable b = top.table("bin");
+  t.bin_length = positive_number(b, "length", 0, "m");
+  t.bin_width = positive_number(b, "width", 0, "m");
+  t.soil_depth = positive_number(b, "soil_depth", 0, "m");
+  const std::string sides = b.string("sides", "frictionless");
+  if (sides != "frictionless" && sides != "rough")
+    b.fail("sides", "allowed: \"frictionless\" (plane strain, a mirror) or \"rough\" (steel)");
+  t.frictionless_sides = sides == "frictionless";
+  t.settle_kinetic_ratio = positive_number(b, "settle_kinetic_ratio", t.settle_kinetic_ratio, "");
+  t.local_damping = b.number("local_damping", t.local_damping);
+  if (!(t.local_damping >= 0 && t.local_damping < 1)) b.fail("local_damping", "allowed: [0, 1)");
+  t.safety_factor = b.number("safety_factor", t.safety_factor);
+  if (!(t.safety_factor > 0 && t.safety_factor <= 1))
+    b.fail("safety_factor", "allowed: 0 < safety_factor <= 1");
+  if (t.bin_width < 6 * s.radius_max || t.soil_depth < 6 * s.radius_max)
+    b.fail("width", "the bin must be at least 3 particle diameters wide and deep");
+  b.finish();
+
+  StrictTable tl = top.table("tool");
+  const std::string mesh = tl.string("mesh");
+  t.mesh_path = (folder / mesh).lexically_normal().string();
+  if (!fs::exists(t.mesh_path)) tl.fail("mesh", "no such file: " + t.mesh_path);
+  t.mesh_scale = positive_number(tl, "scale", t.mesh_scale, "(file units to m)");
+  t.tool_kind = tl.string("kind", "blade");
+  if (t.tool_kind != "blade" && t.tool_kind != "tine")
+    tl.fail("kind", "allowed: \"blade\" (wide, 2-D wedge reference) or \"tine\" (McKyes-Ali)");
+  t.rake_angle_deg = tl.number("rake_angle_deg", 90.0);
+  if (!(t.rake_angle_deg > 0 && t.rake_angle_deg <= 90))
+    tl.fail("rake_angle_deg", "allowed: 0 < rake <= 90 deg from the horizontal");
+  t.rotate_for_rake = tl.boolean("rotate_for_rake", t.tool_kind == "blade");
+  t.tool_width = tl.number("width", 0.0);
+  if (!(t.tool_width >= 0)) tl.fail("width", "must be >= 0 m (0: the mesh's width within the bin)");
+  t.working_depth = positive_number(tl, "working_depth", 0, "m");
+  if (t.working_depth >= t.soil_depth - 2 * s.radius_max)
+    tl.fail("working_depth", "must leave at least one particle diameter of soil below the tool");
+  t.speed = positive_number(tl, "speed", 1.0, "m/s");
+  if (t.speed > 10) tl.fail("speed", "allowed: up to 10 m/s");
+  t.distance = positive_number(tl, "distance", 0, "m");
+  t.start_x = positive_number(tl, "start_x", 0, "m");
+  if (t.start_x + t.distance > t.bin_length - 0.05 * t.bin_length)
+    tl.fail("distance", "start_x + distance must stay 5 % short of the bin's far end");
+  t.ramp_time = tl.number("ramp_time", t.ramp_time);
+  if (!(t.ramp_time >= 0)) tl.fail("ramp_time", "must be >= 0 s");
+  tl.finish();
+
+  if (top.has("output")) {
+    StrictTable o = top.table("output");
+    t.steady_from = o.number("steady_from", t.steady_from);
+    if (!(t.steady_from >= 0 && t.steady_from < 0.95))
+      o.fail("steady_from", "allowed: 0 <= fraction of the distance < 0.95");
+    t.vtk_every = o.number("vtk_every", t.vtk_every);
+    if (!(t.vtk_every >= 0)) o.fail("vtk_every", "must be >= 0 m (0: no VTK)");
+    if (o.has("reference_speeds"))
+      t.reference_speeds = positive_numbers(o, root["output"], "reference_speeds", "m/s");
+    o.finish();
+  }
+  if (t.reference_speeds.empty()) t.reference_speeds = {0.5, 1.0, 2.0, 3.0};
+  if (top.has("shortcuts")) {
+    StrictTable sc = top.table("shortcuts");
+    t.active_behind = sc.number("active_behind", 0.0);
+    t.active_ahead = sc.number("active_ahead", 0.0);
+    if (!(t.active_behind >= 0)) sc.fail("active_behind", "must be >= 0 m (0: off)");
+    if (!(t.active_ahead >= 0)) sc.fail("active_ahead", "must be >= 0 m (0: off)");
+    sc.finish();
+  }
+  top.finish();
+  return t;
+}
+
+std::string describe_tillage(const TillageSpec& t) {
+  std::ostringstream os;
+  os << "tillage " << t.name << " (" << t.path << ")\n"
+     << "  soil                 " << t.soil.source << ": phi_mu "
+     << t.soil.particles.friction_angle_deg << " deg, c_mu " << t.soil.particles.cohesion
+     << " Pa; macro phi " << t.soil.macro_friction_angle_deg << " deg, c " << t.soil.macro_cohesion
+     << " Pa\n"
+     << "  particles            radii " << t.soil.radius_min << " .. " << t.soil.radius_max
+     << " m, bulk density " << t.soil.bulk_density << " kg/m^3\n"
+     << "  bin                  " << t.bin_length << " x " << t.bin_width << " m, soil "
+     << t.soil_depth << " m deep, " << (t.frictionless_sides ? "frictionless" : "rough")
+     << " sides\n"
+     << "  tool                 " << t.tool_kind << " " << t.mesh_path << ", rake "
+     << t.rake_angle_deg << " deg, width " << t.tool_width << " m, depth " << t.working_depth
+     << " m, " << t.speed << " m/s over " << t.distance << " m\n"
+     << "tillage file is valid\n";
+  return os.str();
+}
+
+}  // namespace terron

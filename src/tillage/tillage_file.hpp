@@ -1,0 +1,58 @@
+// Tillage files (`terron run FILE` with `till = "name"`): a soil bin of
+// calibrated soil, a tool mesh, a pass (depth, speed, distance), and the
+// shortcuts that make a pass affordable. Checked before anything runs.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "contact/contact_model.hpp"
+#include "contact/material.hpp"
+#include "core/types.hpp"
+
+namespace terron {
+
+struct TillageSoil {
+  Material particles;                     // micro parameters (from calibration.json or explicit)
+  double radius_min = 0, radius_max = 0;  // m, this scene's particle size
+  double bulk_density = 0;                // kg/m^3 wanted in the bin; 0: as deposited
+  double macro_friction_angle_deg = 0, macro_cohesion = 0;  // for the analytical reference
+  double adhesion = 0, soil_metal_friction_deg = 0;         // tool interface
+  std::string source;                                       // "calibration.json path" or "explicit"
+};
+
+struct TillageSpec {
+  std::string name, path;
+  std::uint64_t seed = 1;
+  TillageSoil soil;
+  ContactModel model;
+  // Bin: x along travel in [0, length], y in [-width/2, width/2], soil from z = 0 to depth.
+  double bin_length = 0, bin_width = 0, soil_depth = 0;
+  bool frictionless_sides = true;  // plane strain: a mirror, as periodic sides are for a wide blade
+  double settle_kinetic_ratio = 1e-4, local_damping = 0.4, safety_factor = 0.2;
+  // Tool
+  std::string mesh_path;            // resolved against the file's folder
+  double mesh_scale = 0.001;        // file units to m
+  std::string tool_kind = "blade";  // "blade" (wide, 2-D reference) or "tine" (McKyes-Ali)
+  double rake_angle_deg = 90;       // from the horizontal
+  bool rotate_for_rake = true;      // the mesh is the vertical flat blade; rotate it to the rake
+  double tool_width = 0;            // m, for the reference
+  double working_depth = 0;         // m below the soil surface
+  double speed = 1.0;               // m/s
+  double distance = 0;              // m of travel
+  double start_x = 0;               // m, where the cutting edge starts
+  double ramp_time = 0.02;          // s to full speed
+  // Results
+  double steady_from = 0.4;              // fraction of the distance after which the mean is taken
+  double vtk_every = 0.02;               // m of travel between VTK frames; 0: none
+  std::vector<double> reference_speeds;  // m/s, analytical draft against speed
+  // Shortcuts
+  double active_behind = 0;  // m; > 0: particles further behind the tool are frozen
+  double active_ahead = 0;   // m; > 0: particles further ahead are frozen
+};
+
+bool is_tillage_file(const std::string& path);
+TillageSpec read_tillage_file(const std::string& path);
+std::string describe_tillage(const TillageSpec& spec);
+
+}  // namespace terron

@@ -1,0 +1,51 @@
+// One tool pass through a soil bin: the tool (a triangle mesh) placed with its
+// lowest point at the working depth and its front at start_x, moved along +x
+// at the travel speed; the soil's force on it against time and distance, the
+// steady-state mean and spread, the surface and furrow after the pass, the
+// disturbed volume, and the analytical draft of the wedge models beside it.
+#pragma once
+#include <string>
+#include <vector>
+
+#include "tillage/soil_bin.hpp"
+#include "tillage/soil_wedge.hpp"
+#include "world/runner.hpp"
+
+namespace terron {
+
+struct ForceSample {
+  double time, distance;         // s, m of travel
+  double draft, vertical, side;  // N: -Fx (resists travel), Fz (up), Fy
+  Vec3 torque;                   // N m about the tool's reference point
+  std::size_t contacts;
+};
+
+struct TillageResult {
+  std::vector<ForceSample> forces;
+  double draft_mean = 0, draft_std = 0, vertical_mean = 0, vertical_std = 0, side_mean = 0,
+         side_std = 0;
+  double window_from = 0, window_to = 0;  // m of travel of the steady-state window
+  WedgeResult reference;                  // analytical, at the travel speed
+  std::vector<std::pair<double, WedgeResult>> reference_by_speed;
+  double disturbed_volume = 0;  // m^3 of bulk soil whose grains moved > one mean diameter
+  std::vector<std::array<double, 3>>
+      furrow;                             // y, surface before, after: highest grain top per strip
+  double furrow_from = 0, furrow_to = 0;  // x range of the furrow cross-section [m]
+  double wall_seconds = 0;
+  std::int64_t steps = 0;
+  std::size_t particles = 0, removed_at_start = 0;
+  double frozen_fraction = 0;  // mean share of grains frozen by the active window
+};
+
+// The analytical reference of the spec's tool in its soil at a speed.
+WedgeResult tillage_reference(const TillageSpec& spec, double bulk_density, double speed);
+
+// Runs the pass on a copy of bin; vtk (may be null) gets the frames.
+TillageResult run_tillage_pass(const TillageSpec& spec, World bin, const SoilBinReport& bin_report,
+                               VtkSeriesWriter* vtk, bool quiet);
+
+// terron run FILE for a tillage file: bin (cached in <out>/../beds), pass,
+// forces.csv, summary.json, furrow.csv, forces.png, VTK series.
+int run_tillage_file(const std::string& path, const RunOptions& options);
+
+}  // namespace terron

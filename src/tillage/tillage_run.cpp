@@ -1,0 +1,159 @@
+// terron run FILE for a tillage file: the bin (made once, kept in
+// <out>/../beds), the pass, and what it writes.
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "core/error.hpp"
+#include "io/vtk_writer.hpp"
+#include "tillage/tillage_pass.hpp"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace terron {
+
+namespace {
+
+json wedge_json(const WedgeResult& r) {
+  return {{"draft_N", r.draft},
+          {"vertical_N", r.vertical},
+          {"failure_angle_deg", r.failure_angle_deg},
+          {"rupture_distance_m", r.rupture_distance},
+          {"N_gamma", r.N_gamma},
+          {"N_c", r.N_c},
+          {"N_ca", r.N_ca},
+          {"N_q", r.N_q},
+          {"N_a", r.N_a}};
+}
+
+void write_forces(const fs::path& file, const TillageResult& r) {
+  std::ofstream o(file);
+  o << "time_s,distance_m,draft_N,vertical_N,side_N,torque_x_Nm,torque_y_Nm,torque_z_Nm,contacts\n";
+  for (const auto& f : r.forces)
+    o << f.time << "," << f.distance << "," << f.draft << "," << f.vertical << "," << f.side << ","
+      << f.torque.x() << "," << f.torque.y() << "," << f.torque.z() << "," << f.contacts << "\n";
+}
+
+}  // namespace
+
+int run_tillage_file(const std::string& path, const RunOptions& o) {
+  const TillageSpec spec = read_tillage_file(path);
+  const OutputFolders folders = check_output_folders(o, spec.name);
+  const fs::path out = folders.final_dir, tmp = folders.work_dir;
+  std::error_code ec;
+  fs::remove_all(tmp, ec);
+  fs::create_directories(tmp);
+  if (!o.quiet)
+    std::fprintf(stderr, "terron: till %s: preparing the soil bin\n", spec.name.c_str());
+  SoilBinReport bin;
+  const fs::path beds = out.parent_path() / "beds";
+  const World w = load_or_make_soil_bin(spec, beds.string(), bin);
+  if (!o.quiet)
+    std::fprintf(stderr,
+                 "terron: bin %s: %zu grains, porosity %.3f, bulk density %.0f kg/m^3, surface "
+                 "%.4f m\n",
+                 bin.reused ? "reused" : "made", bin.particles, bin.porosity, bin.bulk_density,
+                 bin.surface_z);
+  VtkSeriesWriter vtk(tmp / "vtk", spec.name);
+  TillageResult r;
+  json j;
+  j["program"] = "terron";
+  j["till"] = spec.name;
+  j["file"] = path;
+  try {
+    r = run_tillage_pass(spec, w, bin, spec.vtk_every > 0 ? &vtk : nullptr, o.quiet);
+  } catch (const InstabilityError& e) {
+    j["status"] = "unstable";
+    j["error"] = e.what();
+    std::ofstream(tmp / "summary.json") << j.dump(2) << "\n";
+    std::fprintf(stderr,
+                 "terron: error: the pass went unstable: %s\n  (partial output in %s; the bin "
+                 "checkpoint in %s is untouched)\n",
+                 e.what(), tmp.string().c_str(), beds.string().c_str());
+    return 3;
+  }
+  write_forces(tmp / "forces.csv", r);
+  {
+    std::ofstream f(tmp / "furrow.csv");
+    f << "y_m,surface_before_m,surface_after_m\n";
+    for (const auto& q : r.furrow) f << q[0] << "," << q[1] << "," << q[2] << "\n";
+  }
+  j["status"] = "finished";
+  j["soil"] = {{"source", spec.soil.source},
+               {"micro_friction_deg", spec.soil.particles.friction_angle_deg},
+               {"micro_cohesion_Pa", spec.soil.particles.cohesion},
+               {"macro_friction_angle_deg", spec.soil.macro_friction_angle_deg},
+               {"macro_cohesion_Pa", spec.soil.macro_cohesion},
+               {"adhesion_Pa", spec.soil.adhesion},
+               {"soil_metal_friction_deg", spec.soil.soil_metal_friction_deg},
+               {"radius_min_m", spec.soil.radius_min},
+               {"radius_max_m", spec.soil.radius_max},
+               {"scaling",
+                "grain density scaled so that the bin has the wanted bulk density; "
+                "strengths are stresses (c_mu A), kept as calibrated at the "
+                "calibration's particle size"}};
+  j["bin"] = {{"length_m", spec.bin_length},
+              {"width_m", spec.bin_width},
+              {"soil_depth_m", spec.soil_depth},
+              {"surface_z_m", bin.surface_z},
+              {"particles", bin.particles},
+              {"porosity", bin.porosity},
+              {"particle_density", bin.particle_density},
+              {"bulk_density", bin.bulk_density},
+              {"bonds", bin.bonds},
+              {"sides", spec.frictionless_sides ? "frictionless (plane strain)" : "rough"},
+              {"reused", bin.reused}};
+  j["tool"] = {{"mesh", spec.mesh_path},
+               {"kind", spec.tool_kind},
+               {"rake_angle_deg", spec.rake_angle_deg},
+               {"width_m", spec.tool_width},
+               {"working_depth_m", spec.working_depth},
+               {"speed_m_s", spec.speed},
+               {"distance_m", spec.distance},
+               {"grains_removed_at_start", r.removed_at_start}};
+  j["dem"] = {{"draft_mean_N", r.draft_mean},
+              {"draft_std_N", r.draft_std},
+              {"vertical_mean_N", r.vertical_mean},
+              {"vertical_std_N", r.vertical_std},
+              {"side_mean_N", r.side_mean},
+              {"side_std_N", r.side_std},
+              {"window_m", {r.window_from, r.window_to}},
+              {"window_note", "steady state: mean over this range of travel"},
+              {"disturbed_volume_m3", r.disturbed_volume},
+              {"furrow_x_range_m", {r.furrow_from, r.furrow_to}}};
+  j["reference"] = wedge_json(r.reference);
+  j["reference"]["model"] = spec.tool_kind == "tine"
+                                ? "McKyes and Ali (1977) narrow tool, side crescents"
+                                : "Reece's universal earthmoving equation, McKyes' planar wedge";
+  j["dem_over_reference"] = r.reference.draft > 0 ? r.draft_mean / r.reference.draft : 0.0;
+  json by_speed = json::array();
+  for (const auto& [v, ref] : r.reference_by_speed)
+    by_speed.push_back({{"speed_m_s", v}, {"draft_N", ref.draft}});
+  j["reference_by_speed"] = by_speed;
+  j["shortcuts"] = {{"active_behind_m", spec.active_behind},
+                    {"active_ahead_m", spec.active_ahead},
+                    {"frozen_fraction_mean", r.frozen_fraction}};
+  j["steps"] = r.steps;
+  j["wall_seconds"] = r.wall_seconds;
+  j["vtk"] = spec.vtk_every > 0 ? "vtk/" + spec.name + ".pvd" : "";
+  std::ofstream(tmp / "summary.json") << j.dump(2) << "\n";
+  const std::string python = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
+  const std::string plot = python + " \"" +
+                           (fs::path(TERRON_SOURCE_ROOT) / "tools" / "plot_tillage.py").string() +
+                           "\" \"" + tmp.string() + "\"";
+  if (std::system(plot.c_str()) != 0)
+    std::fprintf(stderr, "terron: warning: the PNG plots could not be made (%s)\n", plot.c_str());
+  publish_output(folders);
+  std::printf(
+      "%s: draft %.1f N +- %.1f (DEM, mean over %.3f-%.3f m of travel) | %.1f N "
+      "(%s) | ratio %.2f\n",
+      spec.name.c_str(), r.draft_mean, r.draft_std, r.window_from, r.window_to, r.reference.draft,
+      spec.tool_kind == "tine" ? "McKyes-Ali" : "McKyes wedge",
+      r.reference.draft > 0 ? r.draft_mean / r.reference.draft : 0.0);
+  if (!o.quiet) std::fprintf(stderr, "terron: results in %s\n", out.string().c_str());
+  return 0;
+}
+
+}  // namespace terron

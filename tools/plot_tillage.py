@@ -1,0 +1,61 @@
+#!/usr/bin/env python3
+"""PNG plots of a tillage result folder (terron run on a tillage file).
+
+Usage: plot_tillage.py RESULT_DIR   (reads summary.json, forces.csv, furrow.csv)
+Writes forces.png (draft, vertical, side force against distance, with the
+analytical draft and the steady-state window) and furrow.png.
+"""
+import csv
+import json
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+
+def read(path):
+    with open(path) as f:
+        rows = list(csv.DictReader(f))
+    return {k: [float(r[k]) for r in rows] for k in rows[0]} if rows else {}
+
+
+def main(folder):
+    s = json.load(open(os.path.join(folder, "summary.json")))
+    f = read(os.path.join(folder, "forces.csv"))
+    fig, ax = plt.subplots(figsize=(8, 4.5))
+    d = [x * 1e3 for x in f["distance_m"]]
+    ax.plot(d, f["draft_N"], label="draft (DEM)")
+    ax.plot(d, f["vertical_N"], label="vertical, up (DEM)", alpha=0.7)
+    ax.plot(d, f["side_N"], label="side (DEM)", alpha=0.5)
+    ref = s["reference"]["draft_N"]
+    ax.axhline(ref, color="k", ls="--", label=f"draft, {s['reference']['model']}: {ref:.0f} N")
+    w = s["dem"]["window_m"]
+    ax.axvspan(w[0] * 1e3, w[1] * 1e3, color="gray", alpha=0.15,
+               label=f"steady window: mean {s['dem']['draft_mean_N']:.0f} N")
+    ax.set_xlabel("travel [mm]")
+    ax.set_ylabel("force on the tool [N]")
+    ax.set_title(f"{s['till']}: {s['tool']['kind']} rake {s['tool']['rake_angle_deg']:g} deg, "
+                 f"depth {s['tool']['working_depth_m'] * 1e3:g} mm, {s['tool']['speed_m_s']:g} m/s")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(os.path.join(folder, "forces.png"), dpi=110)
+    plt.close(fig)
+    u = read(os.path.join(folder, "furrow.csv"))
+    if u:
+        fig, ax = plt.subplots(figsize=(6, 3.5))
+        y = [v * 1e3 for v in u["y_m"]]
+        ax.plot(y, [v * 1e3 for v in u["surface_before_m"]], "o-", label="before")
+        ax.plot(y, [v * 1e3 for v in u["surface_after_m"]], "s-", label="after the pass")
+        ax.set_xlabel("across the bin y [mm]")
+        ax.set_ylabel("soil surface [mm]")
+        ax.legend(fontsize=8)
+        fig.tight_layout()
+        fig.savefig(os.path.join(folder, "furrow.png"), dpi=110)
+        plt.close(fig)
+
+
+if __name__ == "__main__":
+    main(sys.argv[1])
