@@ -27,7 +27,8 @@ seed = 2
 [target]
 friction_angle_deg = )" +
          target_phi + R"(
-cohesion = )" + target_c +
+cohesion = )" +
+         target_c +
          R"(
 youngs_modulus = 53.9e6
 [contact]
@@ -83,7 +84,8 @@ class CalibrationFile : public ::testing::Test {
  protected:
   void SetUp() override {
     dir_ = fs::path(::testing::TempDir()) /
-           ("terron_cal_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+           ("terron_cal_" +
+            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }
@@ -156,8 +158,8 @@ TEST_F(CalibrationFile, MissingSoilPropertyIsRefused) {
   EXPECT_NE(m.find("cohesion"), std::string::npos) << m;
   EXPECT_NE(m.find("[target]"), std::string::npos) << m;
   // A specimen naming a material that does not exist.
-  const std::string m2 =
-      refusal(replace(tiny_calibration(), "[shear_specimen]\nsoil = \"soil\"", "[shear_specimen]\nsoil = \"clay\""));
+  const std::string m2 = refusal(replace(tiny_calibration(), "[shear_specimen]\nsoil = \"soil\"",
+                                         "[shear_specimen]\nsoil = \"clay\""));
   EXPECT_NE(m2.find("no [[materials]] entry"), std::string::npos) << m2;
 }
 
@@ -167,5 +169,6 @@ TEST_F(CalibrationFile, PhysicallyInvalidValuesAreRefused) {
   EXPECT_NE(refusal(replace(tiny_calibration(), "poisson_ratio = 0.28", "poisson_ratio = 0.6"))
                 .find("poisson_ratio"),
             std::string::npos);
-  EXPECT_NE(refusal(tiny_calibration() + "mystery_key = 1\n").find("mystery_key"), std::string::npos);
+  EXPECT_NE(refusal(tiny_calibration() + "mystery_key = 1\n").find("mystery_key"),
+            std::string::npos);
 }

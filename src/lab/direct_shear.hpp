@@ -18,7 +18,7 @@ struct DirectShearSpec {
   // A low limit clips the platen's retreat from force spikes but not its
   // approach after drops, which biased the mean force high (+5 % with 0.1 m/s).
   double servo_max_speed = 0.5;  // m/s
-  double record_every = 2e-4;           // m of shear displacement between curve points
+  double record_every = 2e-4;    // m of shear displacement between curve points
 };
 
 struct ShearPoint {

@@ -13,9 +13,9 @@
 #include "io/strict_toml.hpp"
 #include "lab/compression.hpp"
 #include "lab/direct_shear.hpp"
+#include "lab/lab_reader.hpp"
 #include "lab/specimen.hpp"
 #include "lab/specimen_cache.hpp"
-#include "lab/lab_reader.hpp"
 #include "world/runner.hpp"
 
 namespace fs = std::filesystem;

@@ -76,8 +76,7 @@ SpecimenSpec read_specimen(StrictTable& sp, const std::vector<Material>& mats,
     sp.fail("diameter", "must be at least 4 radius_max (two grains across)");
   s.seeds = sp.integer("seeds", 0);
   if (s.seeds < 0) sp.fail("seeds", "must be >= 0 (0: as many as the height needs)");
-  s.settle_kinetic_ratio =
-      positive_number(sp, "settle_kinetic_ratio", s.settle_kinetic_ratio, "");
+  s.settle_kinetic_ratio = positive_number(sp, "settle_kinetic_ratio", s.settle_kinetic_ratio, "");
   s.settle_max_time = positive_number(sp, "settle_max_time", s.settle_max_time, "s");
   s.local_damping = sp.number("local_damping", s.local_damping);
   if (!(s.local_damping >= 0 && s.local_damping < 1)) sp.fail("local_damping", "allowed: [0, 1)");

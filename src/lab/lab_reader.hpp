@@ -2,8 +2,9 @@
 // tables, the test settings and arrays of numbers, each refusing bad values
 // with file:line: [section] key = value and what was expected.
 #pragma once
-#include <string>
 #include <toml++/toml.h>
+
+#include <string>
 #include <vector>
 
 #include "contact/material.hpp"

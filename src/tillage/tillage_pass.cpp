@@ -89,7 +89,8 @@ WedgeResult tillage_reference(const TillageSpec& t, double bulk_density, double 
 }
 
 TillageResult run_tillage_pass(const TillageSpec& spec, World w, const SoilBinReport& bin,
-                               VtkSeriesWriter* vtk, bool quiet) {
+                               VtkSeriesWriter* vtk, bool quiet,
+                               const std::function<void(const World&)>& on_step) {
   const auto t_start = std::chrono::steady_clock::now();
   TillageSpec t = spec;
   TillageResult res;
@@ -172,6 +173,7 @@ TillageResult run_tillage_pass(const TillageSpec& spec, World w, const SoilBinRe
     }
     w.step();
     ++res.steps;
+    if (on_step) on_step(w);
     const Tool& tl = w.tools[0];
     f_sum += tl.force;
     m_sum += tl.torque;

@@ -4,6 +4,7 @@
 // steady-state mean and spread, the surface and furrow after the pass, the
 // disturbed volume, and the analytical draft of the wedge models beside it.
 #pragma once
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -40,9 +41,11 @@ struct TillageResult {
 // The analytical reference of the spec's tool in its soil at a speed.
 WedgeResult tillage_reference(const TillageSpec& spec, double bulk_density, double speed);
 
-// Runs the pass on a copy of bin; vtk (may be null) gets the frames.
+// Runs the pass on a copy of bin; vtk (may be null) gets the frames;
+// on_step (may be empty) sees the world after every step, for tests.
 TillageResult run_tillage_pass(const TillageSpec& spec, World bin, const SoilBinReport& bin_report,
-                               VtkSeriesWriter* vtk, bool quiet);
+                               VtkSeriesWriter* vtk, bool quiet,
+                               const std::function<void(const World&)>& on_step = {});
 
 // terron run FILE for a tillage file: bin (cached in <out>/../beds), pass,
 // forces.csv, summary.json, furrow.csv, forces.png, VTK series.

@@ -155,10 +155,12 @@ void World::move_walls_and_servos() {
     const double e = s.target_force - f;
     double v = s.max_speed;  // no contact yet: approach, and keep the integral at rest
     if (w.contact_stiffness > 0.0) {
-      s.stiffness_smoothed =
-          s.stiffness_smoothed > 0.0
-              ? s.stiffness_smoothed + (w.contact_stiffness - s.stiffness_smoothed) / 500.0
-              : w.contact_stiffness;
+      // Rises over ~20 steps (a loading specimen stiffens: lagging behind
+      // it raised the true gain and the servo oscillated at 90 kPa) and
+      // decays over ~500 (grains that lose the platen for a moment do not
+      // lengthen the steps).
+      const double k = w.contact_stiffness, ks = s.stiffness_smoothed;
+      s.stiffness_smoothed = ks > 0.0 ? ks + (k - ks) / (k > ks ? 20.0 : 500.0) : k;
     }
     if (w.contact_stiffness > 0.0) {
       const double v_try =

@@ -39,16 +39,26 @@ int main(int argc, char** argv) {
   std::vector<double> rates;
   double gain = 0.3, igain = 1e-4, vmax = 0.5, distance = 0.02, strain = 0.2;
   bool print_curve = false;
-  double phimu = 6.4;
+  double phimu = 6.4, wallmu = 15.3;
   for (int a = 5; a < argc; ++a) {
-    if (!std::strcmp(argv[a], "--gain") && a + 1 < argc) gain = std::atof(argv[++a]);
-    else if (!std::strcmp(argv[a], "--igain") && a + 1 < argc) igain = std::atof(argv[++a]);
-    else if (!std::strcmp(argv[a], "--distance") && a + 1 < argc) distance = std::atof(argv[++a]);
-    else if (!std::strcmp(argv[a], "--strain") && a + 1 < argc) strain = std::atof(argv[++a]);
-    else if (!std::strcmp(argv[a], "--curve")) print_curve = true;
-    else if (!std::strcmp(argv[a], "--phimu") && a + 1 < argc) phimu = std::atof(argv[++a]);
-    else if (!std::strcmp(argv[a], "--vmax") && a + 1 < argc) vmax = std::atof(argv[++a]);
-    else rates.push_back(std::atof(argv[a]));
+    if (!std::strcmp(argv[a], "--gain") && a + 1 < argc)
+      gain = std::atof(argv[++a]);
+    else if (!std::strcmp(argv[a], "--igain") && a + 1 < argc)
+      igain = std::atof(argv[++a]);
+    else if (!std::strcmp(argv[a], "--distance") && a + 1 < argc)
+      distance = std::atof(argv[++a]);
+    else if (!std::strcmp(argv[a], "--strain") && a + 1 < argc)
+      strain = std::atof(argv[++a]);
+    else if (!std::strcmp(argv[a], "--curve"))
+      print_curve = true;
+    else if (!std::strcmp(argv[a], "--phimu") && a + 1 < argc)
+      phimu = std::atof(argv[++a]);
+    else if (!std::strcmp(argv[a], "--wallmu") && a + 1 < argc)
+      wallmu = std::atof(argv[++a]);
+    else if (!std::strcmp(argv[a], "--vmax") && a + 1 < argc)
+      vmax = std::atof(argv[++a]);
+    else
+      rates.push_back(std::atof(argv[a]));
   }
   const bool shear = mode == "shear";
   SpecimenSpec s;
@@ -69,13 +79,14 @@ int main(int argc, char** argv) {
   s.wall.density = 7850;
   s.wall.youngs_modulus = 210e9;
   s.wall.poisson_ratio = 0.3;
-  s.wall.friction_angle_deg = 15.3;
+  s.wall.friction_angle_deg = wallmu;
   s.model.cohesion = shear ? CohesionModel::none : CohesionModel::bond;
   s.local_damping = 0.4;
   const auto t0 = std::chrono::steady_clock::now();
   SpecimenReport rep;
   const World specimen = make_specimen(s, rep);
-  const double t_spec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double t_spec =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::printf("# %s, %.0f x %.0f mm, %zu particles, porosity %.3f, %d threads, specimen %.1f s\n",
               mode.c_str(), D * 1e3, H * 1e3, rep.particles, rep.porosity, omp_get_max_threads(),
               t_spec);

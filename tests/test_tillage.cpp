@@ -1,0 +1,128 @@
+// Tillage passes on a CI-sized bin (about a thousand grains of 3-4 mm): the
+// force balance of tool, walls and grains every step, and the draft trends
+// the wedge model predicts (depth, cohesion, rake angle).
+#include <gtest/gtest.h>
+
+#include <map>
+
+#include "tillage/soil_bin.hpp"
+#include "tillage/tillage_pass.hpp"
+
+using namespace terron;
+
+namespace {
+
+TillageSpec ci_pass() {
+  TillageSpec t;
+  t.name = "ci";
+  t.seed = 4;
+  Material& m = t.soil.particles;
+  m.name = "soil";
+  m.density = 2650;
+  m.youngs_modulus = 53.9e6;
+  m.poisson_ratio = 0.28;
+  m.friction_angle_deg = 6.4;
+  m.cohesion = 40e3;
+  m.tensile_strength = 40e3;
+  m.damping_normal = 0.3;
+  m.damping_tangential = 0.3;
+  t.soil.radius_min = 3.0e-3;
+  t.soil.radius_max = 4.0e-3;
+  t.soil.bulk_density = 1431.3;
+  t.soil.macro_friction_angle_deg = 22.2;
+  t.soil.macro_cohesion = 72.6e3;
+  t.soil.adhesion = 5.42e3;
+  t.soil.soil_metal_friction_deg = 15.3;
+  t.model.cohesion = CohesionModel::bond;
+  t.bin_length = 0.20;
+  t.bin_width = 0.05;
+  t.soil_depth = 0.045;
+  t.settle_kinetic_ratio = 1e-3;
+  t.mesh_path = std::string(TERRON_SOURCE_DIR) + "/meshes/flat_blade.stl";
+  t.tool_kind = "blade";
+  t.rake_angle_deg = 45;
+  t.working_depth = 0.015;
+  t.speed = 1.0;
+  t.distance = 0.08;
+  t.start_x = 0.05;
+  t.vtk_every = 0;
+  t.steady_from = 0.4;
+  return t;
+}
+
+// One bin for every pass of this file, as a study reuses one.
+const World& bin(SoilBinReport* out = nullptr) {
+  static SoilBinReport rep;
+  static const World w = make_soil_bin(ci_pass(), rep);
+  if (out) *out = rep;
+  return w;
+}
+
+TillageResult pass(const TillageSpec& t) {
+  SoilBinReport rep;
+  const World& b = bin(&rep);
+  return run_tillage_pass(t, b, rep, nullptr, true);
+}
+
+}  // namespace
+
+TEST(SoilBin, HasTheWantedBulkDensityAndIsBonded) {
+  SoilBinReport rep;
+  bin(&rep);
+  // Independently of the report: the grains' mass over the bin's volume to
+  // its surface (the scaling must have reached every grain's mass).
+  const World& w = bin();
+  double mass = 0;
+  for (double m : w.p.m) mass += m;
+  EXPECT_NEAR(mass / (0.20 * 0.05 * rep.surface_z), 1431.3, 1e-6 * 1431.3);
+  EXPECT_GT(rep.porosity, 0.30);
+  EXPECT_LT(rep.porosity, 0.55);
+  EXPECT_NEAR(rep.particle_density * (1 - rep.porosity), 1431.3, 1e-6);
+  EXPECT_GT(rep.bonds, rep.particles);            // a cohesive bed: more bonds than grains
+  EXPECT_NEAR(rep.surface_z, 0.045, 0.5 * 8e-3);  // trimmed at the depth, within a grain
+}
+
+// Newton's third law over the whole system: what the grains feel from the
+// walls and the tool is minus what the walls and the tool feel.
+TEST(TillagePass, ToolWallsAndGrainsBalanceEveryStep) {
+  TillageSpec t = ci_pass();
+  t.distance = 0.03;
+  std::size_t steps = 0, touching = 0;
+  double worst = 0;
+  SoilBinReport rep;
+  const World& b = bin(&rep);
+  run_tillage_pass(t, b, rep, nullptr, true, [&](const World& w) {
+    Vec3 sum = w.tools[0].force;
+    double scale = w.tools[0].force.norm();
+    for (const auto& wall : w.walls) sum += wall.force, scale += wall.force.norm();
+    for (std::size_t i = 0; i < w.p.size(); ++i) sum += w.p.f[i], scale += w.p.f[i].norm();
+    worst = std::max(worst, sum.norm() / std::max(scale, 1e-300));
+    touching += w.tools[0].contacts > 0;
+    ++steps;
+  });
+  EXPECT_LT(worst, 1e-12);
+  EXPECT_GT(touching, steps / 2);
+}
+
+// The wedge model's trends (soil_wedge.hpp): draft grows with depth, with
+// cohesion, and with the rake angle. Measured on this bin (N, mean over the
+// steady window): see the comparisons below; the margins are set well inside
+// them because ~1,000 grains make a noisy mean.
+TEST(TillagePass, DraftGrowsWithDepthCohesionAndRake) {
+  const TillageSpec base = ci_pass();
+  TillageSpec deep = base, strong = base, steep = base;
+  deep.working_depth = 0.025;
+  strong.soil.particles.cohesion = strong.soil.particles.tensile_strength = 160e3;
+  steep.rake_angle_deg = 90;
+  const TillageResult r0 = pass(base), rd = pass(deep), rc = pass(strong), rs = pass(steep);
+  std::printf("draft base %.2f deep %.2f strong %.2f steep %.2f N (std %.2f); ref %.2f\n",
+              r0.draft_mean, rd.draft_mean, rc.draft_mean, rs.draft_mean, r0.draft_std,
+              r0.reference.draft);
+  EXPECT_GT(r0.draft_mean, 0.0);
+  EXPECT_GT(rd.draft_mean, 1.3 * r0.draft_mean);
+  EXPECT_GT(rc.draft_mean, 1.1 * r0.draft_mean);
+  EXPECT_GT(rs.draft_mean, 1.1 * r0.draft_mean);
+  // The reference beside it follows the same trends.
+  EXPECT_GT(rd.reference.draft, r0.reference.draft);
+  EXPECT_GT(rs.reference.draft, r0.reference.draft);
+}
