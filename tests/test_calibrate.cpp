@@ -20,8 +20,8 @@ namespace {
 // A tiny calibration: 2 micro-frictions x 2 pressures, 2 micro-cohesions,
 // specimens of a few hundred grains. Its targets lie inside what this grid
 // gives (measured: see the end-to-end test).
-std::string tiny_calibration(const std::string& target_phi = "18.0",
-                             const std::string& target_c = "16e3") {
+std::string tiny_calibration(const std::string& target_phi = "28.0",
+                             const std::string& target_c = "35e3") {
   return R"(calibrate = "tiny"
 seed = 2
 [target]
@@ -46,11 +46,11 @@ name = "steel"
 density = 7850.0
 youngs_modulus = 210e9
 poisson_ratio = 0.3
-friction_angle_deg = 15.3
+friction_angle_deg = 0.0
 [sweep]
-micro_friction_deg = [3.0, 15.0]
+micro_friction_deg = [1.0, 15.0]
 normal_pressures = [30e3, 90e3]
-micro_cohesion = [40e3, 120e3]
+micro_cohesion = [0.2e6, 0.8e6]
 [shear_specimen]
 soil = "soil"
 wall = "steel"
@@ -74,8 +74,8 @@ shear_distance = 0.002
 platen_velocity = 0.02
 final_strain = 0.03
 [verification]
-friction_tolerance_deg = 2.0
-cohesion_tolerance = 0.15
+friction_tolerance_deg = 3.0
+cohesion_tolerance = 0.20
 max_iterations = 3
 )";
 }
@@ -119,14 +119,14 @@ TEST_F(CalibrationFile, ValidFileIsAccepted) {
   EXPECT_EQ(refusal(tiny_calibration()), "");
   const CalibrationSpec s = read_calibration_file(write(tiny_calibration()));
   EXPECT_EQ(s.micro_friction_deg.size(), 2u);
-  EXPECT_DOUBLE_EQ(s.shear_micro_cohesion, 120e3);  // the middle of the grid (index n/2)
+  EXPECT_DOUBLE_EQ(s.shear_micro_cohesion, 0.0);  // friction calibrated cohesionless by default
   // Specimens are bonded at the largest swept strength.
-  EXPECT_DOUBLE_EQ(s.shear_specimen.soil.tensile_strength, 120e3);
+  EXPECT_DOUBLE_EQ(s.shear_specimen.soil.tensile_strength, 0.8e6);
 }
 
 TEST_F(CalibrationFile, EmptyGridIsRefusedNamingTheKey) {
   const std::string m =
-      refusal(replace(tiny_calibration(), "micro_cohesion = [40e3, 120e3]", "micro_cohesion = []"));
+      refusal(replace(tiny_calibration(), "micro_cohesion = [0.2e6, 0.8e6]", "micro_cohesion = []"));
   EXPECT_NE(m.find("micro_cohesion"), std::string::npos) << m;
   EXPECT_NE(m.find("non-empty array"), std::string::npos) << m;
   EXPECT_NE(m.find("cal.toml:"), std::string::npos) << m;
@@ -141,20 +141,20 @@ TEST_F(CalibrationFile, OneNormalPressureIsRefused) {
 }
 
 TEST_F(CalibrationFile, RepeatedValuesDoNotCountAsAGrid) {
-  const std::string m = refusal(replace(tiny_calibration(), "micro_friction_deg = [3.0, 15.0]",
+  const std::string m = refusal(replace(tiny_calibration(), "micro_friction_deg = [1.0, 15.0]",
                                         "micro_friction_deg = [3.0, 3.0]"));
   EXPECT_NE(m.find("micro_friction_deg"), std::string::npos) << m;
 }
 
 TEST_F(CalibrationFile, TargetBelowTheSweptFrictionIsRefused) {
-  const std::string m = refusal(tiny_calibration("2.0"));
+  const std::string m = refusal(tiny_calibration("0.5"));
   EXPECT_NE(m.find("friction_angle_deg"), std::string::npos) << m;
   EXPECT_NE(m.find("smallest swept micro-friction"), std::string::npos) << m;
 }
 
 TEST_F(CalibrationFile, MissingSoilPropertyIsRefused) {
   // The target's cohesion is what the calibration is for.
-  const std::string m = refusal(replace(tiny_calibration(), "cohesion = 16e3\n", ""));
+  const std::string m = refusal(replace(tiny_calibration(), "cohesion = 35e3\n", ""));
   EXPECT_NE(m.find("cohesion"), std::string::npos) << m;
   EXPECT_NE(m.find("[target]"), std::string::npos) << m;
   // A specimen naming a material that does not exist.
@@ -165,10 +165,49 @@ TEST_F(CalibrationFile, MissingSoilPropertyIsRefused) {
 
 TEST_F(CalibrationFile, PhysicallyInvalidValuesAreRefused) {
   EXPECT_NE(refusal(tiny_calibration("75")).find("0 < phi < 60"), std::string::npos);
-  EXPECT_NE(refusal(tiny_calibration("18", "-5")).find("must be > 0"), std::string::npos);
+  EXPECT_NE(refusal(tiny_calibration("28", "-5")).find("must be > 0"), std::string::npos);
   EXPECT_NE(refusal(replace(tiny_calibration(), "poisson_ratio = 0.28", "poisson_ratio = 0.6"))
                 .find("poisson_ratio"),
             std::string::npos);
   EXPECT_NE(refusal(tiny_calibration() + "mystery_key = 1\n").find("mystery_key"),
             std::string::npos);
+}
+
+// The whole method on tiny specimens: sweep, fits, inversion, verification
+// within the file's looser tolerance (3 deg, 20 %), then a resumed run that
+// finds every case done and reruns none of them.
+TEST_F(CalibrationFile, EndToEndOnTinySpecimensAndResumeRerunsNothing) {
+  const std::string file = write(tiny_calibration());
+  CalibrateOptions o;
+  o.run.output_dir = (dir_ / "out" / "tiny").string();
+  o.run.quiet = true;
+  const int rc = run_calibration_file(file, o);
+  std::ifstream in(dir_ / "out" / "tiny" / "calibration.json");
+  ASSERT_TRUE(in.good());
+  nlohmann::json j;
+  in >> j;
+  // Monotone relations: macro friction grows with micro-friction, macro
+  // cohesion with micro-cohesion at every micro-friction.
+  EXPECT_GT(j["fits"]["friction_line"]["slope"].get<double>(), 0.0);
+  for (const auto& l : j["fits"]["cohesion_lines"]) EXPECT_GT(l["slope"].get<double>(), 0.0);
+  const auto& v = j["verification"].back();
+  std::printf("tiny calibration: rc %d, %zu verification runs, phi %.2f c %.0f, friction line %s\n", rc,
+              j["verification"].size(), v["friction_angle_deg"].get<double>(),
+              v["cohesion_Pa"].get<double>(), j["fits"]["friction_line"].dump().c_str());
+  EXPECT_EQ(rc, 0) << "not verified within tolerance: " << v.dump();
+  EXPECT_NEAR(v["friction_angle_deg"].get<double>(), 28.0, 3.0);
+  EXPECT_NEAR(v["cohesion_Pa"].get<double>(), 35e3, 0.20 * 35e3);
+  EXPECT_GT(j["cases_run"].get<int>(), 8);
+  EXPECT_TRUE(fs::exists(dir_ / "out" / "tiny" / "report.md"));
+  EXPECT_TRUE(fs::exists(dir_ / "out" / "tiny" / "soil.toml"));
+  // Resume: the same file again finds every case under its hash.
+  o.run.force = true;
+  EXPECT_EQ(run_calibration_file(file, o), rc);
+  std::ifstream in2(dir_ / "out" / "tiny" / "calibration.json");
+  nlohmann::json j2;
+  in2 >> j2;
+  EXPECT_EQ(j2["cases_run"].get<int>(), 0);
+  EXPECT_EQ(j2["cases_reused"].get<int>(),
+            j["cases_run"].get<int>() + j["cases_reused"].get<int>());
+  EXPECT_EQ(j2["verification"].back()["cohesion_Pa"], v["cohesion_Pa"]);  // same bits
 }

@@ -126,3 +126,66 @@ TEST(TillagePass, DraftGrowsWithDepthCohesionAndRake) {
   EXPECT_GT(rd.reference.draft, r0.reference.draft);
   EXPECT_GT(rs.reference.draft, r0.reference.draft);
 }
+
+#include <filesystem>
+#include <fstream>
+
+#include "core/error.hpp"
+#include "tillage/tillage_file.hpp"
+
+namespace {
+
+std::string tillage_text(const std::string& tool_extra) {
+  return std::string(R"(till = "bad"
+[soil]
+radius_min = 3e-3
+radius_max = 4e-3
+macro_friction_angle_deg = 22.2
+macro_cohesion = 72.6e3
+soil_metal_friction_deg = 15.3
+[soil.particles]
+name = "soil"
+cohesion = 40e3
+[bin]
+length = 0.2
+width = 0.05
+soil_depth = 0.045
+[tool]
+mesh = ")") + TERRON_SOURCE_DIR + R"(/meshes/flat_blade.stl"
+rake_angle_deg = 45
+distance = 0.08
+start_x = 0.05
+)" + tool_extra;
+}
+
+std::string refusal(const std::string& text) {
+  const std::string p = ::testing::TempDir() + "terron_bad_tillage.toml";
+  std::ofstream(p) << text;
+  try {
+    read_tillage_file(p);
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST(TillageFile, BadValuesAreRefusedNamingKeyAndRange) {
+  EXPECT_EQ(refusal(tillage_text("working_depth = 0.015\n")), "");
+  // Deeper than the soil leaves no soil under the tool.
+  const std::string deep = refusal(tillage_text("working_depth = 0.05\n"));
+  EXPECT_NE(deep.find("working_depth"), std::string::npos) << deep;
+  EXPECT_NE(deep.find("one particle diameter"), std::string::npos) << deep;
+  std::string text = tillage_text("working_depth = 0.015\n");
+  const std::string rake =
+      refusal(std::string(text).replace(text.find("rake_angle_deg = 45"), 19, "rake_angle_deg = 120"));
+  EXPECT_NE(rake.find("0 < rake <= 90"), std::string::npos) << rake;
+  const std::string far =
+      refusal(std::string(text).replace(text.find("distance = 0.08"), 15, "distance = 0.5"));
+  EXPECT_NE(far.find("far end"), std::string::npos) << far;
+  const std::string missing =
+      refusal(std::string(tillage_text("working_depth = 0.015\n")).replace(
+          tillage_text("").find("flat_blade.stl"), 14, "no_such.stl"));
+  EXPECT_NE(missing.find("no such file"), std::string::npos) << missing;
+}

@@ -241,8 +241,13 @@ int run_calibration_file(const std::string& path, const CalibrateOptions& opt) {
     inv =
         invert(rel, spec.target.friction_angle_deg, spec.target.cohesion, spec.allow_extrapolation);
   } catch (const std::exception& e) {
-    // The sweep is kept (cases/), so a rerun with a wider grid reuses it.
-    throw Error(path + ": " + e.what() + "\n  fitted: " + rel.to_string());
+    // The sweep is kept (cases/), so a rerun with a wider grid reuses it;
+    // what it gave is left in OUT.incomplete/ to look at.
+    json partial = {{"status", "inversion refused"}, {"error", e.what()},
+                    {"sweep", {{"shear", j_shear}, {"compression", j_comp}}}, {"fits", fits}};
+    std::ofstream(tmp / "calibration.json") << clean(partial).dump(2) << "\n";
+    throw Error(path + ": " + e.what() + "\n  fitted: " + rel.to_string() +
+                "\n  the sweep and its fits: " + (tmp / "calibration.json").string());
   }
   if (!quiet)
     std::fprintf(stderr, "terron: calibrate: inverted: phi_mu %.3f deg, c_mu %.0f Pa%s\n",
@@ -262,8 +267,12 @@ int run_calibration_file(const std::string& path, const CalibrateOptions& opt) {
   for (int it = 1; it <= spec.max_iterations; ++it) {
     const std::string stage = "verify" + std::to_string(it);
     std::vector<LabCase> cases;
+    // Friction is verified as it was calibrated: at the shear sweep's c_mu
+    // (bonds of ~1 MPa make a 24 mm box's envelope at 30-90 kPa bond-dominated).
+    const double shear_c =
+        spec.verify_shear_with_inverted_cohesion ? c_mu : spec.shear_micro_cohesion;
     for (double p : spec.normal_pressures)
-      cases.push_back(shear_case(phi_mu, c_mu, p, E, ratio, stage));
+      cases.push_back(shear_case(phi_mu, shear_c, p, E, ratio, stage));
     cases.push_back(compression_case(phi_mu, c_mu, E, ratio, stage));
     if (!quiet)
       std::fprintf(stderr, "terron: calibrate: verification %d at phi_mu %.3f deg, c_mu %.0f Pa\n",
@@ -287,6 +296,7 @@ int run_calibration_file(const std::string& path, const CalibrateOptions& opt) {
     j_ver.push_back({{"iteration", it},
                      {"micro_friction_deg", phi_mu},
                      {"micro_cohesion_Pa", c_mu},
+                     {"shear_micro_cohesion_Pa", shear_c},
                      {"contact_youngs_modulus_Pa", E},
                      {"peak_shear_stress_Pa", peaks},
                      {"envelope_cohesion_Pa", got.envelope.cohesion_pa},

@@ -83,7 +83,7 @@ CalibrationSpec read_calibration_file(const std::string& path) {
   check_grid(sw, "micro_cohesion", c.micro_cohesion, 2, "a line c(c_mu)");
   const double cmax = *std::max_element(c.micro_cohesion.begin(), c.micro_cohesion.end());
   c.shear_micro_cohesion =
-      sw.number("shear_micro_cohesion", c.micro_cohesion[c.micro_cohesion.size() / 2]);
+      sw.number("shear_micro_cohesion", 0.0);
   if (!(c.shear_micro_cohesion >= 0)) sw.fail("shear_micro_cohesion", "must be >= 0 Pa");
   c.tensile_to_cohesion = positive_number(sw, "tensile_to_cohesion", 1.0, "");
   sw.finish();
@@ -120,6 +120,7 @@ CalibrationSpec read_calibration_file(const std::string& path) {
     c.youngs_modulus_tolerance =
         positive_number(v, "youngs_modulus_tolerance", 0.10, "(a fraction)");
     c.max_iterations = int(v.integer("max_iterations", 3));
+    c.verify_shear_with_inverted_cohesion = v.boolean("shear_with_inverted_cohesion", false);
     if (c.max_iterations < 1 || c.max_iterations > 10) v.fail("max_iterations", "allowed: 1 to 10");
     v.finish();
   }

@@ -37,6 +37,9 @@ struct CalibrationSpec {
   int max_iterations = 3;  // verification runs (the first is the inversion's)
   bool allow_extrapolation = false;
   bool calibrate_youngs_modulus = false;
+  // Shear verification with the inverted c_mu instead of the sweep's
+  // shear_micro_cohesion (off: friction is verified as it was calibrated).
+  bool verify_shear_with_inverted_cohesion = false;
 };
 
 bool is_calibration_file(const std::string& path);

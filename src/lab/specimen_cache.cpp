@@ -45,7 +45,14 @@ std::uint64_t specimen_hash(const SpecimenSpec& s) {
      << s.seeds << ' ' << s.seed << ' ' << s.settle_kinetic_ratio << ' ' << s.settle_max_time << ' '
      << s.local_damping << ' ' << s.precompression << ' ' << s.form_bonds << ' '
      << s.time_step_fraction << '\n';
-  put_material(os, s.soil);
+  // Bond strengths act only on bonds formed at the end: specimens for a
+  // sweep over them are one specimen (bonded or not is what matters).
+  Material soil = s.soil;
+  if (s.model.cohesion == CohesionModel::bond) {
+    soil.cohesion = soil.cohesion > 0;
+    soil.tensile_strength = soil.tensile_strength > 0;
+  }
+  put_material(os, soil);
   put_material(os, s.wall);
   const ContactModel& m = s.model;
   os << int(m.normal) << ' ' << int(m.damping) << ' ' << int(m.tangential) << ' ' << int(m.cohesion)
