@@ -162,7 +162,7 @@ int run_calibration_file(const std::string& path, const CalibrateOptions& opt) {
                     nc = spec.micro_cohesion.size();
   json j_shear = json::array(), j_comp = json::array(), j_env = json::array(),
        j_clines = json::array();
-  std::vector<double> phi_macro(nf), slope_c(nf);
+  std::vector<double> phi_macro(nf), slope_c(nf), intercept_c(nf);
   std::vector<double> E_ratio;
   for (std::size_t i = 0; i < nf; ++i) {
     std::vector<double> peaks(np);
@@ -206,6 +206,7 @@ int run_calibration_file(const std::string& path, const CalibrateOptions& opt) {
     }
     const LinearFit cl = fit_line(spec.micro_cohesion, cmacro);
     slope_c[i] = cl.slope;
+    intercept_c[i] = cl.intercept;
     json jl = line_json(cl);
     jl["micro_friction_deg"] = spec.micro_friction_deg[i];
     jl["macro_friction_deg_used"] = mc.phi_deg;
@@ -249,6 +250,14 @@ int run_calibration_file(const std::string& path, const CalibrateOptions& opt) {
     throw Error(path + ": " + e.what() + "\n  fitted: " + rel.to_string() +
                 "\n  the sweep and its fits: " + (tmp / "calibration.json").string());
   }
+  // The c(c_mu) lines do not pass through the origin (measured intercepts
+  // -10 to -23 kPa: bonds of a low strength break before they carry), so
+  // c_mu = (c - c0) / k with c0 the intercepts' mean and k = eq. 8 at phi_mu.
+  double c0 = 0;
+  for (double b : intercept_c) c0 += b / double(nf);
+  const double k_at = rel.slope_of_phimu.eval(inv.phi_mu_deg);
+  const double c_mu_eq8 = inv.c_mu_pa;
+  if (k_at > 0 && spec.target.cohesion - c0 > 0) inv.c_mu_pa = (spec.target.cohesion - c0) / k_at;
   if (!quiet)
     std::fprintf(stderr, "terron: calibrate: inverted: phi_mu %.3f deg, c_mu %.0f Pa%s\n",
                  inv.phi_mu_deg, inv.c_mu_pa, inv.extrapolated ? " (extrapolated)" : "");
@@ -324,7 +333,11 @@ int run_calibration_file(const std::string& path, const CalibrateOptions& opt) {
           secant_correct(rel, cur, spec.target.friction_angle_deg, spec.target.cohesion, previous);
       previous = cur;
       phi_mu = up.phi_mu_deg;
-      c_mu = up.c_mu_pa;
+      // c is affine in c_mu (intercept c0), not proportional: a Newton step
+      // with the fitted slope at the new phi_mu, rather than c_mu c_t / c_got.
+      const double k_new = rel.slope_of_phimu.eval(phi_mu);
+      c_mu = k_new > 0 ? c_mu + (spec.target.cohesion - got.c) / k_new : up.c_mu_pa;
+      if (!(c_mu > 0)) c_mu = up.c_mu_pa;
     } catch (const std::exception& e) {
       j_ver.back()["correction_refused"] = e.what();
       break;
@@ -371,6 +384,9 @@ int run_calibration_file(const std::string& path, const CalibrateOptions& opt) {
   j["fits"] = fits;
   j["inversion"] = {{"micro_friction_deg", inv.phi_mu_deg},
                     {"micro_cohesion_Pa", inv.c_mu_pa},
+                    {"micro_cohesion_through_origin_Pa", c_mu_eq8},
+                    {"cohesion_intercept_mean_Pa", c0},
+                    {"rule", "phi_mu from eq. 7; c_mu = (c - c0) / (a phi_mu^2 + b)"},
                     {"extrapolated", inv.extrapolated}};
   j["verification"] = j_ver;
   j["youngs_modulus_check"] = {

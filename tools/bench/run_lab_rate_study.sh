@@ -8,5 +8,5 @@ set -e
 B=${1:-build}/tools/bench/bench_lab_rate
 export OMP_NUM_THREADS=1
 echo "# $(date -u +%Y-%m-%d) $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2)"
-$B shear 0.024 0.018 30e3 0.005 0.01 0.02 0.05 0.1 --distance 0.004 --phimu 1 --wallmu 0
+$B shear 0.024 0.018 30e3 0.01 0.02 0.05 0.1 --distance 0.004 --phimu 1 --wallmu 0
 $B compression 0.020 0.040 0.5e6 0.005 0.01 0.02 0.05 0.1 --strain 0.03 --phimu 1 --wallmu 0
