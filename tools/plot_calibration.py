@@ -75,7 +75,7 @@ def main(folder):
     xs = [min(x), max(x)]
     ax.plot(xs, [fl["intercept"] + fl["slope"] * v for v in xs], "-",
             label=f'phi = {fl["intercept"]:.2f} + {fl["slope"]:.3f} phi_mu')
-    v = j["verification"][-1]
+    v = j["result"]
     ax.plot([v["micro_friction_deg"]], [v["friction_angle_deg"]], "s", label="verification")
     ax.axhline(j["target"]["friction_angle_deg"], ls=":", color="gray", label="target")
     ax.set_xlabel("micro-friction phi_mu [deg]")

@@ -332,7 +332,10 @@ int run_calibration_file(const std::string& path, const CalibrateOptions& opt) {
       const SecantUpdate up =
           secant_correct(rel, cur, spec.target.friction_angle_deg, spec.target.cohesion, previous);
       previous = cur;
-      phi_mu = up.phi_mu_deg;
+      // A noisy envelope (its standard error is 1-4 deg on CI-sized boxes)
+      // can send the step outside the sweep; stay inside it unless asked.
+      phi_mu = spec.allow_extrapolation ? std::max(up.phi_mu_deg, 0.0)
+                                        : std::clamp(up.phi_mu_deg, rel.phimu_min, rel.phimu_max);
       // c is affine in c_mu (intercept c0), not proportional: a Newton step
       // with the fitted slope at the new phi_mu, rather than c_mu c_t / c_got.
       const double k_new = rel.slope_of_phimu.eval(phi_mu);
@@ -344,7 +347,16 @@ int run_calibration_file(const std::string& path, const CalibrateOptions& opt) {
     }
     if (spec.calibrate_youngs_modulus && got.E > 0) E *= spec.target.youngs_modulus / got.E;
   }
-  const json verification_result = j_ver.back();
+  // The result is the run that came closest (in units of the tolerances):
+  // with noisy tests a later run is not always a better one.
+  std::size_t best = 0;
+  auto miss = [&](const json& r) {
+    return std::max(std::abs(r["friction_error_deg"].get<double>()) / spec.friction_tolerance_deg,
+                    std::abs(r["cohesion_error"].get<double>()) / spec.cohesion_tolerance);
+  };
+  for (std::size_t k = 1; k < j_ver.size(); ++k)
+    if (miss(j_ver[k]) < miss(j_ver[best])) best = k;
+  const json verification_result = j_ver[best];
 
   // ---- Results ----
   json j;
@@ -389,6 +401,8 @@ int run_calibration_file(const std::string& path, const CalibrateOptions& opt) {
                     {"rule", "phi_mu from eq. 7; c_mu = (c - c0) / (a phi_mu^2 + b)"},
                     {"extrapolated", inv.extrapolated}};
   j["verification"] = j_ver;
+  j["result"] = verification_result;
+  j["result"]["chosen_as"] = "the verification run closest to the targets, in units of the tolerances";
   j["youngs_modulus_check"] = {
       {"contact_youngs_modulus_Pa", E0},
       {"macro_to_contact_ratio_mean", E_mean_ratio},

@@ -54,7 +54,7 @@ void write_calibration_report(const fs::path& dir, const json& j) {
     << "Status: **" << j["status"].get<std::string>() << "**. File `"
     << j["file"].get<std::string>() << "`; " << j["cases_run"] << " cases run, "
     << j["cases_reused"] << " reused, " << num(j["wall_seconds"], 3) << " s.\n\n";
-  const json& v = j["verification"].back();
+  const json& v = j["result"];
   o << "## Result\n\n| | target | achieved | micro parameter |\n|---|---|---|---|\n"
     << "| friction angle [deg] | " << num(t["friction_angle_deg"]) << " | "
     << num(v["friction_angle_deg"]) << " | phi_mu = " << num(v["micro_friction_deg"]) << " deg |\n"
