@@ -221,6 +221,7 @@ TillageResult run_tillage_pass(const TillageSpec& spec, World w, const SoilBinRe
         {-0.5 * t.bin_width + (k + 0.5) * t.bin_width / strips, before[k], after[k]});
   res.furrow_from = fx0;
   res.furrow_to = fx1;
+  res.tool_width = t.tool_width;
   res.reference = tillage_reference(t, bin.bulk_density, t.speed);
   for (double v : t.reference_speeds)
     res.reference_by_speed.push_back({v, tillage_reference(t, bin.bulk_density, v)});

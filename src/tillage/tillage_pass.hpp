@@ -36,6 +36,7 @@ struct TillageResult {
   std::int64_t steps = 0;
   std::size_t particles = 0, removed_at_start = 0;
   double frozen_fraction = 0;  // mean share of grains frozen by the active window
+  double tool_width = 0;       // m, as used by the reference
 };
 
 // The analytical reference of the spec's tool in its soil at a speed.

@@ -108,7 +108,7 @@ int run_tillage_file(const std::string& path, const RunOptions& o) {
   j["tool"] = {{"mesh", spec.mesh_path},
                {"kind", spec.tool_kind},
                {"rake_angle_deg", spec.rake_angle_deg},
-               {"width_m", spec.tool_width},
+               {"width_m", r.tool_width},
                {"working_depth_m", spec.working_depth},
                {"speed_m_s", spec.speed},
                {"distance_m", spec.distance},
