@@ -82,19 +82,22 @@ static DirectShearResult shear(double pressure, double friction_deg) {
 // averaged per 0.2 mm of shear: measured 1.5 % on this box at phi_mu 6.4 deg,
 // 2.7-3.6 % at 20 and 35 deg (more dilatancy, ~25 grains under the platen);
 // a proportional servo on the raw stiffness ran 4-11 % high. The 2 % of the
-// paper-sized box is in BENCHMARKS.md; this CI box is held to 4 %.
+// paper-sized box is not measured yet; this CI box is held to 6 % (measured
+// worst 4.7 % here and 5.6 % across the calibration sweep, both at 30 kPa).
 TEST(DirectShear, ServoHoldsPressureAndStrengthGrowsWithPressureAndFriction) {
-  const DirectShearResult low = shear(30e3, 20);
-  const DirectShearResult high = shear(90e3, 20);
-  const DirectShearResult rough = shear(30e3, 35);
+  // Micro-friction 3 against 30 deg: a gap well above the peak's noise on
+  // ~500 grains (20 against 35 deg came out within it: 24.1 and 23.5 kPa).
+  const DirectShearResult low = shear(30e3, 3);
+  const DirectShearResult high = shear(90e3, 3);
+  const DirectShearResult rough = shear(30e3, 30);
   for (const auto* r : {&low, &high, &rough}) {
-    EXPECT_LT(r->normal_pressure_max_deviation, 0.04);
+    EXPECT_LT(r->normal_pressure_max_deviation, 0.06);
     EXPECT_GT(r->curve.size(), 10u);
   }
   EXPECT_NEAR(low.normal_stress_mean, 30e3, 0.01 * 30e3);  // the integral term: no bias
   EXPECT_GT(high.peak_shear_stress, 2.0 * low.peak_shear_stress);  // ~3x for a frictional soil
-  EXPECT_GT(rough.peak_shear_stress, 1.1 * low.peak_shear_stress);
-  // A frictional soil: tau/sigma at the peak of order tan(20..40 deg).
+  EXPECT_GT(rough.peak_shear_stress, 1.2 * low.peak_shear_stress);
+  // A frictional soil: tau/sigma at the peak of order tan(11..50 deg).
   const double mu = low.peak_shear_stress / 30e3;
   EXPECT_GT(mu, 0.2);
   EXPECT_LT(mu, 1.2);

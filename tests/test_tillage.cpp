@@ -34,7 +34,7 @@ TillageSpec ci_pass() {
   t.soil.adhesion = 5.42e3;
   t.soil.soil_metal_friction_deg = 15.3;
   t.model.cohesion = CohesionModel::bond;
-  t.bin_length = 0.20;
+  t.bin_length = 0.15;
   t.bin_width = 0.05;
   t.soil_depth = 0.045;
   t.settle_kinetic_ratio = 1e-3;
@@ -44,7 +44,7 @@ TillageSpec ci_pass() {
   t.working_depth = 0.015;
   t.speed = 1.0;
   t.distance = 0.08;
-  t.start_x = 0.05;
+  t.start_x = 0.04;
   t.vtk_every = 0;
   t.steady_from = 0.4;
   return t;
@@ -53,7 +53,9 @@ TillageSpec ci_pass() {
 // One bin for every pass of this file, as a study reuses one.
 const World& bin(SoilBinReport* out = nullptr) {
   static SoilBinReport rep;
-  static const World w = make_soil_bin(ci_pass(), rep);
+  // Kept on disk too: ctest runs each test in its own process.
+  static const World w =
+      load_or_make_soil_bin(ci_pass(), ::testing::TempDir() + "terron_ci_bins", rep);
   if (out) *out = rep;
   return w;
 }
@@ -74,7 +76,7 @@ TEST(SoilBin, HasTheWantedBulkDensityAndIsBonded) {
   const World& w = bin();
   double mass = 0;
   for (double m : w.p.m) mass += m;
-  EXPECT_NEAR(mass / (0.20 * 0.05 * rep.surface_z), 1431.3, 1e-6 * 1431.3);
+  EXPECT_NEAR(mass / (0.15 * 0.05 * rep.surface_z), 1431.3, 1e-6 * 1431.3);
   EXPECT_GT(rep.porosity, 0.30);
   EXPECT_LT(rep.porosity, 0.55);
   EXPECT_NEAR(rep.particle_density * (1 - rep.porosity), 1431.3, 1e-6);

@@ -161,11 +161,20 @@ std::vector<LabCaseResult> run_lab_cases(const std::vector<LabCase>& cases, cons
       }
       r.hash = out[k].hash;
       if (!s.cache_dir.empty()) {
-        // Atomic: a case file is either whole or absent.
-        const fs::path f = fs::path(s.cache_dir) / (r.hash + ".json");
-        const fs::path tmp = f.string() + ".tmp" + std::to_string(k);
-        std::ofstream(tmp) << to_json(r).dump() << "\n";
-        fs::rename(tmp, f);
+        // Atomic: a case file is either whole or absent. A failure here must
+        // not escape the thread (that would terminate the program).
+        try {
+          const fs::path f = fs::path(s.cache_dir) / (r.hash + ".json");
+          const fs::path tmp = f.string() + ".tmp" + std::to_string(k);
+          std::ofstream(tmp) << to_json(r).dump() << "\n";
+          fs::rename(tmp, f);
+        } catch (const std::exception& e) {
+          std::lock_guard<std::mutex> lock(mu);
+          if (first_error.empty())
+            first_error = cases[k].label + ": cannot keep the result: " + e.what();
+          next = todo.size();
+          return;
+        }
       }
       std::lock_guard<std::mutex> lock(mu);
       out[k] = std::move(r);
