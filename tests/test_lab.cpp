@@ -2,13 +2,13 @@
 // direct shear servo and strength trends, and unconfined compression.
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <map>
+
 #include "lab/compression.hpp"
 #include "lab/direct_shear.hpp"
 #include "lab/specimen.hpp"
 #include "lab/specimen_cache.hpp"
-
-#include <filesystem>
-#include <map>
 
 using namespace terron;
 
@@ -94,7 +94,7 @@ TEST(DirectShear, ServoHoldsPressureAndStrengthGrowsWithPressureAndFriction) {
     EXPECT_LT(r->normal_pressure_max_deviation, 0.06);
     EXPECT_GT(r->curve.size(), 10u);
   }
-  EXPECT_NEAR(low.normal_stress_mean, 30e3, 0.01 * 30e3);  // the integral term: no bias
+  EXPECT_NEAR(low.normal_stress_mean, 30e3, 0.01 * 30e3);          // the integral term: no bias
   EXPECT_GT(high.peak_shear_stress, 2.0 * low.peak_shear_stress);  // ~3x for a frictional soil
   EXPECT_GT(rough.peak_shear_stress, 1.2 * low.peak_shear_stress);
   // A frictional soil: tau/sigma at the peak of order tan(11..50 deg).

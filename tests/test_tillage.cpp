@@ -162,7 +162,8 @@ length = 0.2
 width = 0.05
 soil_depth = 0.045
 [tool]
-mesh = ")") + TERRON_SOURCE_DIR + R"(/meshes/flat_blade.stl"
+mesh = ")") +
+         TERRON_SOURCE_DIR + R"(/meshes/flat_blade.stl"
 rake_angle_deg = 45
 distance = 0.08
 start_x = 0.05
@@ -189,14 +190,14 @@ TEST(TillageFile, BadValuesAreRefusedNamingKeyAndRange) {
   EXPECT_NE(deep.find("working_depth"), std::string::npos) << deep;
   EXPECT_NE(deep.find("one particle diameter"), std::string::npos) << deep;
   std::string text = tillage_text("working_depth = 0.015\n");
-  const std::string rake =
-      refusal(std::string(text).replace(text.find("rake_angle_deg = 45"), 19, "rake_angle_deg = 120"));
+  const std::string rake = refusal(
+      std::string(text).replace(text.find("rake_angle_deg = 45"), 19, "rake_angle_deg = 120"));
   EXPECT_NE(rake.find("0 < rake <= 90"), std::string::npos) << rake;
   const std::string far =
       refusal(std::string(text).replace(text.find("distance = 0.08"), 15, "distance = 0.5"));
   EXPECT_NE(far.find("far end"), std::string::npos) << far;
   const std::string missing =
-      refusal(std::string(tillage_text("working_depth = 0.015\n")).replace(
-          tillage_text("").find("flat_blade.stl"), 14, "no_such.stl"));
+      refusal(std::string(tillage_text("working_depth = 0.015\n"))
+                  .replace(tillage_text("").find("flat_blade.stl"), 14, "no_such.stl"));
   EXPECT_NE(missing.find("no such file"), std::string::npos) << missing;
 }

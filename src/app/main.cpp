@@ -6,11 +6,11 @@
 #include <cstdio>
 #include <iostream>
 
+#include "calibrate/calibrate.hpp"
+#include "calibrate/calibration_file.hpp"
 #include "contact/registry.hpp"
 #include "core/error.hpp"
 #include "io/scenario.hpp"
-#include "calibrate/calibrate.hpp"
-#include "calibrate/calibration_file.hpp"
 #include "lab/lab_file.hpp"
 #include "tillage/tillage_file.hpp"
 #include "tillage/tillage_pass.hpp"
@@ -37,7 +37,8 @@ int main(int argc, char** argv) {
                   "stop at this simulated time [s] with a checkpoint (exit code 4)");
 
   auto* calibrate = app.add_subcommand(
-      "calibrate", "calibrate micro parameters to a lab-measured soil (sweep, fit, invert, verify)");
+      "calibrate",
+      "calibrate micro parameters to a lab-measured soil (sweep, fit, invert, verify)");
   std::string calibration_path;
   terron::CalibrateOptions cal;
   calibrate->add_option("file", calibration_path, "calibration file (TOML)")->required();

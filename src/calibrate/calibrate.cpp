@@ -244,8 +244,10 @@ int run_calibration_file(const std::string& path, const CalibrateOptions& opt) {
   } catch (const std::exception& e) {
     // The sweep is kept (cases/), so a rerun with a wider grid reuses it;
     // what it gave is left in OUT.incomplete/ to look at.
-    json partial = {{"status", "inversion refused"}, {"error", e.what()},
-                    {"sweep", {{"shear", j_shear}, {"compression", j_comp}}}, {"fits", fits}};
+    json partial = {{"status", "inversion refused"},
+                    {"error", e.what()},
+                    {"sweep", {{"shear", j_shear}, {"compression", j_comp}}},
+                    {"fits", fits}};
     std::ofstream(tmp / "calibration.json") << clean(partial).dump(2) << "\n";
     throw Error(path + ": " + e.what() + "\n  fitted: " + rel.to_string() +
                 "\n  the sweep and its fits: " + (tmp / "calibration.json").string());
@@ -402,7 +404,8 @@ int run_calibration_file(const std::string& path, const CalibrateOptions& opt) {
                     {"extrapolated", inv.extrapolated}};
   j["verification"] = j_ver;
   j["result"] = verification_result;
-  j["result"]["chosen_as"] = "the verification run closest to the targets, in units of the tolerances";
+  j["result"]["chosen_as"] =
+      "the verification run closest to the targets, in units of the tolerances";
   j["youngs_modulus_check"] = {
       {"contact_youngs_modulus_Pa", E0},
       {"macro_to_contact_ratio_mean", E_mean_ratio},

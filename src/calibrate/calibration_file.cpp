@@ -82,8 +82,7 @@ CalibrationSpec read_calibration_file(const std::string& path) {
   c.micro_cohesion = positive_numbers(sw, root["sweep"], "micro_cohesion", "Pa");
   check_grid(sw, "micro_cohesion", c.micro_cohesion, 2, "a line c(c_mu)");
   const double cmax = *std::max_element(c.micro_cohesion.begin(), c.micro_cohesion.end());
-  c.shear_micro_cohesion =
-      sw.number("shear_micro_cohesion", 0.0);
+  c.shear_micro_cohesion = sw.number("shear_micro_cohesion", 0.0);
   if (!(c.shear_micro_cohesion >= 0)) sw.fail("shear_micro_cohesion", "must be >= 0 Pa");
   c.tensile_to_cohesion = positive_number(sw, "tensile_to_cohesion", 1.0, "");
   sw.finish();

@@ -21,10 +21,10 @@ namespace terron {
 // Drives a wall along its normal so that the particles push on it with
 // target_force; the speed follows the force error through the wall's contact
 // stiffness: v = (gain e + integral_gain sum(e)) / (k_contacts dt), e = F_target - F,
-// clamped to max_speed. k is the contact stiffness smoothed (rising over ~20 steps, decaying over ~500):
-// with the instantaneous k, steps are long when few grains touch (force low)
-// and short when many do, so the mean force settled 4-11 % above the target
-// on a sheared 24 mm box. The integral term drives the mean error to zero.
+// clamped to max_speed. k is the contact stiffness smoothed (rising over ~20 steps, decaying over
+// ~500): with the instantaneous k, steps are long when few grains touch (force low) and short when
+// many do, so the mean force settled 4-11 % above the target on a sheared 24 mm box. The integral
+// term drives the mean error to zero.
 struct Servo {
   Index wall = -1;
   double target_force = 0.0;           // [N], compressive, along the wall's normal
