@@ -158,12 +158,14 @@ TillageResult run_tillage_pass(const TillageSpec& spec, World w, const SoilBinRe
     // The active window follows the tool (updated every 50 steps, well
     // within a grain's travel at the tool's speed).
     if (w.skip_frozen_pairs && w.step_count % 50 == 0) {
-      const double xt = w.tools[0].reference.x();
+      // Measured from the tool's ends: a raked blade reaches far behind
+      // its edge, and a frozen (immovable) grain under it would be crushed.
+      const Aabb tb = w.tools[0].world_bounds();
       std::size_t frozen = 0;
       for (std::size_t i = 0; i < w.p.size(); ++i) {
-        const double dx = w.p.x[i].x() - xt;
-        const bool freeze = (t.active_behind > 0 && dx < -t.active_behind) ||
-                            (t.active_ahead > 0 && dx > t.active_ahead);
+        const double x = w.p.x[i].x();
+        const bool freeze = (t.active_behind > 0 && x < tb.min.x() - t.active_behind) ||
+                            (t.active_ahead > 0 && x > tb.max.x() + t.active_ahead);
         const Mobility want = freeze ? Mobility::fixed : Mobility::free;
         if (w.p.mobility[i] != want) w.p.set_mobility(i, want);
         frozen += freeze;
