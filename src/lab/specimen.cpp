@@ -61,20 +61,10 @@ World make_specimen(const SpecimenSpec& s, SpecimenReport& rep) {
                         : std::int64_t(std::ceil(0.62 * M_PI * R * R * s.height / vmean * 1.12));
   // A narrow mould holds fewer lattice sites per layer (wall effect): grow the
   // seeding column until the seeds fit.
-  for (int attempt = 0;; ++attempt) {
-    g.region.height = fill;
-    try {
-      World trial = w;
-      generate_hcp(g, trial, 0);
-      w = std::move(trial);
-      break;
-    } catch (const Error&) {
-      if (attempt == 8)
-        throw Error("specimen: cannot seed " + std::to_string(g.count) +
-                    " particles in the mould; give fewer seeds");
-      fill *= 1.3;
-    }
-  }
+  fill = generate_hcp_raising_top(
+      g, w, fill, [](GeneratorSpec& gs, double top) { gs.region.height = top; },
+      "specimen: cannot seed " + std::to_string(g.count) +
+          " particles in the mould; give fewer seeds");
   rep.seeds = w.p.size();
   Wall base;
   base.name = "base";

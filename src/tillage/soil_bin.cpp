@@ -103,19 +103,13 @@ World make_soil_bin(const TillageSpec& t, SoilBinReport& rep) {
   g.material = kBinSoil;
   // Seeds for a solid fraction of 0.62 to the depth, with margin for the trim.
   g.count = std::int64_t(std::ceil(0.62 * L * W * D / (4.0 / 3.0 * M_PI * mean_r3) * 1.15));
-  for (int attempt = 0;; ++attempt) {
-    g.region.min = Vec3(m, -0.5 * W + m, m);
-    g.region.max = Vec3(L - m, 0.5 * W - m, fill);
-    try {
-      World trial = w;
-      generate_hcp(g, trial, 0);
-      w = std::move(trial);
-      break;
-    } catch (const Error&) {
-      if (attempt == 8) throw Error("soil bin: cannot seed " + std::to_string(g.count) + " grains");
-      fill *= 1.3;
-    }
-  }
+  fill = generate_hcp_raising_top(
+      g, w, fill,
+      [&](GeneratorSpec& gs, double top) {
+        gs.region.min = Vec3(m, -0.5 * W + m, m);
+        gs.region.max = Vec3(L - m, 0.5 * W - m, top);
+      },
+      "soil bin: cannot seed " + std::to_string(g.count) + " grains");
   w.prepare();
   w.dt = t.safety_factor * w.critical_time_step();
   w.local_damping = t.local_damping;

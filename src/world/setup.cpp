@@ -271,4 +271,21 @@ std::string format_derived(const Scenario& s, const World& w, const DerivedQuant
   return os.str();
 }
 
+double generate_hcp_raising_top(GeneratorSpec& g, World& w, double top,
+                                const std::function<void(GeneratorSpec&, double)>& set_top,
+                                const std::string& refusal) {
+  for (int attempt = 0;; ++attempt) {
+    set_top(g, top);
+    try {
+      World trial = w;
+      generate_hcp(g, trial, 0);
+      w = std::move(trial);
+      return top;
+    } catch (const Error&) {
+      if (attempt == 8) throw Error(refusal);
+      top *= 1.3;
+    }
+  }
+}
+
 }  // namespace terron

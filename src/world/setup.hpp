@@ -2,6 +2,7 @@
 // particles, walls, skin and the time step (validated against the stability
 // limit).
 #pragma once
+#include <functional>
 #include <string>
 
 #include "io/scenario.hpp"
@@ -22,6 +23,12 @@ void build_world(const Scenario& s, World& w);
 // Seeds on a hexagonal close-packed lattice of spacing 2 r_max inside the
 // region, bottom layer first, radii uniform in [r_min, r_max].
 void generate_hcp(const GeneratorSpec& g, World& w, std::uint32_t first_id);
+// Seeds g into w, raising the region's top (set_top(g, top)) by 1.3x after each
+// attempt whose lattice has too few sites (narrow containers hold fewer per
+// layer), up to 8 times; returns the top used. A failed attempt leaves w as it was.
+double generate_hcp_raising_top(GeneratorSpec& g, World& w, double top,
+                                const std::function<void(GeneratorSpec&, double)>& set_top,
+                                const std::string& refusal);
 // Loads, checks and places every [[tools]] mesh (after the particles and the skin are known;
 // warns on stderr when a mesh's size suggests a unit mistake).
 void build_tools(const Scenario& s, World& w);
