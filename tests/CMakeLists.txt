@@ -1,7 +1,12 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# One executable per test file: tests/test_<topic>.cpp
+# One executable per test file: tests/test_<topic>.cpp. ctest -j$(nproc) runs
+# one test per core, so each runs on one OpenMP thread unless it asks for more
+# (omp_set_num_threads): threads on top of busy cores wait at every barrier
+# (measured: a 2,500-grain tillage pass took 70 s beside another test, against
+# 12 s on one thread).
+set(TERRON_TEST_ENV "OMP_NUM_THREADS=1")
 file(GLOB TERRON_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 foreach(src ${TERRON_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
@@ -10,7 +15,8 @@ foreach(src ${TERRON_TEST_SOURCES})
   target_compile_definitions(${name} PRIVATE TERRON_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                                              TERRON_BINARY="$<TARGET_FILE:terron>")
   add_dependencies(${name} terron)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 ENVIRONMENT
+                       ${TERRON_TEST_ENV})
 endforeach()
 
 # Tests that read our VTK XML back with VTK's own reader (an independent parser).
@@ -30,6 +36,7 @@ if(TERRON_WITH_VTK)
                                           VTK::CommonDataModel VTK::IOXML)
     target_compile_definitions(${name} PRIVATE TERRON_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                                                TERRON_BINARY="$<TARGET_FILE:terron>")
-    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 ENVIRONMENT
+                       ${TERRON_TEST_ENV})
   endforeach()
 endif()

@@ -1,4 +1,4 @@
-// Tillage passes on a CI-sized bin (about 1,500 grains of 3-4 mm): the
+// Tillage passes on a CI-sized bin (about 2,500 grains of 3-4 mm): the
 // force balance of tool, walls and grains every step, and the draft trends
 // the wedge model predicts (depth, cohesion, rake angle).
 #include <gtest/gtest.h>
@@ -34,7 +34,7 @@ TillageSpec ci_pass() {
   t.soil.adhesion = 5.42e3;
   t.soil.soil_metal_friction_deg = 15.3;
   t.model.cohesion = CohesionModel::bond;
-  t.bin_length = 0.15;
+  t.bin_length = 0.25;
   t.bin_width = 0.05;
   t.soil_depth = 0.045;
   t.settle_kinetic_ratio = 1e-3;
@@ -43,7 +43,7 @@ TillageSpec ci_pass() {
   t.rake_angle_deg = 45;
   t.working_depth = 0.015;
   t.speed = 1.0;
-  t.distance = 0.08;
+  t.distance = 0.16;
   t.start_x = 0.04;
   t.vtk_every = 0;
   t.steady_from = 0.4;
@@ -76,7 +76,7 @@ TEST(SoilBin, HasTheWantedBulkDensityAndIsBonded) {
   const World& w = bin();
   double mass = 0;
   for (double m : w.p.m) mass += m;
-  EXPECT_NEAR(mass / (0.15 * 0.05 * rep.surface_z), 1431.3, 1e-6 * 1431.3);
+  EXPECT_NEAR(mass / (0.25 * 0.05 * rep.surface_z), 1431.3, 1e-6 * 1431.3);
   EXPECT_GT(rep.porosity, 0.30);
   EXPECT_LT(rep.porosity, 0.55);
   EXPECT_NEAR(rep.particle_density * (1 - rep.porosity), 1431.3, 1e-6);
@@ -97,9 +97,12 @@ TEST(TillagePass, ToolWallsAndGrainsBalanceEveryStep) {
     Vec3 sum = w.tools[0].force;
     double scale = w.tools[0].force.norm();
     for (const auto& wall : w.walls) sum += wall.force, scale += wall.force.norm();
-    // After a step p.f holds the total force, weight included: take it out.
+    // After a step p.f of a free grain holds the total force, weight
+    // included: take it out. The anchored (fixed) base layer gets no weight.
     for (std::size_t i = 0; i < w.p.size(); ++i) {
-      const Vec3 contact = w.p.f[i] - w.p.m[i] * w.gravity;
+      const Vec3 contact =
+          w.p.f[i] -
+          (w.p.mobility[i] == Mobility::free ? Vec3(w.p.m[i] * w.gravity) : Vec3::Zero());
       sum += contact, scale += contact.norm();
     }
     worst = std::max(worst, sum.norm() / std::max(scale, 1e-300));
@@ -110,32 +113,54 @@ TEST(TillagePass, ToolWallsAndGrainsBalanceEveryStep) {
   EXPECT_GT(touching, steps / 2);
 }
 
-// The wedge model's trends (soil_wedge.hpp): draft grows with depth, with
-// cohesion, and with the rake angle. Measured on this bin (N, mean over the
-// steady window): see the comparisons below; the margins are set well inside
-// them because ~1,000 grains make a noisy mean.
-// Draft grows with cohesion (measured on this bin: 20.2 N at c_mu 160 kPa
-// against 5.2 N at 40 kPa). Depth (15 -> 25 mm: 20.2 -> 22.0 N) and rake
-// (45 -> 90 deg: 20.2 -> 19.8 N) are within the noise here (std 9 N): the
-// working depth is 2-4 grains, too coarse to resolve them, so they are not
-// asserted at this size; the wedge reference's trends are.
-TEST(TillagePass, DraftGrowsWithCohesionAndTheReferenceWithDepthAndRake) {
-  TillageSpec base = ci_pass();
-  base.soil.particles.cohesion = base.soil.particles.tensile_strength = 160e3;
-  TillageSpec weak = base;
-  weak.soil.particles.cohesion = weak.soil.particles.tensile_strength = 40e3;
-  const TillageResult r0 = pass(base), rw = pass(weak);
-  std::printf("draft c_mu 160 kPa %.2f N (std %.2f), 40 kPa %.2f N; reference %.2f N\n",
-              r0.draft_mean, r0.draft_std, rw.draft_mean, r0.reference.draft);
-  EXPECT_GT(rw.draft_mean, 0.0);
-  EXPECT_GT(r0.draft_mean, 2.0 * rw.draft_mean);
-  base.tool_width = 0.05;  // the bin's width, as the pass takes it
-  TillageSpec deep = base, steep = base;
-  deep.working_depth = 0.025;
-  steep.rake_angle_deg = 90;
-  EXPECT_GT(tillage_reference(deep, 1431.3, 1.0).draft, tillage_reference(base, 1431.3, 1.0).draft);
-  EXPECT_GT(tillage_reference(steep, 1431.3, 1.0).draft,
-            tillage_reference(base, 1431.3, 1.0).draft);
+// The wedge model's trends (soil_wedge.hpp): draft grows with cohesion, with
+// depth and with the rake angle. The passes are deterministic (same bin, same
+// seed); the margins are set inside what was measured on this bin (quoted
+// per test, N, mean over the steady window) because ~2,500 grains make a
+// noisy mean (sd 50-100 % of it). The bed's bottom layer is anchored (the
+// ground below): without it these passes lifted the whole bonded bed and
+// showed no depth trend (20.2 -> 22.0 N for 15 -> 25 mm).
+namespace {
+
+TillageResult pass_at(double cohesion, double depth, double rake) {
+  TillageSpec t = ci_pass();
+  t.soil.particles.cohesion = t.soil.particles.tensile_strength = cohesion;
+  t.working_depth = depth;
+  t.rake_angle_deg = rake;
+  const TillageResult r = pass(t);
+  std::printf(
+      "c_mu %.0f kPa, depth %.0f mm, rake %.0f deg: draft %.2f N (std %.2f), reference %.2f N\n",
+      cohesion / 1e3, depth * 1e3, rake, r.draft_mean, r.draft_std, r.reference.draft);
+  return r;
+}
+
+}  // namespace
+
+// Measured: 20.0 N at c_mu 160 kPa against 5.4 N at 40 kPa (15 mm, 45 deg).
+TEST(TillagePass, DraftGrowsWithCohesion) {
+  const TillageResult strong = pass_at(160e3, 0.015, 45), weak = pass_at(40e3, 0.015, 45);
+  EXPECT_GT(weak.draft_mean, 0.0);
+  EXPECT_GT(strong.draft_mean, 2.0 * weak.draft_mean);
+}
+
+// Measured at c_mu 40 kPa, 45 deg: 3.8, 5.4, 9.8 N at 8, 15, 25 mm (the
+// wedge: 45, 85, 142 N for the Table 1 soil; the DEM soil here is weaker).
+TEST(TillagePass, DraftGrowsWithDepth) {
+  const TillageResult d8 = pass_at(40e3, 0.008, 45), d15 = pass_at(40e3, 0.015, 45),
+                      d25 = pass_at(40e3, 0.025, 45);
+  EXPECT_GT(d15.draft_mean, d8.draft_mean);
+  EXPECT_GT(d25.draft_mean, d15.draft_mean);
+  EXPECT_GT(d25.draft_mean, 1.6 * d8.draft_mean);
+  EXPECT_GT(d25.reference.draft, d15.reference.draft);
+  EXPECT_GT(d15.reference.draft, d8.reference.draft);
+}
+
+// Measured at c_mu 40 kPa, 15 mm: 5.0 N at 30 deg, 6.3 N at 90 deg (1.25x;
+// the wedge says 61 and 258 N, 4.2x: the DEM's rake effect is much weaker).
+TEST(TillagePass, SteeperBladeNeedsMoreDraft) {
+  const TillageResult shallow = pass_at(40e3, 0.015, 30), steep = pass_at(40e3, 0.015, 90);
+  EXPECT_GT(steep.draft_mean, 1.1 * shallow.draft_mean);
+  EXPECT_GT(steep.reference.draft, 2.0 * shallow.reference.draft);
 }
 
 #include <filesystem>

@@ -3,7 +3,8 @@
 
 Usage: plot_tillage.py RESULT_DIR   (reads summary.json, forces.csv, furrow.csv)
 Writes forces.png (draft, vertical, side force against distance, with the
-analytical draft and the steady-state window) and furrow.png.
+analytical draft and the steady-state window), furrow.png, and speed.png
+(DEM and analytical draft against speed) when the run had a speed study.
 """
 import csv
 import json
@@ -54,6 +55,21 @@ def main(folder):
         ax.legend(fontsize=8)
         fig.tight_layout()
         fig.savefig(os.path.join(folder, "furrow.png"), dpi=110)
+        plt.close(fig)
+    study = s.get("speed_study")
+    if study:
+        fig, ax = plt.subplots(figsize=(6, 4))
+        v = [q["speed_m_s"] for q in study]
+        ax.errorbar(v, [q["draft_mean_N"] for q in study], yerr=[q["draft_std_N"] for q in study],
+                    fmt="o-", capsize=3, label="DEM (mean +- std over the window)")
+        rv = [q["speed_m_s"] for q in s["reference_by_speed"]]
+        ax.plot(rv, [q["draft_N"] for q in s["reference_by_speed"]], "k--",
+                label=s["reference"]["model"])
+        ax.set_xlabel("travel speed [m/s]")
+        ax.set_ylabel("draft [N]")
+        ax.legend(fontsize=8)
+        fig.tight_layout()
+        fig.savefig(os.path.join(folder, "speed.png"), dpi=110)
         plt.close(fig)
 
 

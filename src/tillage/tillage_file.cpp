@@ -114,6 +114,7 @@ TillageSpec read_tillage_file(const std::string& path) {
   t.frictionless_sides = sides == "frictionless";
   t.settle_kinetic_ratio = positive_number(b, "settle_kinetic_ratio", t.settle_kinetic_ratio, "");
   t.local_damping = b.number("local_damping", t.local_damping);
+  t.anchored_base = b.boolean("anchored_base", t.anchored_base);
   if (!(t.local_damping >= 0 && t.local_damping < 1)) b.fail("local_damping", "allowed: [0, 1)");
   t.safety_factor = b.number("safety_factor", t.safety_factor);
   if (!(t.safety_factor > 0 && t.safety_factor <= 1))
@@ -158,6 +159,11 @@ TillageSpec read_tillage_file(const std::string& path) {
     if (!(t.vtk_every >= 0)) o.fail("vtk_every", "must be >= 0 m (0: no VTK)");
     if (o.has("reference_speeds"))
       t.reference_speeds = positive_numbers(o, root["output"], "reference_speeds", "m/s");
+    if (o.has("speed_study")) {
+      t.speed_study = positive_numbers(o, root["output"], "speed_study", "m/s");
+      for (double v : t.speed_study)
+        if (v > 10) o.fail("speed_study", "allowed: speeds up to 10 m/s");
+    }
     o.finish();
   }
   if (t.reference_speeds.empty()) t.reference_speeds = {0.5, 1.0, 2.0, 3.0};

@@ -30,6 +30,11 @@ struct TillageSpec {
   double bin_length = 0, bin_width = 0, soil_depth = 0;
   bool frictionless_sides = true;  // plane strain: a mirror, as periodic sides are for a wide blade
   double settle_kinetic_ratio = 1e-4, local_damping = 0.4, safety_factor = 0.2;
+  // The bottom layer of grains (bottom within a mean radius of the floor) is
+  // held fixed during a pass: the ground the bin stands for continues below
+  // it. Without it a bonded bed is one light block that the tool lifts and
+  // throws whole (measured: draft falls to ~0 N after 15 mm of travel).
+  bool anchored_base = true;
   // Tool
   std::string mesh_path;            // resolved against the file's folder
   double mesh_scale = 0.001;        // file units to m
@@ -46,6 +51,7 @@ struct TillageSpec {
   double steady_from = 0.4;              // fraction of the distance after which the mean is taken
   double vtk_every = 0.02;               // m of travel between VTK frames; 0: none
   std::vector<double> reference_speeds;  // m/s, analytical draft against speed
+  std::vector<double> speed_study;       // m/s: further DEM passes on the same bed (no VTK)
   // Shortcuts
   double active_behind = 0;  // m; > 0: particles further behind the tool are frozen
   double active_ahead = 0;   // m; > 0: particles further ahead are frozen

@@ -129,7 +129,16 @@ TillageResult run_tillage_pass(const TillageSpec& spec, World w, const SoilBinRe
   motion.ramp_time = t.ramp_time;
   tool.set_motion(motion, w.time);
   w.tools = {tool};
-  w.skip_frozen_pairs = t.active_behind > 0 || t.active_ahead > 0;
+  // Anchored grains by id (rebuilds re-sort the grains); see anchored_base.
+  std::vector<char> anchored(*std::max_element(w.p.id.begin(), w.p.id.end()) + 1, 0);
+  if (t.anchored_base)
+    for (std::size_t i = 0; i < w.p.size(); ++i)
+      if (w.p.x[i].z() - w.p.r[i] < 0.5 * dmean_of(t)) {
+        anchored[w.p.id[i]] = 1;
+        w.p.set_mobility(i, Mobility::fixed);
+        ++res.anchored;
+      }
+  w.skip_frozen_pairs = res.anchored > 0 || t.active_behind > 0 || t.active_ahead > 0;
   w.prepare();
   w.dt = std::min(w.dt, t.safety_factor * w.critical_time_step());
   res.particles = w.p.size();
@@ -166,9 +175,9 @@ TillageResult run_tillage_pass(const TillageSpec& spec, World w, const SoilBinRe
         const double x = w.p.x[i].x();
         const bool freeze = (t.active_behind > 0 && x < tb.min.x() - t.active_behind) ||
                             (t.active_ahead > 0 && x > tb.max.x() + t.active_ahead);
-        const Mobility want = freeze ? Mobility::fixed : Mobility::free;
+        const Mobility want = freeze || anchored[w.p.id[i]] ? Mobility::fixed : Mobility::free;
         if (w.p.mobility[i] != want) w.p.set_mobility(i, want);
-        frozen += freeze;
+        frozen += freeze && !anchored[w.p.id[i]];
       }
       frozen_sum += double(frozen) / double(w.p.size());
       ++frozen_n;

@@ -35,6 +35,7 @@ struct TillageResult {
   double wall_seconds = 0;
   std::int64_t steps = 0;
   std::size_t particles = 0, removed_at_start = 0;
+  std::size_t anchored = 0;    // grains of the bottom layer held fixed
   double frozen_fraction = 0;  // mean share of grains frozen by the active window
   double tool_width = 0;       // m, as used by the reference
 };

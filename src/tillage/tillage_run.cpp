@@ -1,5 +1,6 @@
 // terron run FILE for a tillage file: the bin (made once, kept in
 // <out>/../beds), the pass, and what it writes.
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -62,8 +63,24 @@ int run_tillage_file(const std::string& path, const RunOptions& o) {
   j["program"] = "terron";
   j["till"] = spec.name;
   j["file"] = path;
+  // Draft against speed: the same bed passed at each speed of the study.
+  std::vector<std::pair<double, TillageResult>> by_speed;
   try {
     r = run_tillage_pass(spec, w, bin, spec.vtk_every > 0 ? &vtk : nullptr, o.quiet);
+    by_speed.push_back({spec.speed, r});
+    const std::size_t passes = 1 + std::count_if(spec.speed_study.begin(), spec.speed_study.end(),
+                                                 [&](double v) { return v != spec.speed; });
+    for (double v : spec.speed_study) {
+      if (v == spec.speed) continue;
+      if (!o.quiet)
+        std::fprintf(stderr, "terron: speed study: pass at %g m/s (%zu of %zu)\n", v,
+                     by_speed.size() + 1, passes);
+      TillageSpec at = spec;
+      at.speed = v;
+      by_speed.push_back({v, run_tillage_pass(at, w, bin, nullptr, o.quiet)});
+    }
+    std::sort(by_speed.begin(), by_speed.end(),
+              [](const auto& a, const auto& b) { return a.first < b.first; });
   } catch (const InstabilityError& e) {
     j["status"] = "unstable";
     j["error"] = e.what();
@@ -104,7 +121,9 @@ int run_tillage_file(const std::string& path, const RunOptions& o) {
               {"bulk_density", bin.bulk_density},
               {"bonds", bin.bonds},
               {"sides", spec.frictionless_sides ? "frictionless (plane strain)" : "rough"},
-              {"reused", bin.reused}};
+              {"reused", bin.reused},
+              {"anchored_grains", r.anchored},
+              {"anchored_note", "the bottom layer, held fixed: the ground below the bin"}};
   j["tool"] = {{"mesh", spec.mesh_path},
                {"kind", spec.tool_kind},
                {"rake_angle_deg", spec.rake_angle_deg},
@@ -128,10 +147,22 @@ int run_tillage_file(const std::string& path, const RunOptions& o) {
                                 ? "McKyes and Ali (1977) narrow tool, side crescents"
                                 : "Reece's universal earthmoving equation, McKyes' planar wedge";
   j["dem_over_reference"] = r.reference.draft > 0 ? r.draft_mean / r.reference.draft : 0.0;
-  json by_speed = json::array();
+  json ref_by_speed = json::array();
   for (const auto& [v, ref] : r.reference_by_speed)
-    by_speed.push_back({{"speed_m_s", v}, {"draft_N", ref.draft}});
-  j["reference_by_speed"] = by_speed;
+    ref_by_speed.push_back({{"speed_m_s", v}, {"draft_N", ref.draft}});
+  j["reference_by_speed"] = ref_by_speed;
+  if (by_speed.size() > 1) {
+    json study = json::array();
+    for (const auto& [v, q] : by_speed)
+      study.push_back({{"speed_m_s", v},
+                       {"draft_mean_N", q.draft_mean},
+                       {"draft_std_N", q.draft_std},
+                       {"vertical_mean_N", q.vertical_mean},
+                       {"reference_draft_N", q.reference.draft},
+                       {"steps", q.steps},
+                       {"wall_seconds", q.wall_seconds}});
+    j["speed_study"] = study;
+  }
   j["shortcuts"] = {{"active_behind_m", spec.active_behind},
                     {"active_ahead_m", spec.active_ahead},
                     {"frozen_fraction_mean", r.frozen_fraction}};
@@ -152,6 +183,10 @@ int run_tillage_file(const std::string& path, const RunOptions& o) {
       spec.name.c_str(), r.draft_mean, r.draft_std, r.window_from, r.window_to, r.reference.draft,
       spec.tool_kind == "tine" ? "McKyes-Ali" : "McKyes wedge",
       r.reference.draft > 0 ? r.draft_mean / r.reference.draft : 0.0);
+  if (by_speed.size() > 1)
+    for (const auto& [v, q] : by_speed)
+      std::printf("  at %4.2f m/s: draft %.1f N +- %.1f (DEM) | %.1f N (reference)\n", v,
+                  q.draft_mean, q.draft_std, q.reference.draft);
   if (!o.quiet) std::fprintf(stderr, "terron: results in %s\n", out.string().c_str());
   return 0;
 }
