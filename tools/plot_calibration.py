@@ -5,7 +5,6 @@ Usage: plot_calibration.py RESULT_DIR   (reads calibration.json and curves/*.csv
 Writes shear_curves.png, envelopes.png, friction.png, compression_curves.png,
 cohesion.png and slope.png.
 """
-import csv
 import json
 import math
 import os
@@ -15,18 +14,25 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+from plot_common import read, save  # noqa: E402
 
 
-def read(path):
-    with open(path) as f:
-        rows = list(csv.DictReader(f))
-    return {k: [float(r[k]) for r in rows] for k in rows[0]} if rows else {}
-
-
-def save(fig, folder, name):
-    fig.tight_layout()
-    fig.savefig(os.path.join(folder, name), dpi=110)
-    plt.close(fig)
+def panels_per_friction(folder, curves, phis, xcol, ycol, label, name):
+    """One panel per micro-friction angle, a line per curve; xcol and ycol are
+    (CSV column, scale to the plotted unit, axis label)."""
+    fig, axes = plt.subplots(1, len(phis), figsize=(4 * len(phis), 3.5), squeeze=False)
+    for ax, phi in zip(axes[0], phis):
+        for c in curves:
+            if c["micro_friction_deg"] != phi:
+                continue
+            d = read(os.path.join(folder, c["file"]))
+            ax.plot([x * xcol[1] for x in d[xcol[0]]], [y * ycol[1] for y in d[ycol[0]]],
+                    label=label(c))
+        ax.set_title(f"phi_mu = {phi:g} deg")
+        ax.set_xlabel(xcol[2])
+        ax.set_ylabel(ycol[2])
+        ax.legend(fontsize=7)
+    save(fig, folder, name)
 
 
 def main(folder):
@@ -35,20 +41,10 @@ def main(folder):
     phis = sorted({c["micro_friction_deg"] for c in sweep})
 
     # Figure 3: shear stress against displacement, one panel per micro-friction.
-    shear = [c for c in sweep if c["test"] == "shear"]
-    fig, axes = plt.subplots(1, len(phis), figsize=(4 * len(phis), 3.5), squeeze=False)
-    for ax, phi in zip(axes[0], phis):
-        for c in shear:
-            if c["micro_friction_deg"] != phi:
-                continue
-            d = read(os.path.join(folder, c["file"]))
-            ax.plot([x * 1e3 for x in d["displacement_m"]], [y / 1e3 for y in d["shear_stress_Pa"]],
-                    label=f'{c["normal_pressure_Pa"] / 1e3:.0f} kPa')
-        ax.set_title(f"phi_mu = {phi:g} deg")
-        ax.set_xlabel("shear displacement [mm]")
-        ax.set_ylabel("shear stress [kPa]")
-        ax.legend(fontsize=7)
-    save(fig, folder, "shear_curves.png")
+    panels_per_friction(folder, [c for c in sweep if c["test"] == "shear"], phis,
+                        ("displacement_m", 1e3, "shear displacement [mm]"),
+                        ("shear_stress_Pa", 1e-3, "shear stress [kPa]"),
+                        lambda c: f'{c["normal_pressure_Pa"] / 1e3:.0f} kPa', "shear_curves.png")
 
     # Figure 4: Mohr-Coulomb envelopes.
     fig, ax = plt.subplots(figsize=(5, 4))
@@ -84,20 +80,11 @@ def main(folder):
     save(fig, folder, "friction.png")
 
     # Figure 6: stress-strain curves of the compression sweep.
-    comp = [c for c in sweep if c["test"] == "compression"]
-    fig, axes = plt.subplots(1, len(phis), figsize=(4 * len(phis), 3.5), squeeze=False)
-    for ax, phi in zip(axes[0], phis):
-        for c in comp:
-            if c["micro_friction_deg"] != phi:
-                continue
-            d = read(os.path.join(folder, c["file"]))
-            ax.plot([x * 100 for x in d["strain"]], [y / 1e3 for y in d["axial_stress_Pa"]],
-                    label=f'c_mu {c["micro_cohesion_Pa"] / 1e3:g} kPa')
-        ax.set_title(f"phi_mu = {phi:g} deg")
-        ax.set_xlabel("axial strain [%]")
-        ax.set_ylabel("axial stress [kPa]")
-        ax.legend(fontsize=7)
-    save(fig, folder, "compression_curves.png")
+    panels_per_friction(folder, [c for c in sweep if c["test"] == "compression"], phis,
+                        ("strain", 100, "axial strain [%]"),
+                        ("axial_stress_Pa", 1e-3, "axial stress [kPa]"),
+                        lambda c: f'c_mu {c["micro_cohesion_Pa"] / 1e3:g} kPa',
+                        "compression_curves.png")
 
     # Figure 7: macro against micro cohesion.
     fig, ax = plt.subplots(figsize=(5, 4))

@@ -3,7 +3,6 @@
 
 Usage: plot_lab.py RESULT_DIR   (reads summary.json and the CSV curves it names)
 """
-import csv
 import json
 import os
 import sys
@@ -12,12 +11,8 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+from plot_common import read, save  # noqa: E402
 
-
-def read(path):
-    with open(path) as f:
-        rows = list(csv.DictReader(f))
-    return {k: [float(r[k]) for r in rows] for k in rows[0]} if rows else {}
 
 
 def main(folder):
@@ -35,8 +30,7 @@ def main(folder):
         b.set_ylabel("platen rise (dilatancy) [mm]")
         a.legend()
         a.set_title(s["name"])
-        fig.tight_layout()
-        fig.savefig(os.path.join(folder, "shear_curves.png"), dpi=120)
+        save(fig, folder, "shear_curves.png")
         fig, ax = plt.subplots(figsize=(5, 4))
         sig = [t["normal_stress_mean_Pa"] / 1e3 for t in s["tests"]]
         tau = [t["peak_shear_stress_Pa"] / 1e3 for t in s["tests"]]
@@ -45,8 +39,7 @@ def main(folder):
         ax.set_ylabel("peak shear stress [kPa]")
         ax.set_xlim(left=0)
         ax.set_ylim(bottom=0)
-        fig.tight_layout()
-        fig.savefig(os.path.join(folder, "envelope.png"), dpi=120)
+        save(fig, folder, "envelope.png")
     else:
         c = read(os.path.join(folder, s["curve"]))
         fig, ax = plt.subplots(figsize=(5, 4))
@@ -54,8 +47,7 @@ def main(folder):
         ax.set_xlabel("axial strain [%]")
         ax.set_ylabel("axial stress [kPa]")
         ax.set_title(f'{s["name"]}: UCS {s["ucs_Pa"] / 1e3:.1f} kPa')
-        fig.tight_layout()
-        fig.savefig(os.path.join(folder, "stress_strain.png"), dpi=120)
+        save(fig, folder, "stress_strain.png")
 
 
 if __name__ == "__main__":

@@ -6,7 +6,6 @@ Writes forces.png (draft, vertical, side force against distance, with the
 analytical draft and the steady-state window), furrow.png, and speed.png
 (DEM and analytical draft against speed) when the run had a speed study.
 """
-import csv
 import json
 import os
 import sys
@@ -15,12 +14,8 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+from plot_common import read, save  # noqa: E402
 
-
-def read(path):
-    with open(path) as f:
-        rows = list(csv.DictReader(f))
-    return {k: [float(r[k]) for r in rows] for k in rows[0]} if rows else {}
 
 
 def main(folder):
@@ -41,9 +36,7 @@ def main(folder):
     ax.set_title(f"{s['till']}: {s['tool']['kind']} rake {s['tool']['rake_angle_deg']:g} deg, "
                  f"depth {s['tool']['working_depth_m'] * 1e3:g} mm, {s['tool']['speed_m_s']:g} m/s")
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(os.path.join(folder, "forces.png"), dpi=110)
-    plt.close(fig)
+    save(fig, folder, "forces.png")
     u = read(os.path.join(folder, "furrow.csv"))
     if u:
         fig, ax = plt.subplots(figsize=(6, 3.5))
@@ -53,9 +46,7 @@ def main(folder):
         ax.set_xlabel("across the bin y [mm]")
         ax.set_ylabel("soil surface [mm]")
         ax.legend(fontsize=8)
-        fig.tight_layout()
-        fig.savefig(os.path.join(folder, "furrow.png"), dpi=110)
-        plt.close(fig)
+        save(fig, folder, "furrow.png")
     study = s.get("speed_study")
     if study:
         fig, ax = plt.subplots(figsize=(6, 4))
@@ -68,9 +59,7 @@ def main(folder):
         ax.set_xlabel("travel speed [m/s]")
         ax.set_ylabel("draft [N]")
         ax.legend(fontsize=8)
-        fig.tight_layout()
-        fig.savefig(os.path.join(folder, "speed.png"), dpi=110)
-        plt.close(fig)
+        save(fig, folder, "speed.png")
 
 
 if __name__ == "__main__":

@@ -1,6 +1,8 @@
 #include "lab/specimen.hpp"
 
+#include <chrono>
 #include <cmath>
+#include <cstdio>
 
 #include "core/error.hpp"
 #include "io/scenario.hpp"
@@ -9,11 +11,28 @@
 
 namespace terron {
 
-double settle(World& w, double ratio, double max_time, double min_time) {
+double settle(World& w, double ratio, double max_time, double min_time,
+              const char* progress_label) {
   const double t0 = w.time;
+  const auto wall0 = std::chrono::steady_clock::now();
+  auto last = wall0;
+  const std::int64_t steps0 = w.step_count;
   while (w.time - t0 < max_time) {
     w.run_steps(100);
-    if (w.time - t0 >= min_time && kinetic_ratio(w) < ratio) break;
+    const double ke = kinetic_ratio(w);
+    if (w.time - t0 >= min_time && ke < ratio) break;
+    const auto now = std::chrono::steady_clock::now();
+    if (progress_label && now - last > std::chrono::seconds(10)) {
+      last = now;
+      const double el = std::chrono::duration<double>(now - wall0).count();
+      const double frac = (w.time - t0) / max_time;
+      std::fprintf(stderr,
+                   "terron: %s: settling, %.3f s of at most %.2f s simulated (%.0f %%), kinetic "
+                   "ratio %.1e (at rest below %.0e), %.0f steps/s, at most %s left\n",
+                   progress_label, w.time - t0, max_time, 100 * frac, ke, ratio,
+                   double(w.step_count - steps0) / el,
+                   duration_text(el / std::max(frac, 1e-9) * (1 - frac)).c_str());
+    }
   }
   return w.time - t0;
 }

@@ -44,6 +44,9 @@ World make_specimen(const SpecimenSpec& spec, SpecimenReport& report);
 void measure_specimen(const World& w, double diameter, SpecimenReport& report);
 // Runs at least min_time, then until KE/sum(m g r) < ratio (checked every 100
 // steps) or max_time; returns the time used.
-double settle(World& w, double kinetic_ratio_limit, double max_time, double min_time = 0.0);
+// With a label, shows progress on stderr every 10 s of wall time (a long
+// deposition is otherwise silent for minutes).
+double settle(World& w, double kinetic_ratio_limit, double max_time, double min_time = 0.0,
+              const char* progress_label = nullptr);
 
 }  // namespace terron

@@ -114,12 +114,13 @@ World make_soil_bin(const TillageSpec& t, SoilBinReport& rep) {
   w.dt = t.safety_factor * w.critical_time_step();
   w.local_damping = t.local_damping;
   const double fall = std::sqrt(2.0 * fill / 9.81);
-  rep.settle_time = settle(w, t.settle_kinetic_ratio, 2.0, fall);
+  const char* label = t.progress ? "soil bin" : nullptr;
+  rep.settle_time = settle(w, t.settle_kinetic_ratio, 2.0, fall, label);
   std::vector<char> remove(w.p.size(), 0);
   for (std::size_t i = 0; i < w.p.size(); ++i) remove[i] = w.p.x[i].z() > D;
   w.remove_particles(remove);
   w.rebuild_neighbours();
-  rep.settle_time += settle(w, t.settle_kinetic_ratio, 0.3);
+  rep.settle_time += settle(w, t.settle_kinetic_ratio, 0.3, 0.0, label);
   // Porosity of the bin to the mean surface: the top layer's grain tops.
   double solid = 0, top_sum = 0;
   std::size_t top_n = 0;
@@ -140,7 +141,7 @@ World make_soil_bin(const TillageSpec& t, SoilBinReport& rep) {
     }
     w.prepare();
     w.dt = std::min(w.dt, t.safety_factor * w.critical_time_step());
-    rep.settle_time += settle(w, t.settle_kinetic_ratio, 0.3);
+    rep.settle_time += settle(w, t.settle_kinetic_ratio, 0.3, 0.0, label);
   }
   rep.particle_density = w.materials[kBinSoil].density;
   rep.bulk_density = rep.particle_density * (1.0 - rep.porosity);

@@ -35,6 +35,7 @@ struct TillageSpec {
   // it. Without it a bonded bed is one light block that the tool lifts and
   // throws whole (measured: draft falls to ~0 N after 15 mm of travel).
   bool anchored_base = true;
+  bool progress = false;  // show the bin's deposition on stderr (not part of the bin's hash)
   // Tool
   std::string mesh_path;            // resolved against the file's folder
   double mesh_scale = 0.001;        // file units to m

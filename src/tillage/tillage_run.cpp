@@ -50,7 +50,9 @@ int run_tillage_file(const std::string& path, const RunOptions& o) {
     std::fprintf(stderr, "terron: till %s: preparing the soil bin\n", spec.name.c_str());
   SoilBinReport bin;
   const fs::path beds = out.parent_path() / "beds";
-  const World w = load_or_make_soil_bin(spec, beds.string(), bin);
+  TillageSpec bin_spec = spec;
+  bin_spec.progress = !o.quiet;
+  const World w = load_or_make_soil_bin(bin_spec, beds.string(), bin);
   if (!o.quiet)
     std::fprintf(stderr,
                  "terron: bin %s: %zu grains, porosity %.3f, bulk density %.0f kg/m^3, surface "
