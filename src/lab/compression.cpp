@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "core/error.hpp"
+#include "world/progress_meter.hpp"
 
 namespace terron {
 
@@ -39,11 +40,15 @@ CompressionResult run_unconfined_compression(World w, double D, const Compressio
   // see the rattle of individual contacts, not the load the specimen carries.
   double force_sum = 0;
   int force_n = 0;
+  ProgressMeter meter;
+  if (spec.progress) meter = ProgressMeter("unconfined compression");
+  std::int64_t steps = 0;
   for (;;) {
     w.step();
     force_sum += w.walls[ip].force.z();
     ++force_n;
     const double strain = (z0 - w.walls[ip].origin.z()) / top;
+    meter.update(strain / spec.final_strain, ++steps);
     if (strain >= next || strain >= spec.final_strain) {
       const double stress = force_sum / force_n / area;
       force_sum = 0;
@@ -76,6 +81,7 @@ CompressionResult run_unconfined_compression(World w, double D, const Compressio
   // almost no stress, and p -> 0 would send I to infinity).
   res.inertial_number =
       spec.platen_velocity / top * dmean * std::sqrt(rho / std::max(res.ucs, 1.0));
+  res.steps = steps;
   res.wall_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   return res;

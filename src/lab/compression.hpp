@@ -14,6 +14,7 @@ struct CompressionSpec {
   double final_strain = 0.20;
   double stop_below_fraction_of_peak = 0.0;  // >0: stop once past the peak and below this
   double record_every_strain = 1e-4;  // the peak comes at ~0.2-0.5 % strain: resolve the rise
+  bool progress = false;              // a progress line on stderr every 10 s
 };
 
 struct CompressionPoint {
@@ -28,6 +29,7 @@ struct CompressionResult {
       0;  // Pa, least-squares slope between 10 % and 50 % of the peak, before it
   double inertial_number = 0, kinetic_to_elastic_max = 0;
   double wall_seconds = 0;
+  std::int64_t steps = 0;
   double height0 = 0;
   std::size_t particles = 0;
 };

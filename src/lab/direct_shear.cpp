@@ -5,6 +5,7 @@
 
 #include "core/error.hpp"
 #include "lab/specimen.hpp"
+#include "world/progress_meter.hpp"
 #include "world/runner.hpp"
 
 namespace terron {
@@ -76,6 +77,7 @@ DirectShearResult run_direct_shear(World w, double D, double H, const DirectShea
   // up), then PI until three such averages in a row are within 1 % and the
   // grains are at rest.
   const double t0 = w.time;
+  const std::int64_t steps_at_start = w.step_count;
   int settled_windows = 0;
   while (w.time - t0 < spec.consolidation_max_time && settled_windows < 3) {
     double sum = 0;
@@ -91,6 +93,8 @@ DirectShearResult run_direct_shear(World w, double D, double H, const DirectShea
   DirectShearResult res;
   res.particles = w.p.size();
   res.consolidation_seconds = w.time - t0;
+  res.consolidation_steps = w.step_count - steps_at_start;
+  const auto t_shear = std::chrono::steady_clock::now();
   const Vec3 v(spec.shear_velocity, 0, 0);
   w.walls[2].velocity = v;
   w.walls[4].velocity = v;
@@ -108,9 +112,15 @@ DirectShearResult run_direct_shear(World w, double D, double H, const DirectShea
   // rattle of individual contacts, not the load the specimen carries.
   double f_shear_sum = 0, n_sum = 0;
   int n_steps = 0;
+  ProgressMeter meter;
+  if (spec.progress)
+    meter = ProgressMeter("direct shear at " +
+                          std::to_string(int(std::lround(spec.normal_pressure / 1e3))) + " kPa");
+  std::int64_t shear_steps = 0;
   for (;;) {
     w.step();
     const double disp = w.walls[2].origin.x() - x0;
+    meter.update(disp / spec.shear_distance, ++shear_steps);
     f_shear_sum += w.walls[0].force.x() + w.walls[1].force.x() + w.walls[3].force.x();
     n_sum += w.walls[5].force.z();
     ++n_steps;
@@ -154,8 +164,10 @@ DirectShearResult run_direct_shear(World w, double D, double H, const DirectShea
   res.residual_shear_stress = rn ? rsum / rn : 0.0;
   res.normal_stress_mean = res.curve.size() > 1 ? sum_n / double(res.curve.size() - 1) : 0.0;
   res.inertial_number = inertial_n ? inertial_sum / double(inertial_n) : 0.0;
-  res.wall_seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  const auto t_end = std::chrono::steady_clock::now();
+  res.wall_seconds = std::chrono::duration<double>(t_end - t_start).count();
+  res.shear_wall_seconds = std::chrono::duration<double>(t_end - t_shear).count();
+  res.shear_steps = shear_steps;
   return res;
 }
 

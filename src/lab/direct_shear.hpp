@@ -19,6 +19,7 @@ struct DirectShearSpec {
   // approach after drops, which biased the mean force high (+5 % with 0.1 m/s).
   double servo_max_speed = 0.5;  // m/s
   double record_every = 2e-4;    // m of shear displacement between curve points
+  bool progress = false;         // a progress line on stderr every 10 s
 };
 
 struct ShearPoint {
@@ -39,6 +40,8 @@ struct DirectShearResult {
   double inertial_number = 0;                // shear rate d sqrt(rho/p) (mean)
   double kinetic_to_elastic_max = 0;         // max KE / elastic energy during shear
   double wall_seconds = 0;
+  double shear_wall_seconds = 0;  // of which the shear itself (after consolidation)
+  std::int64_t consolidation_steps = 0, shear_steps = 0;
   double consolidation_seconds = 0;  // simulated time the servo took to reach the pressure
   std::size_t particles = 0;
 };

@@ -133,7 +133,9 @@ int run_lab_file(const std::string& path, const RunOptions& o) {
   // settings loads it instead of depositing it again.
   const fs::path cache = out.parent_path() / "specimens";
   bool reused = false;
-  const World specimen = load_or_make_specimen(f.specimen, cache.string(), rep, &reused);
+  SpecimenSpec specimen_spec = f.specimen;
+  specimen_spec.progress = !o.quiet;
+  const World specimen = load_or_make_specimen(specimen_spec, cache.string(), rep, &reused);
   if (!o.quiet && reused)
     std::fprintf(stderr, "terron: reused the specimen saved in %s\n", cache.string().c_str());
   nlohmann::json j;
@@ -156,6 +158,7 @@ int run_lab_file(const std::string& path, const RunOptions& o) {
     for (double p : f.pressures) {
       DirectShearSpec ds = f.shear;
       ds.normal_pressure = p;
+      ds.progress = !o.quiet;
       if (!o.quiet) std::fprintf(stderr, "terron: direct shear at %.0f Pa\n", p);
       const DirectShearResult r =
           run_direct_shear(specimen, f.specimen.diameter, f.specimen.height, ds);
@@ -174,7 +177,10 @@ int run_lab_file(const std::string& path, const RunOptions& o) {
                        {"normal_pressure_max_deviation", r.normal_pressure_max_deviation},
                        {"inertial_number", r.inertial_number},
                        {"kinetic_to_elastic_max", r.kinetic_to_elastic_max},
-                       {"wall_seconds", r.wall_seconds}});
+                       {"wall_seconds", r.wall_seconds},
+                       {"shear_wall_seconds", r.shear_wall_seconds},
+                       {"consolidation_steps", r.consolidation_steps},
+                       {"shear_steps", r.shear_steps}});
     }
     j["shear_velocity_m_s"] = f.shear.shear_velocity;
     j["servo"] = {{"gain", f.shear.servo_gain},
@@ -187,8 +193,9 @@ int run_lab_file(const std::string& path, const RunOptions& o) {
     j["tests"] = tests;
   } else {
     if (!o.quiet) std::fprintf(stderr, "terron: unconfined compression\n");
-    const CompressionResult r =
-        run_unconfined_compression(specimen, f.specimen.diameter, f.compression);
+    CompressionSpec cs = f.compression;
+    cs.progress = !o.quiet;
+    const CompressionResult r = run_unconfined_compression(specimen, f.specimen.diameter, cs);
     std::ofstream c(tmp / "compression.csv");
     c << "strain,axial_stress_Pa\n";
     for (const auto& q : r.curve) c << q.strain << "," << q.stress << "\n";
@@ -200,6 +207,7 @@ int run_lab_file(const std::string& path, const RunOptions& o) {
     j["inertial_number"] = r.inertial_number;
     j["kinetic_to_elastic_max"] = r.kinetic_to_elastic_max;
     j["wall_seconds"] = r.wall_seconds;
+    j["steps"] = r.steps;
     j["curve"] = "compression.csv";
   }
   std::ofstream(tmp / "summary.json") << j.dump(2) << "\n";

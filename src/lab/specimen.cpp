@@ -102,7 +102,8 @@ World make_specimen(const SpecimenSpec& s, SpecimenReport& rep) {
   w.local_damping = s.local_damping;
   // Seeds start at rest: the bed is not "at rest" before it has fallen.
   const double fall_time = std::sqrt(2.0 * fill / std::max(w.gravity.norm(), 1e-9));
-  rep.settle_time = settle(w, s.settle_kinetic_ratio, s.settle_max_time, fall_time);
+  const char* label = s.progress ? "specimen" : nullptr;
+  rep.settle_time = settle(w, s.settle_kinetic_ratio, s.settle_max_time, fall_time, label);
   if (s.precompression > 0) {
     // A platen pressed on with the servo, then lifted off.
     double top = 0;
@@ -119,13 +120,13 @@ World make_specimen(const SpecimenSpec& s, SpecimenReport& rep) {
     sv.target_force = s.precompression * M_PI * R * R;
     sv.max_speed = 0.05;
     w.servos = {sv};
-    settle(w, s.settle_kinetic_ratio, s.settle_max_time);
+    settle(w, s.settle_kinetic_ratio, s.settle_max_time, 0.0, label);
     w.servos.clear();
     w.walls.back().velocity = Vec3(0, 0, 0.05);
     w.run_steps(std::int64_t(std::ceil(2 * s.radius_max / 0.05 / w.dt)));
     w.walls.pop_back();
     w.rebuild_neighbours();
-    settle(w, s.settle_kinetic_ratio, s.settle_max_time);
+    settle(w, s.settle_kinetic_ratio, s.settle_max_time, 0.0, label);
   }
   std::vector<char> remove(w.p.size(), 0);
   std::size_t kept = 0;

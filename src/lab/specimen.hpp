@@ -23,6 +23,7 @@ struct SpecimenSpec {
   ContactModel model;
   double settle_kinetic_ratio = 1e-4;  // "at rest": KE / sum(m g r) below this
   double settle_max_time = 1.0;        // s
+  bool progress = false;               // deposition progress on stderr (not hashed)
   double local_damping = 0.2;          // during deposition
   double precompression = 0.0;         // Pa by a platen, then released; 0: none
   bool form_bonds = true;              // only with cohesion = "bond"
