@@ -64,8 +64,9 @@ int main(int argc, char** argv) {
   SpecimenSpec s;
   s.diameter = D;
   s.height = H;
-  s.radius_min = shear ? 1.0e-3 : 1.5e-3;
-  s.radius_max = shear ? 1.5e-3 : 2.0e-3;
+  // Both as the calibration's specimens (scenarios/calibration_table1.toml).
+  s.radius_min = 1.0e-3;
+  s.radius_max = 1.5e-3;
   s.soil.name = "soil";
   s.soil.density = 2650;
   s.soil.youngs_modulus = 53.9e6;
@@ -123,7 +124,9 @@ int main(int argc, char** argv) {
       CompressionSpec cs;
       cs.platen_velocity = v;
       cs.final_strain = strain;
-      cs.stop_below_fraction_of_peak = 0.5;
+      // To the end: at slow rates the platen's seating gives an early small
+      // peak that a stop rule would take for the failure.
+      cs.stop_below_fraction_of_peak = 0.0;
       const CompressionResult r = run_unconfined_compression(specimen, D, cs);
       std::printf("%10.4f %12.1f %12.4f %12.3e %10.2e %10.2e %9.1f\n", v, r.ucs, r.strain_at_peak,
                   r.youngs_modulus, r.inertial_number, r.kinetic_to_elastic_max, r.wall_seconds);

@@ -11,8 +11,6 @@ echo "# $(date -u +%Y-%m-%d) $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2
 for th in 2 1; do
   /usr/bin/time -f "compression, $th threads (specimen made or reused included): %e s" \
     $T run scenarios/unconfined_compression.toml -o $O/compression_$th --force --threads $th
-done
-for th in 2 1; do
   /usr/bin/time -f "shear 1 mm, $th threads (specimen made or reused included): %e s" \
     $T run tools/bench/lab_paper/direct_shear_1mm.toml -o $O/shear_$th --force --threads $th
 done
