@@ -177,3 +177,20 @@ TEST(Specimen, SavedOnceAndReusedBitForBit) {
   EXPECT_NE(specimen_hash(other), specimen_hash(s));
   std::filesystem::remove_all(dir);
 }
+
+// The initial modulus is the slope of the first rise: a linear rise of 8 MPa
+// to a first peak, then a plateau with a higher spike late (the shape of the
+// paper-sized specimen at c_mu 80 kPa) must give 8 MPa exactly, where a fit
+// over all points between 10 % and 50 % of the late peak went negative.
+TEST(UnconfinedCompression, InitialModulusIsTheSlopeOfTheFirstRise) {
+  const double E = 8e6;
+  std::vector<CompressionPoint> curve;
+  for (int k = 0; k <= 12; ++k) curve.push_back({k * 1e-4, E * k * 1e-4});  // up to 9.6 kPa
+  for (int k = 0; k < 200; ++k)                                             // a plateau of 3-10 kPa
+    curve.push_back({2e-3 + k * 5e-4, 6.5e3 + 3.5e3 * std::sin(0.7 * k)});
+  curve.push_back({0.116, 16.7e3});  // the late maximum
+  curve.push_back({0.12, 5e3});
+  EXPECT_NEAR(initial_modulus(curve, 16.7e3, 0.116), E, 1e-9 * E);
+  // A curve whose first point above 10 % is already above 50 %: no slope.
+  EXPECT_EQ(initial_modulus({{0.0, 0.0}, {1e-3, 1e4}}, 1e4, 1e-3), 0.0);
+}

@@ -8,6 +8,24 @@
 
 namespace terron {
 
+// Least squares over the first rise, from 10 % of the peak up to and
+// including the first point above 50 %. Points after that are left out: a
+// specimen that yields into a noisy plateau has its maximum late, and the
+// plateau before it gave a negative slope (measured on the paper's 100 mm
+// specimen at c_mu 80 kPa: -8.3 kPa).
+double initial_modulus(const std::vector<CompressionPoint>& curve, double ucs,
+                       double strain_at_peak) {
+  double sx = 0, sy = 0, sxx = 0, sxy = 0;
+  int n = 0;
+  for (const auto& p : curve) {
+    if (p.strain > strain_at_peak) break;
+    if (p.stress < 0.1 * ucs) continue;
+    sx += p.strain, sy += p.stress, sxx += p.strain * p.strain, sxy += p.strain * p.stress, ++n;
+    if (p.stress > 0.5 * ucs) break;
+  }
+  return n >= 2 && n * sxx - sx * sx > 0 ? (n * sxy - sx * sy) / (n * sxx - sx * sx) : 0.0;
+}
+
 CompressionResult run_unconfined_compression(World w, double D, const CompressionSpec& spec) {
   const auto t_start = std::chrono::steady_clock::now();
   const double R = 0.5 * D, area = M_PI * R * R;
@@ -67,16 +85,7 @@ CompressionResult run_unconfined_compression(World w, double D, const Compressio
     }
     if (strain >= spec.final_strain) break;
   }
-  // Initial modulus: least squares over the rising branch between 10 % and 50 % of the peak.
-  double sx = 0, sy = 0, sxx = 0, sxy = 0;
-  int n = 0;
-  for (const auto& p : res.curve) {
-    if (p.strain > res.strain_at_peak) break;
-    if (p.stress < 0.1 * res.ucs || p.stress > 0.5 * res.ucs) continue;
-    sx += p.strain, sy += p.stress, sxx += p.strain * p.strain, sxy += p.strain * p.stress, ++n;
-  }
-  if (n >= 2 && n * sxx - sx * sx > 0)
-    res.youngs_modulus = (n * sxy - sx * sy) / (n * sxx - sx * sx);
+  res.youngs_modulus = initial_modulus(res.curve, res.ucs, res.strain_at_peak);
   // Unconfined: the stress scale is the strength itself (early points carry
   // almost no stress, and p -> 0 would send I to infinity).
   res.inertial_number =

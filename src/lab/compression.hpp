@@ -34,6 +34,11 @@ struct CompressionResult {
   std::size_t particles = 0;
 };
 
+// The initial Young's modulus of a stress-strain curve (Pa): the slope of its
+// first rise between 10 % and 50 % of the peak.
+double initial_modulus(const std::vector<CompressionPoint>& curve, double ucs,
+                       double strain_at_peak);
+
 CompressionResult run_unconfined_compression(World specimen, double diameter,
                                              const CompressionSpec& spec);
 
