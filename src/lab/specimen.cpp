@@ -1,11 +1,11 @@
 #include "lab/specimen.hpp"
 
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 
 #include "core/error.hpp"
 #include "io/scenario.hpp"
+#include "world/progress_meter.hpp"
 #include "world/runner.hpp"
 #include "world/setup.hpp"
 
@@ -14,25 +14,21 @@ namespace terron {
 double settle(World& w, double ratio, double max_time, double min_time,
               const char* progress_label) {
   const double t0 = w.time;
-  const auto wall0 = std::chrono::steady_clock::now();
-  auto last = wall0;
   const std::int64_t steps0 = w.step_count;
+  ProgressMeter meter;
+  if (progress_label) meter = ProgressMeter(std::string(progress_label) + ": settling");
   while (w.time - t0 < max_time) {
     w.run_steps(100);
-    const double ke = kinetic_ratio(w);
-    if (w.time - t0 >= min_time && ke < ratio) break;
-    const auto now = std::chrono::steady_clock::now();
-    if (progress_label && now - last > std::chrono::seconds(10)) {
-      last = now;
-      const double el = std::chrono::duration<double>(now - wall0).count();
-      const double frac = (w.time - t0) / max_time;
-      std::fprintf(stderr,
-                   "terron: %s: settling, %.3f s of at most %.2f s simulated (%.0f %%), kinetic "
-                   "ratio %.1e (at rest below %.0e), %.0f steps/s, at most %s left\n",
-                   progress_label, w.time - t0, max_time, 100 * frac, ke, ratio,
-                   double(w.step_count - steps0) / el,
-                   duration_text(el / std::max(frac, 1e-9) * (1 - frac)).c_str());
-    }
+    if (w.time - t0 >= min_time && kinetic_ratio(w) < ratio) break;
+    // The fraction is of the longest the deposition may take: it stops
+    // earlier once the grains are at rest.
+    meter.update((w.time - t0) / max_time, w.step_count - steps0, [&] {
+      char text[128];
+      std::snprintf(text, sizeof text,
+                    " of at most %.2f s simulated, kinetic ratio %.1e (at rest below %.0e)",
+                    max_time, kinetic_ratio(w), ratio);
+      return std::string(text);
+    });
   }
   return w.time - t0;
 }

@@ -12,6 +12,7 @@
 #include "geometry/mesh_contact.hpp"
 #include "geometry/mesh_load.hpp"
 #include "io/vtk_writer.hpp"
+#include "world/progress_meter.hpp"
 
 namespace fs = std::filesystem;
 
@@ -159,7 +160,8 @@ TillageResult run_tillage_pass(const TillageSpec& spec, World w, const SoilBinRe
   std::size_t frozen_n = 0;
   Vec3 f_sum = Vec3::Zero(), m_sum = Vec3::Zero();
   std::size_t n_sum = 0, c_sum = 0;
-  auto last_progress = std::chrono::steady_clock::now();
+  ProgressMeter meter;
+  if (!quiet) meter = ProgressMeter("pass", 5.0);
   if (vtk && t.vtk_every > 0) write_vtk_frame(*vtk, w), next_vtk = t.vtk_every;
   for (;;) {
     const double travelled = w.tools[0].reference.x() - x0;
@@ -198,15 +200,11 @@ TillageResult run_tillage_pass(const TillageSpec& spec, World w, const SoilBinRe
       next_record += record_every;
     }
     if (vtk && t.vtk_every > 0 && d >= next_vtk) write_vtk_frame(*vtk, w), next_vtk += t.vtk_every;
-    const auto now = std::chrono::steady_clock::now();
-    if (!quiet && std::chrono::duration<double>(now - last_progress).count() > 5) {
-      last_progress = now;
-      const double el = std::chrono::duration<double>(now - t_start).count();
-      const double frac = std::max(d / t.distance, 1e-9);
-      std::fprintf(stderr, "terron: pass %5.1f %% (%.3f of %.3f m), %.0f steps/s, %s left\n",
-                   100 * frac, d, t.distance, res.steps / el,
-                   duration_text(el / frac * (1 - frac)).c_str());
-    }
+    meter.update(d / t.distance, res.steps, [&] {
+      char text[64];
+      std::snprintf(text, sizeof text, " (%.3f of %.3f m)", d, t.distance);
+      return std::string(text);
+    });
   }
   if (vtk && t.vtk_every > 0) write_vtk_frame(*vtk, w);
   res.window_from = t.steady_from * t.distance;
