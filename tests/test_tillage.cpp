@@ -225,4 +225,10 @@ TEST(TillageFile, BadValuesAreRefusedNamingKeyAndRange) {
       refusal(std::string(tillage_text("working_depth = 0.015\n"))
                   .replace(tillage_text("").find("flat_blade.stl"), 14, "no_such.stl"));
   EXPECT_NE(missing.find("no such file"), std::string::npos) << missing;
+  const std::string twice =
+      refusal(tillage_text("working_depth = 0.015\n[output]\nspeed_study = [1.0, 2.0, 2.0]\n"));
+  EXPECT_NE(twice.find("speed_study"), std::string::npos) << twice;
+  EXPECT_NE(twice.find("twice"), std::string::npos) << twice;
+  EXPECT_EQ(refusal(tillage_text("working_depth = 0.015\n[output]\nspeed_study = [1.0, 2.0]\n")),
+            "");
 }

@@ -161,8 +161,12 @@ TillageSpec read_tillage_file(const std::string& path) {
       t.reference_speeds = positive_numbers(o, root["output"], "reference_speeds", "m/s");
     if (o.has("speed_study")) {
       t.speed_study = positive_numbers(o, root["output"], "speed_study", "m/s");
-      for (double v : t.speed_study)
-        if (v > 10) o.fail("speed_study", "allowed: speeds up to 10 m/s");
+      for (std::size_t k = 0; k < t.speed_study.size(); ++k) {
+        if (t.speed_study[k] > 10) o.fail("speed_study", "allowed: speeds up to 10 m/s");
+        for (std::size_t m = 0; m < k; ++m)
+          if (t.speed_study[m] == t.speed_study[k])
+            o.fail("speed_study", "a speed is given twice; each speed is one pass");
+      }
     }
     o.finish();
   }
