@@ -173,6 +173,10 @@ TEST_F(CalibrationFile, PhysicallyInvalidValuesAreRefused) {
             std::string::npos);
   EXPECT_NE(refusal(tiny_calibration() + "mystery_key = 1\n").find("mystery_key"),
             std::string::npos);
+  const std::string r = refusal(
+      replace(tiny_calibration(), "max_iterations = 3", "max_iterations = 3\nreplicates = 0"));
+  EXPECT_NE(r.find("replicates"), std::string::npos) << r;
+  EXPECT_NE(r.find("1 to 10"), std::string::npos) << r;
 }
 
 // The whole method on tiny specimens: sweep, fits, inversion, verification

@@ -148,6 +148,55 @@ TEST(Ucs, CohesionMatchesHandValuesAndRoundTrips) {
   EXPECT_THROW(ucs_from_cohesion(10e3, 90.0), std::invalid_argument);
 }
 
+// Replicate verification tests: the pooled envelope is the fit through every
+// replicate's points (checked against Eigen's OLS on the concatenated data),
+// the UCS error is the replicates' standard error of the mean (hand value),
+// and c's error combines both with dc/dphi taken by central differences here.
+TEST(Achieved, PoolsReplicatesAndPropagatesTheirErrors) {
+  const std::vector<double> sigma = {30e3, 50e3, 70e3, 90e3};
+  const double t = std::tan(22.2 * kDeg);
+  std::vector<std::vector<double>> peaks(3);
+  std::vector<double> xs, ys;
+  for (int r = 0; r < 3; ++r)
+    for (int k = 0; k < 4; ++k) {
+      peaks[r].push_back(2e3 + sigma[k] * t + 1.5e3 * noise(4 * r + k));
+      xs.push_back(sigma[k]);
+      ys.push_back(peaks[r].back());
+    }
+  const std::vector<double> ucs = {200e3, 215e3, 190e3};
+  const AchievedProperties a = achieved_properties(sigma, peaks, ucs);
+  const OlsReference ref = eigen_ols(xs, ys);
+  EXPECT_NEAR(a.phi_deg, std::atan(ref.slope) / kDeg, 1e-9);
+  EXPECT_NEAR(a.se_phi_deg, ref.se_slope / (1 + ref.slope * ref.slope) / kDeg, 1e-9);
+  EXPECT_EQ(a.envelope.n, 12u);
+  EXPECT_EQ(a.replicates, 3u);
+  // mean 201,666.67; deviations -1,666.67, 13,333.33, -11,666.67: s^2 = 158.33e6, se = s/sqrt(3).
+  EXPECT_NEAR(a.ucs_pa, 605e3 / 3.0, 1e-6);
+  EXPECT_NEAR(a.se_ucs_pa, std::sqrt(316.6666666667e6 / 2.0 / 3.0), 1e-3);
+  const double h = 1e-4;
+  const double dc = (cohesion_from_ucs(a.ucs_pa, a.phi_deg + h) -
+                     cohesion_from_ucs(a.ucs_pa, a.phi_deg - h)) / (2 * h);
+  const double f = cohesion_from_ucs(1.0, a.phi_deg);
+  EXPECT_NEAR(a.c_pa, f * a.ucs_pa, 1e-9 * a.c_pa);
+  EXPECT_NEAR(a.se_c_pa, std::hypot(f * a.se_ucs_pa, dc * a.se_phi_deg), 1e-6 * a.se_c_pa);
+}
+
+TEST(Achieved, IdenticalReplicatesHaveNoErrorAndOneHasNoUcsError) {
+  const std::vector<double> sigma = {30e3, 60e3, 90e3};
+  std::vector<double> one;
+  for (double s : sigma) one.push_back(5e3 + s * std::tan(25.0 * kDeg));
+  const AchievedProperties a = achieved_properties(sigma, {one, one}, {150e3, 150e3});
+  EXPECT_NEAR(a.phi_deg, 25.0, 1e-9);
+  EXPECT_NEAR(a.se_phi_deg, 0.0, 1e-9);
+  EXPECT_NEAR(a.c_pa, cohesion_from_ucs(150e3, 25.0), 1e-6);
+  EXPECT_NEAR(a.se_c_pa, 0.0, 1e-6);
+  const AchievedProperties b = achieved_properties(sigma, {one}, {150e3});
+  EXPECT_TRUE(std::isnan(b.se_ucs_pa));
+  EXPECT_TRUE(std::isnan(b.se_c_pa));
+  EXPECT_THROW(achieved_properties(sigma, {one, one}, {150e3}), std::invalid_argument);
+  EXPECT_THROW(achieved_properties(sigma, {{1.0, 2.0}}, {150e3}), std::invalid_argument);
+}
+
 TEST(Eq8, RecoversPaperCoefficientsFromFourMicroFrictions) {
   const std::vector<double> pm = {2.0, 4.2, 6.4, 8.6};
   std::vector<double> k;

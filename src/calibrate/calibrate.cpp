@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -105,20 +106,36 @@ int run_calibration_file(const std::string& path, const CalibrateOptions& opt) {
   fs::create_directories(tmp / "curves");
   const bool quiet = opt.run.quiet;
 
-  // One specimen per test for the whole calibration, as the paper does.
+  // One specimen per test for the whole sweep, as the paper does; the
+  // verification repeats each test on `replicates` specimens (seeds seed + k).
   if (!quiet)
     std::fprintf(stderr, "terron: calibrate %s: making the specimens\n", spec.name.c_str());
+  const int reps = spec.verification_replicates;
   SpecimenReport shear_rep, comp_rep;
   bool shear_reused = false, comp_reused = false;
-  const World shear_specimen = load_or_make_specimen(
-      spec.shear_specimen, (cache / "specimens").string(), shear_rep, &shear_reused);
-  const World comp_specimen = load_or_make_specimen(
-      spec.compression_specimen, (cache / "specimens").string(), comp_rep, &comp_reused);
+  std::vector<World> shear_specimens, comp_specimens;
   LabCaseSetup setup;
-  setup.shear_specimen = &shear_specimen;
-  setup.compression_specimen = &comp_specimen;
-  setup.shear_spec = spec.shear_specimen;
-  setup.compression_spec = spec.compression_specimen;
+  for (int k = 0; k < reps; ++k) {
+    SpecimenSpec ss = spec.shear_specimen, cs = spec.compression_specimen;
+    ss.seed += std::uint64_t(k);
+    cs.seed += std::uint64_t(k);
+    SpecimenReport sr, cr;
+    bool s_reused = false, c_reused = false;
+    shear_specimens.push_back(
+        load_or_make_specimen(ss, (cache / "specimens").string(), sr, &s_reused));
+    comp_specimens.push_back(
+        load_or_make_specimen(cs, (cache / "specimens").string(), cr, &c_reused));
+    if (k == 0) {
+      shear_rep = sr, comp_rep = cr;
+      shear_reused = s_reused, comp_reused = c_reused;
+    }
+    setup.shear_specs.push_back(ss);
+    setup.compression_specs.push_back(cs);
+  }
+  for (int k = 0; k < reps; ++k) {
+    setup.shear_specimens.push_back(&shear_specimens[std::size_t(k)]);
+    setup.compression_specimens.push_back(&comp_specimens[std::size_t(k)]);
+  }
   setup.shear = spec.shear;
   setup.compression = spec.compression;
   setup.compression.stop_below_fraction_of_peak = 0.5;  // the peak is what the fit needs
@@ -271,7 +288,6 @@ int run_calibration_file(const std::string& path, const CalibrateOptions& opt) {
   if (spec.calibrate_youngs_modulus && E_mean_ratio > 0)
     E = spec.target.youngs_modulus / E_mean_ratio;  // macro E is proportional to contact E
   json j_ver = json::array();
-  std::optional<CalibrationIterate> previous;
   bool verified = false;
   Achieved got;
   for (int it = 1; it <= spec.max_iterations; ++it) {
@@ -281,20 +297,38 @@ int run_calibration_file(const std::string& path, const CalibrateOptions& opt) {
     // (bonds of ~1 MPa make a 24 mm box's envelope at 30-90 kPa bond-dominated).
     const double shear_c =
         spec.verify_shear_with_inverted_cohesion ? c_mu : spec.shear_micro_cohesion;
-    for (double p : spec.normal_pressures)
-      cases.push_back(shear_case(phi_mu, shear_c, p, E, ratio, stage));
-    cases.push_back(compression_case(phi_mu, c_mu, E, ratio, stage));
+    for (int k = 0; k < reps; ++k) {
+      for (double p : spec.normal_pressures) {
+        cases.push_back(shear_case(phi_mu, shear_c, p, E, ratio, stage));
+        cases.back().replicate = k;
+      }
+      cases.push_back(compression_case(phi_mu, c_mu, E, ratio, stage));
+      cases.back().replicate = k;
+    }
     if (!quiet)
-      std::fprintf(stderr, "terron: calibrate: verification %d at phi_mu %.3f deg, c_mu %.0f Pa\n",
-                   it, phi_mu, c_mu);
+      std::fprintf(stderr,
+                   "terron: calibrate: verification %d at phi_mu %.3f deg, c_mu %.0f Pa (%d "
+                   "specimen%s per test)\n",
+                   it, phi_mu, c_mu, reps, reps > 1 ? "s" : "");
     const std::vector<LabCaseResult> vr = run(cases, stage);
-    std::vector<double> peaks;
-    for (std::size_t k = 0; k < np; ++k) peaks.push_back(vr[k].peak);
-    got.envelope = fit_mohr_coulomb(spec.normal_pressures, peaks);
-    got.phi = got.envelope.phi_deg;
-    got.ucs = vr[np].peak;
-    got.c = cohesion_from_ucs(got.ucs, got.phi);
-    got.E = vr[np].youngs_modulus;
+    std::vector<std::vector<double>> peaks(static_cast<std::size_t>(reps));
+    std::vector<double> ucs, moduli;
+    for (int k = 0; k < reps; ++k) {
+      const std::size_t base = std::size_t(k) * (np + 1);
+      for (std::size_t q = 0; q < np; ++q) peaks[std::size_t(k)].push_back(vr[base + q].peak);
+      ucs.push_back(vr[base + np].peak);
+      moduli.push_back(vr[base + np].youngs_modulus);
+    }
+    const AchievedProperties ach = achieved_properties(spec.normal_pressures, peaks, ucs);
+    got.envelope = ach.envelope;
+    got.phi = ach.phi_deg;
+    got.ucs = ach.ucs_pa;
+    got.c = ach.c_pa;
+    got.E = 0;
+    std::size_t n_moduli = 0;
+    for (double m : moduli)
+      if (m > 0) got.E += m, ++n_moduli;
+    if (n_moduli) got.E /= double(n_moduli);
     const double dphi = got.phi - spec.target.friction_angle_deg;
     const double dc = got.c / spec.target.cohesion - 1.0;
     const double dE = spec.target.youngs_modulus > 0 && got.E > 0
@@ -308,11 +342,16 @@ int run_calibration_file(const std::string& path, const CalibrateOptions& opt) {
                      {"micro_cohesion_Pa", c_mu},
                      {"shear_micro_cohesion_Pa", shear_c},
                      {"contact_youngs_modulus_Pa", E},
-                     {"peak_shear_stress_Pa", peaks},
+                     {"replicates", reps},
+                     {"peak_shear_stress_Pa", reps == 1 ? json(peaks[0]) : json(peaks)},
                      {"envelope_cohesion_Pa", got.envelope.cohesion_pa},
                      {"friction_angle_deg", got.phi},
+                     {"se_friction_angle_deg", ach.se_phi_deg},
                      {"ucs_Pa", got.ucs},
+                     {"ucs_replicates_Pa", ucs},
+                     {"se_ucs_Pa", ach.se_ucs_pa},
                      {"cohesion_Pa", got.c},
+                     {"se_cohesion_Pa", ach.se_c_pa},
                      {"youngs_modulus_Pa", got.E},
                      {"friction_error_deg", dphi},
                      {"cohesion_error", dc},
@@ -320,8 +359,10 @@ int run_calibration_file(const std::string& path, const CalibrateOptions& opt) {
                      {"within_tolerance", ok}});
     if (!quiet)
       std::fprintf(stderr,
-                   "terron: calibrate: got phi %.2f deg (target %.2f), c %.0f Pa (target %.0f)%s\n",
-                   got.phi, spec.target.friction_angle_deg, got.c, spec.target.cohesion,
+                   "terron: calibrate: got phi %.2f +- %.2f deg (target %.2f), c %.0f +- %.0f Pa "
+                   "(target %.0f)%s\n",
+                   got.phi, ach.se_phi_deg, spec.target.friction_angle_deg, got.c,
+                   std::isfinite(ach.se_c_pa) ? ach.se_c_pa : 0.0, spec.target.cohesion,
                    ok ? ": within tolerance" : "");
     if (ok) {
       verified = true;
@@ -330,9 +371,12 @@ int run_calibration_file(const std::string& path, const CalibrateOptions& opt) {
     if (it == spec.max_iterations) break;
     const CalibrationIterate cur{phi_mu, c_mu, got.phi, got.c};
     try {
+      // The step uses the sweep's fitted slopes, not a secant through the
+      // last two runs: those differ by less than their own noise (measured:
+      // phi_mu 1.24 and 1.58 deg gave 25.5 and 22.7 deg), and a secant
+      // through them points anywhere.
       const SecantUpdate up =
-          secant_correct(rel, cur, spec.target.friction_angle_deg, spec.target.cohesion, previous);
-      previous = cur;
+          secant_correct(rel, cur, spec.target.friction_angle_deg, spec.target.cohesion);
       // A noisy envelope (its standard error is 1-4 deg on CI-sized boxes)
       // can send the step outside the sweep; stay inside it unless asked.
       phi_mu = spec.allow_extrapolation ? std::max(up.phi_mu_deg, 0.0)
@@ -358,6 +402,33 @@ int run_calibration_file(const std::string& path, const CalibrateOptions& opt) {
   for (std::size_t k = 1; k < j_ver.size(); ++k)
     if (miss(j_ver[k]) < miss(j_ver[best])) best = k;
   const json verification_result = j_ver[best];
+  // Why a calibration that did not verify could not: either the tests' own
+  // noise is as large as the tolerance (then no step can be trusted), or the
+  // iterations ran out.
+  std::string why_not;
+  if (!verified) {
+    const json& r = verification_result;
+    const double se_phi = r["se_friction_angle_deg"].is_number()
+                              ? r["se_friction_angle_deg"].get<double>()
+                              : std::numeric_limits<double>::quiet_NaN();
+    const double se_c = r["se_cohesion_Pa"].is_number()
+                            ? r["se_cohesion_Pa"].get<double>() / spec.target.cohesion
+                            : std::numeric_limits<double>::quiet_NaN();
+    std::ostringstream os;
+    os.precision(3);
+    if ((std::isfinite(se_phi) && se_phi > 0.5 * spec.friction_tolerance_deg) ||
+        (std::isfinite(se_c) && se_c > 0.5 * spec.cohesion_tolerance))
+      os << "the verification tests' own standard error (phi +- " << se_phi << " deg, c +- "
+         << 100 * se_c << " %) is more than half the tolerance (" << spec.friction_tolerance_deg
+         << " deg, " << 100 * spec.cohesion_tolerance
+         << " %): a run at the right parameters misses it often; more specimens per test "
+            "([verification] replicates) or larger specimens narrow it";
+    else
+      os << "no run within tolerance after " << j_ver.size()
+         << " iterations ([verification] max_iterations)";
+    why_not = os.str();
+    if (!quiet) std::fprintf(stderr, "terron: calibrate: not verified: %s\n", why_not.c_str());
+  }
 
   // ---- Results ----
   json j;
@@ -365,6 +436,7 @@ int run_calibration_file(const std::string& path, const CalibrateOptions& opt) {
   j["calibration"] = spec.name;
   j["file"] = path;
   j["status"] = verified ? "verified" : "not within tolerance";
+  if (!verified) j["why_not_verified"] = why_not;
   j["target"] = {{"friction_angle_deg", spec.target.friction_angle_deg},
                  {"cohesion_Pa", spec.target.cohesion},
                  {"youngs_modulus_Pa", spec.target.youngs_modulus}};

@@ -121,6 +121,9 @@ CalibrationSpec read_calibration_file(const std::string& path) {
     c.max_iterations = int(v.integer("max_iterations", 3));
     c.verify_shear_with_inverted_cohesion = v.boolean("shear_with_inverted_cohesion", false);
     if (c.max_iterations < 1 || c.max_iterations > 10) v.fail("max_iterations", "allowed: 1 to 10");
+    c.verification_replicates = int(v.integer("replicates", 1));
+    if (c.verification_replicates < 1 || c.verification_replicates > 10)
+      v.fail("replicates", "allowed: 1 to 10 specimens per verification test");
     v.finish();
   }
   top.finish();
@@ -146,8 +149,10 @@ std::string describe_calibration(const CalibrationSpec& c) {
      << c.shear_micro_cohesion * 1e-3 << " kPa; tensile = " << c.tensile_to_cohesion << " c_mu)\n"
      << "  cases                "
      << c.micro_friction_deg.size() * (c.normal_pressures.size() + c.micro_cohesion.size())
-     << " in the sweep, up to " << c.max_iterations * (c.normal_pressures.size() + 1)
-     << " in the verification\n"
+     << " in the sweep, up to "
+     << c.max_iterations * c.verification_replicates * (c.normal_pressures.size() + 1)
+     << " in the verification (" << c.verification_replicates << " specimen"
+     << (c.verification_replicates > 1 ? "s" : "") << " per test)\n"
      << "  shear specimen       " << c.shear_specimen.diameter << " x " << c.shear_specimen.height
      << " m, shear " << c.shear.shear_distance << " m at " << c.shear.shear_velocity << " m/s\n"
      << "  compression specimen " << c.compression_specimen.diameter << " x "

@@ -35,6 +35,9 @@ struct CalibrationSpec {
   double cohesion_tolerance = 0.05;     // verification: |c / target - 1|
   double youngs_modulus_tolerance = 0.10;
   int max_iterations = 3;  // verification runs (the first is the inversion's)
+  // Specimens (seeds seed, seed + 1, ...) each verification test runs on; their
+  // mean is what is checked, so its noise falls as 1 / sqrt(replicates).
+  int verification_replicates = 1;
   bool allow_extrapolation = false;
   bool calibrate_youngs_modulus = false;
   // Shear verification with the inverted c_mu instead of the sweep's

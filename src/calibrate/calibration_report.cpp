@@ -54,11 +54,13 @@ void write_calibration_report(const fs::path& dir, const json& j) {
     << "Status: **" << j["status"].get<std::string>() << "**. File `"
     << j["file"].get<std::string>() << "`; " << j["cases_run"] << " cases run, "
     << j["cases_reused"] << " reused, " << num(j["wall_seconds"], 3) << " s.\n\n";
+  if (j.contains("why_not_verified"))
+    o << "Not verified: " << j["why_not_verified"].get<std::string>() << ".\n\n";
   const json& v = j["result"];
   o << "## Result\n\n| | target | achieved | micro parameter |\n|---|---|---|---|\n"
     << "| friction angle [deg] | " << num(t["friction_angle_deg"]) << " | "
-    << num(v["friction_angle_deg"]) << " | phi_mu = " << num(v["micro_friction_deg"]) << " deg |\n"
-    << "| cohesion [Pa] | " << num(t["cohesion_Pa"], 5) << " | " << num(v["cohesion_Pa"], 5)
+    << pm(v["friction_angle_deg"], v["se_friction_angle_deg"]) << " | phi_mu = " << num(v["micro_friction_deg"]) << " deg |\n"
+    << "| cohesion [Pa] | " << num(t["cohesion_Pa"], 5) << " | " << pm(v["cohesion_Pa"], v["se_cohesion_Pa"], 5)
     << " | c_mu = " << num(v["micro_cohesion_Pa"], 5) << " Pa |\n"
     << "| Young's modulus [Pa] | " << num(t["youngs_modulus_Pa"]) << " | "
     << num(v["youngs_modulus_Pa"]) << " | E_contact = " << num(v["contact_youngs_modulus_Pa"])
@@ -66,12 +68,16 @@ void write_calibration_report(const fs::path& dir, const json& j) {
     << "Tolerance: " << num(j["tolerance"]["friction_deg"]) << " deg and "
     << num(j["tolerance"]["cohesion_fraction"]) << " of c. Macro c is from the UCS through "
     << "Mohr-Coulomb with the achieved phi: c = UCS (1 - sin phi) / (2 cos phi).\n\n"
-    << "## Verification runs\n\n| run | phi_mu [deg] | c_mu [Pa] | phi [deg] | c [Pa] | UCS [Pa] "
+    << "## Verification runs\n\nEach test on " << v["replicates"]
+    << " specimen(s); phi from one envelope through all their peaks, c from their mean UCS "
+       "(± standard errors).\n\n| run | phi_mu [deg] | c_mu [Pa] | phi [deg] | c [Pa] | UCS [Pa] "
        "| within |\n|---|---|---|---|---|---|---|\n";
   for (const auto& r : j["verification"])
     o << "| " << r["iteration"] << " | " << num(r["micro_friction_deg"]) << " | "
-      << num(r["micro_cohesion_Pa"], 5) << " | " << num(r["friction_angle_deg"]) << " | "
-      << num(r["cohesion_Pa"], 5) << " | " << num(r["ucs_Pa"], 5) << " | "
+      << num(r["micro_cohesion_Pa"], 5) << " | "
+      << pm(r["friction_angle_deg"], r["se_friction_angle_deg"]) << " | "
+      << pm(r["cohesion_Pa"], r["se_cohesion_Pa"], 5) << " | " << pm(r["ucs_Pa"], r["se_ucs_Pa"], 5)
+      << " | "
       << (r["within_tolerance"].get<bool>() ? "yes" : "no") << " |\n";
   const json& f = j["fits"];
   o << "\n## Fits (each coefficient ± its standard error)\n\n"

@@ -144,6 +144,43 @@ double ucs_from_cohesion(double cohesion_pa, double phi_deg) {
   return cohesion_pa / ucs_factor(cohesion_pa, phi_deg, "ucs_from_cohesion");
 }
 
+AchievedProperties achieved_properties(const std::vector<double>& sigma_n_pa,
+                                       const std::vector<std::vector<double>>& peaks_pa,
+                                       const std::vector<double>& ucs_pa) {
+  if (peaks_pa.empty() || peaks_pa.size() != ucs_pa.size()) {
+    throw std::invalid_argument("achieved_properties: need one UCS per replicate and at least one "
+                                "replicate, got " + std::to_string(peaks_pa.size()) + " and " +
+                                std::to_string(ucs_pa.size()));
+  }
+  std::vector<double> sigma, tau;
+  for (const auto& rep : peaks_pa) {
+    if (rep.size() != sigma_n_pa.size())
+      throw std::invalid_argument("achieved_properties: a replicate has " +
+                                  std::to_string(rep.size()) + " peaks for " +
+                                  std::to_string(sigma_n_pa.size()) + " normal stresses");
+    sigma.insert(sigma.end(), sigma_n_pa.begin(), sigma_n_pa.end());
+    tau.insert(tau.end(), rep.begin(), rep.end());
+  }
+  AchievedProperties a;
+  a.replicates = ucs_pa.size();
+  a.envelope = fit_mohr_coulomb(sigma, tau);
+  a.phi_deg = a.envelope.phi_deg;
+  a.se_phi_deg = a.envelope.se_phi_deg;
+  const double n = double(ucs_pa.size());
+  for (double u : ucs_pa) a.ucs_pa += u / n;
+  double ss = 0;
+  for (double u : ucs_pa) ss += (u - a.ucs_pa) * (u - a.ucs_pa);
+  a.se_ucs_pa = ucs_pa.size() > 1 ? std::sqrt(ss / (n - 1) / n)
+                                  : std::numeric_limits<double>::quiet_NaN();
+  a.c_pa = cohesion_from_ucs(a.ucs_pa, a.phi_deg);
+  // dc/dphi = UCS d/dphi[(1 - sin)/(2 cos)] = -UCS / (2 (1 + sin phi)) per radian.
+  const double dc_dphi = -a.ucs_pa / (2.0 * (1.0 + std::sin(a.phi_deg * kDegToRad))) * kDegToRad;
+  const double from_ucs = cohesion_from_ucs(1.0, a.phi_deg) * a.se_ucs_pa;
+  const double from_phi = finite(a.se_phi_deg) ? dc_dphi * a.se_phi_deg : 0.0;
+  a.se_c_pa = std::sqrt(from_ucs * from_ucs + from_phi * from_phi);
+  return a;
+}
+
 QuadraticFit fit_slope_vs_friction(const std::vector<double>& phi_mu_deg,
                                    const std::vector<double>& slope) {
   std::vector<double> u(phi_mu_deg.size());

@@ -78,6 +78,22 @@ MohrCoulombFit fit_mohr_coulomb(const std::vector<double>& sigma_n_pa,
 double cohesion_from_ucs(double ucs_pa, double phi_deg);
 double ucs_from_cohesion(double cohesion_pa, double phi_deg);
 
+// What a verification achieved, from replicate tests: one Mohr-Coulomb fit
+// through every replicate's peaks (peaks[r][k] at sigma_n[k]), the mean UCS,
+// and c from that UCS with the fitted phi. Standard errors: phi from the pooled
+// fit; the UCS from the replicates' scatter (NaN for one replicate); c from
+// both, to first order (NaN where the UCS has none).
+struct AchievedProperties {
+  MohrCoulombFit envelope;
+  double phi_deg = 0, se_phi_deg = 0;
+  double ucs_pa = 0, se_ucs_pa = 0;
+  double c_pa = 0, se_c_pa = 0;
+  std::size_t replicates = 0;
+};
+AchievedProperties achieved_properties(const std::vector<double>& sigma_n_pa,
+                                       const std::vector<std::vector<double>>& peaks_pa,
+                                       const std::vector<double>& ucs_pa);
+
 // Eq. (8): c/c_mu = a phi_mu^2 + b, fitted as a line in u = phi_mu^2 (a = slope, b = intercept),
 // so the standard errors are the OLS ones of that line.
 struct QuadraticFit {

@@ -60,7 +60,8 @@ bool from_json(const fs::path& file, LabCaseResult& r) {
 
 LabCaseResult run_one(const LabCase& c, const LabCaseSetup& s) {
   const bool shear = c.kind == LabCase::Kind::shear;
-  World w = shear ? *s.shear_specimen : *s.compression_specimen;
+  const std::size_t k = std::size_t(c.replicate);
+  World w = shear ? *s.shear_specimens.at(k) : *s.compression_specimens.at(k);
   Material& soil = w.materials[0];
   soil.friction_angle_deg = c.micro_friction_deg;
   soil.cohesion = c.micro_cohesion;
@@ -68,7 +69,7 @@ LabCaseResult run_one(const LabCase& c, const LabCaseSetup& s) {
   if (c.youngs_modulus > 0) soil.youngs_modulus = c.youngs_modulus;
   w.prepare();
   // Stiffer contacts than the specimen's need a shorter step.
-  const SpecimenSpec& sp = shear ? s.shear_spec : s.compression_spec;
+  const SpecimenSpec& sp = shear ? s.shear_specs.at(k) : s.compression_specs.at(k);
   w.dt = std::min(w.dt, sp.time_step_fraction * w.critical_time_step());
   LabCaseResult r;
   if (shear) {
@@ -110,12 +111,12 @@ std::string lab_case_hash(const LabCase& c, const LabCaseSetup& s) {
      << c.normal_pressure << '\n';
   if (shear) {
     const DirectShearSpec& d = s.shear;
-    os << specimen_hash(s.shear_spec) << ' ' << d.shear_velocity << ' ' << d.shear_distance << ' '
+    os << specimen_hash(s.shear_specs.at(std::size_t(c.replicate))) << ' ' << d.shear_velocity << ' ' << d.shear_distance << ' '
        << d.consolidation_max_time << ' ' << d.servo_gain << ' ' << d.servo_integral_gain << ' '
        << d.servo_max_speed << ' ' << d.record_every << '\n';
   } else {
     const CompressionSpec& u = s.compression;
-    os << specimen_hash(s.compression_spec) << ' ' << u.platen_velocity << ' ' << u.final_strain
+    os << specimen_hash(s.compression_specs.at(std::size_t(c.replicate))) << ' ' << u.platen_velocity << ' ' << u.final_strain
        << ' ' << u.stop_below_fraction_of_peak << ' ' << u.record_every_strain << '\n';
   }
   const std::string text = os.str();

@@ -22,6 +22,7 @@ struct LabCase {
   double tensile_strength = 0;  // Pa
   double youngs_modulus = 0;    // Pa, of the contacts
   double normal_pressure = 0;   // Pa, shear only
+  int replicate = 0;            // which specimen: 0 the sweep's, k the one made with seed + k
   std::string label;            // for progress and file names
 };
 
@@ -37,9 +38,9 @@ struct LabCaseResult {
 };
 
 struct LabCaseSetup {
-  const World* shear_specimen = nullptr;
-  const World* compression_specimen = nullptr;
-  SpecimenSpec shear_spec, compression_spec;  // geometry and the specimens' hashes
+  // Per replicate (index LabCase::replicate); element 0 is the sweep's.
+  std::vector<const World*> shear_specimens, compression_specimens;
+  std::vector<SpecimenSpec> shear_specs, compression_specs;  // geometry and the hashes
   DirectShearSpec shear;
   CompressionSpec compression;
   std::string cache_dir;  // where finished cases are kept; empty: nowhere
