@@ -174,8 +174,9 @@ TEST(Achieved, PoolsReplicatesAndPropagatesTheirErrors) {
   EXPECT_NEAR(a.ucs_pa, 605e3 / 3.0, 1e-6);
   EXPECT_NEAR(a.se_ucs_pa, std::sqrt(316.6666666667e6 / 2.0 / 3.0), 1e-3);
   const double h = 1e-4;
-  const double dc = (cohesion_from_ucs(a.ucs_pa, a.phi_deg + h) -
-                     cohesion_from_ucs(a.ucs_pa, a.phi_deg - h)) / (2 * h);
+  const double dc =
+      (cohesion_from_ucs(a.ucs_pa, a.phi_deg + h) - cohesion_from_ucs(a.ucs_pa, a.phi_deg - h)) /
+      (2 * h);
   const double f = cohesion_from_ucs(1.0, a.phi_deg);
   EXPECT_NEAR(a.c_pa, f * a.ucs_pa, 1e-9 * a.c_pa);
   EXPECT_NEAR(a.se_c_pa, std::hypot(f * a.se_ucs_pa, dc * a.se_phi_deg), 1e-6 * a.se_c_pa);

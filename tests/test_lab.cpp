@@ -194,3 +194,29 @@ TEST(UnconfinedCompression, InitialModulusIsTheSlopeOfTheFirstRise) {
   // A curve whose first point above 10 % is already above 50 %: no slope.
   EXPECT_EQ(initial_modulus({{0.0, 0.0}, {1e-3, 1e4}}, 1e4, 1e-3), 0.0);
 }
+
+// The early stop of a compression test: a first-contact blip (24 Pa, then 0,
+// as a 20 x 40 mm specimen's platen met one grain) is not a peak to stop
+// after; a real drop is, once it has lasted the window (0.5 % strain).
+TEST(UnconfinedCompression, StopsAfterARealPeakNotAFirstContactBlip) {
+  std::vector<CompressionPoint> blip;
+  for (int k = 0; k <= 8; ++k) blip.push_back({k * 1e-4, 0.0});
+  blip.push_back({9e-4, 24.0});
+  for (int k = 10; k <= 40; ++k) {
+    blip.push_back({k * 1e-4, 0.0});
+    // The old rule (twice the peak's strain, below half the peak) stopped here at 1.9e-3.
+    EXPECT_FALSE(past_the_peak(blip, 24.0, 9e-4, 0.5, 0.005)) << "strain " << k * 1e-4;
+  }
+  std::vector<CompressionPoint> real;
+  for (int k = 0; k <= 30; ++k) real.push_back({k * 1e-4, 100e3 * k / 30.0});  // peak 100 kPa
+  for (int k = 31; k <= 120; ++k) {
+    real.push_back({k * 1e-4, 30e3});
+    // Below half the peak from 3.1e-3 on: past it once 0.5 % of strain is all
+    // below, i.e. from 8.1e-3 (the points next to that edge are left out: round-off).
+    if (k >= 79 && k <= 81) continue;
+    EXPECT_EQ(past_the_peak(real, 100e3, 3e-3, 0.5, 0.005), k > 81) << "strain " << k * 1e-4;
+  }
+  // A drop that recovers above half the peak within the window does not stop the test.
+  real.push_back({0.0121, 60e3});
+  EXPECT_FALSE(past_the_peak(real, 100e3, 3e-3, 0.5, 0.005));
+}

@@ -113,6 +113,44 @@ TEST(TillagePass, ToolWallsAndGrainsBalanceEveryStep) {
   EXPECT_GT(touching, steps / 2);
 }
 
+// The same balance on a periodic bed (no side walls, y wraps over the 50 mm
+// width, the 200 mm blade spans it): forces through the seam pair up too, and
+// every grain stays inside the period.
+TEST(TillagePass, PeriodicBedBalancesEveryStepAndKeepsGrainsInThePeriod) {
+  TillageSpec t = ci_pass();
+  t.periodic_sides = true;
+  t.frictionless_sides = false;
+  SoilBinReport rep;
+  const World b = load_or_make_soil_bin(t, ::testing::TempDir() + "terron_ci_bins", rep);
+  ASSERT_EQ(b.walls.size(), 3u);  // base and the two ends
+  ASSERT_EQ(b.periodic.axis, 1);
+  t.distance = 0.03;
+  std::size_t steps = 0, touching = 0, outside = 0, seam_pairs = 0;
+  double worst = 0;
+  run_tillage_pass(t, b, rep, nullptr, true, [&](const World& w) {
+    Vec3 sum = w.tools[0].force;
+    double scale = w.tools[0].force.norm();
+    for (const auto& wall : w.walls) sum += wall.force, scale += wall.force.norm();
+    for (std::size_t i = 0; i < w.p.size(); ++i) {
+      const Vec3 contact =
+          w.p.f[i] -
+          (w.p.mobility[i] == Mobility::free ? Vec3(w.p.m[i] * w.gravity) : Vec3::Zero());
+      sum += contact, scale += contact.norm();
+      outside += w.p.x[i].y() < -0.025 || w.p.x[i].y() >= 0.025;
+    }
+    if (steps == 0)
+      for (std::size_t k = 0; k < w.nl.size(); ++k)
+        seam_pairs += std::abs(w.p.x[w.nl.pj[k]].y() - w.p.x[w.nl.pi[k]].y()) > 0.025;
+    worst = std::max(worst, sum.norm() / std::max(scale, 1e-300));
+    touching += w.tools[0].contacts > 0;
+    ++steps;
+  });
+  EXPECT_LT(worst, 1e-12);
+  EXPECT_GT(touching, steps / 2);
+  EXPECT_EQ(outside, 0u);
+  EXPECT_GT(seam_pairs, 50u) << "the bed must be joined across the seam";
+}
+
 // The wedge model's trends (soil_wedge.hpp): draft grows with cohesion, with
 // depth and with the rake angle. The passes are deterministic (same bin, same
 // seed); the margins are set inside what was measured on this bin (quoted

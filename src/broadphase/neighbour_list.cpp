@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <stdexcept>
+#include <string>
 
 namespace terron {
 
@@ -10,39 +12,68 @@ namespace {
 
 struct Grid {
   Vec3 lo;
-  double h = 1;
-  int nx = 1, ny = 1, nz = 1;
+  double h[3] = {1, 1, 1};  // cell size per axis (the periodic one divides its period evenly)
+  int n[3] = {1, 1, 1};
+  int periodic_axis = -1;
   std::vector<Index> start;  // CSR over cells
   std::vector<Index> items;
 
-  int clampi(double v, int n) const { return std::min(std::max(int(v), 0), n - 1); }
+  int cell_along(const Vec3& x, int a) const {
+    return std::min(std::max(int((x[a] - lo[a]) / h[a]), 0), n[a] - 1);
+  }
+  std::size_t index(int cx, int cy, int cz) const {
+    return (std::size_t(cz) * n[1] + cy) * n[0] + cx;
+  }
   std::size_t cell_of(const Vec3& x) const {
-    const int cx = clampi((x.x() - lo.x()) / h, nx);
-    const int cy = clampi((x.y() - lo.y()) / h, ny);
-    const int cz = clampi((x.z() - lo.z()) / h, nz);
-    return (std::size_t(cz) * ny + cy) * nx + cx;
+    return index(cell_along(x, 0), cell_along(x, 1), cell_along(x, 2));
+  }
+  // The cells next to c along axis a (itself included), each once: a periodic
+  // axis wraps, and with fewer than 3 cells its neighbours coincide.
+  int neighbours(int c, int a, int out[3]) const {
+    int k = 0;
+    for (int d = -1; d <= 1; ++d) {
+      int v = c + d;
+      if (a == periodic_axis)
+        v = (v % n[a] + n[a]) % n[a];
+      else if (v < 0 || v >= n[a])
+        continue;
+      bool seen = false;
+      for (int q = 0; q < k; ++q) seen = seen || out[q] == v;
+      if (!seen) out[k++] = v;
+    }
+    return k;
   }
 };
 
-Grid make_grid(const ParticleStore& p, double cutoff) {
+Grid make_grid(const ParticleStore& p, double cutoff, const PeriodicAxis& per) {
   Grid g;
   Vec3 lo = p.x[0], hi = p.x[0];
   for (const auto& x : p.x) {
     lo = lo.cwiseMin(x);
     hi = hi.cwiseMax(x);
   }
+  if (per.on()) {
+    lo[per.axis] = per.lo;
+    hi[per.axis] = per.hi;
+    g.periodic_axis = per.axis;
+  }
   g.lo = lo;
-  g.h = cutoff;
+  double h = cutoff;
   // A sparse cloud (one particle flown far away) must not allocate a huge grid.
   for (;;) {
-    const Vec3 ext = (hi - lo) / g.h;
-    g.nx = int(ext.x()) + 1;
-    g.ny = int(ext.y()) + 1;
-    g.nz = int(ext.z()) + 1;
-    if (double(g.nx) * g.ny * g.nz <= 8.0 * p.size() + 64) break;
-    g.h *= 1.5;
+    for (int a = 0; a < 3; ++a) {
+      if (a == per.axis) {
+        g.n[a] = std::max(1, int(per.length() / h));
+        g.h[a] = per.length() / g.n[a];  // >= h: a cell still holds every neighbour
+      } else {
+        g.n[a] = int((hi[a] - lo[a]) / h) + 1;
+        g.h[a] = h;
+      }
+    }
+    if (double(g.n[0]) * g.n[1] * g.n[2] <= 8.0 * p.size() + 64) break;
+    h *= 1.5;
   }
-  const std::size_t ncell = std::size_t(g.nx) * g.ny * g.nz;
+  const std::size_t ncell = std::size_t(g.n[0]) * g.n[1] * g.n[2];
   g.start.assign(ncell + 1, 0);
   std::vector<std::size_t> cell(p.size());
   for (std::size_t i = 0; i < p.size(); ++i) {
@@ -62,14 +93,15 @@ double NeighbourList::max_displacement(const std::vector<Vec3>& x) const {
   if (x_ref.size() != x.size()) return INFINITY;
   double m2 = 0.0;
 #pragma omp parallel for reduction(max : m2) schedule(static) if (x.size() > kParallelMin)
-  for (std::size_t i = 0; i < x.size(); ++i) m2 = std::max(m2, (x[i] - x_ref[i]).squaredNorm());
+  for (std::size_t i = 0; i < x.size(); ++i)
+    m2 = std::max(m2, periodic.nearest(x[i] - x_ref[i]).squaredNorm());
   return std::sqrt(m2);
 }
 
 std::vector<Index> NeighbourList::spatial_order(const ParticleStore& p) const {
   std::vector<Index> order(p.size());
   if (p.size() == 0) return order;
-  const Grid g = make_grid(p, 2.0 * p.max_radius() + skin);
+  const Grid g = make_grid(p, 2.0 * p.max_radius() + skin, periodic);
   std::copy(g.items.begin(), g.items.end(), order.begin());
   return order;
 }
@@ -86,36 +118,32 @@ void NeighbourList::build(const ParticleStore& p, const std::vector<Index>& prev
   std::vector<Index> new_pi, new_pj;
   if (n > 0) {
     const double cutoff = 2.0 * p.max_radius() + skin;
-    const Grid g = make_grid(p, cutoff);
+    if (periodic.on() && periodic.length() <= 2.0 * cutoff)
+      throw std::invalid_argument(
+          "neighbour list: a period of " + std::to_string(periodic.length()) +
+          " m is not more than twice the contact reach " + std::to_string(cutoff) +
+          " m (two images of one pair would touch)");
+    const Grid g = make_grid(p, cutoff, periodic);
     new_pi.reserve(n * 8);
     new_pj.reserve(n * 8);
     for (std::size_t i = 0; i < n; ++i) {
       const Vec3& xi = p.x[i];
-      const int cx = g.clampi((xi.x() - g.lo.x()) / g.h, g.nx);
-      const int cy = g.clampi((xi.y() - g.lo.y()) / g.h, g.ny);
-      const int cz = g.clampi((xi.z() - g.lo.z()) / g.h, g.nz);
-      for (int dz = -1; dz <= 1; ++dz) {
-        const int z = cz + dz;
-        if (z < 0 || z >= g.nz) continue;
-        for (int dy = -1; dy <= 1; ++dy) {
-          const int y = cy + dy;
-          if (y < 0 || y >= g.ny) continue;
-          for (int dx = -1; dx <= 1; ++dx) {
-            const int x = cx + dx;
-            if (x < 0 || x >= g.nx) continue;
-            const std::size_t c = (std::size_t(z) * g.ny + y) * g.nx + x;
+      int nb[3][3], cnt[3];
+      for (int a = 0; a < 3; ++a) cnt[a] = g.neighbours(g.cell_along(xi, a), a, nb[a]);
+      for (int iz = 0; iz < cnt[2]; ++iz)
+        for (int iy = 0; iy < cnt[1]; ++iy)
+          for (int ix = 0; ix < cnt[0]; ++ix) {
+            const std::size_t c = g.index(nb[0][ix], nb[1][iy], nb[2][iz]);
             for (Index k = g.start[c]; k < g.start[c + 1]; ++k) {
               const Index j = g.items[k];
               if (j <= Index(i)) continue;
               const double reach = p.r[i] + p.r[j] + skin;
-              if ((p.x[j] - xi).squaredNorm() < reach * reach) {
+              if (periodic.nearest(p.x[j] - xi).squaredNorm() < reach * reach) {
                 new_pi.push_back(Index(i));
                 new_pj.push_back(j);
               }
             }
           }
-        }
-      }
       // Sort this row by j: a fixed order independent of the grid's shape.
       const std::size_t row_begin = new_pj.size() - [&] {
         std::size_t c = 0;
@@ -167,12 +195,14 @@ void NeighbourList::build(const ParticleStore& p, const std::vector<Index>& prev
   ++builds;
 }
 
-std::vector<std::pair<Index, Index>> brute_force_pairs(const ParticleStore& p, double skin) {
+std::vector<std::pair<Index, Index>> brute_force_pairs(const ParticleStore& p, double skin,
+                                                       const PeriodicAxis& periodic) {
   std::vector<std::pair<Index, Index>> out;
   for (std::size_t i = 0; i < p.size(); ++i)
     for (std::size_t j = i + 1; j < p.size(); ++j) {
       const double reach = p.r[i] + p.r[j] + skin;
-      if ((p.x[j] - p.x[i]).squaredNorm() < reach * reach) out.emplace_back(Index(i), Index(j));
+      if (periodic.nearest(p.x[j] - p.x[i]).squaredNorm() < reach * reach)
+        out.emplace_back(Index(i), Index(j));
     }
   return out;
 }

@@ -6,6 +6,7 @@
 #pragma once
 #include <vector>
 
+#include "core/periodic.hpp"
 #include "core/types.hpp"
 #include "particles/particle_store.hpp"
 
@@ -28,6 +29,7 @@ class NeighbourList {
   PairHistory history;
   std::vector<Vec3> x_ref;  // positions at the last build
   double skin = 0.0;
+  PeriodicAxis periodic;  // pairs across it are found through the nearest image
   std::size_t builds = 0;
   std::size_t bonds_lost_to_stretch = 0;  // bonded pairs that left the list (gap > skin)
 
@@ -42,6 +44,7 @@ class NeighbourList {
 };
 
 // All pairs within r_i + r_j + skin by brute force, for tests.
-std::vector<std::pair<Index, Index>> brute_force_pairs(const ParticleStore& p, double skin);
+std::vector<std::pair<Index, Index>> brute_force_pairs(const ParticleStore& p, double skin,
+                                                       const PeriodicAxis& periodic = {});
 
 }  // namespace terron

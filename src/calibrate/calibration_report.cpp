@@ -59,8 +59,10 @@ void write_calibration_report(const fs::path& dir, const json& j) {
   const json& v = j["result"];
   o << "## Result\n\n| | target | achieved | micro parameter |\n|---|---|---|---|\n"
     << "| friction angle [deg] | " << num(t["friction_angle_deg"]) << " | "
-    << pm(v["friction_angle_deg"], v["se_friction_angle_deg"]) << " | phi_mu = " << num(v["micro_friction_deg"]) << " deg |\n"
-    << "| cohesion [Pa] | " << num(t["cohesion_Pa"], 5) << " | " << pm(v["cohesion_Pa"], v["se_cohesion_Pa"], 5)
+    << pm(v["friction_angle_deg"], v["se_friction_angle_deg"])
+    << " | phi_mu = " << num(v["micro_friction_deg"]) << " deg |\n"
+    << "| cohesion [Pa] | " << num(t["cohesion_Pa"], 5) << " | "
+    << pm(v["cohesion_Pa"], v["se_cohesion_Pa"], 5)
     << " | c_mu = " << num(v["micro_cohesion_Pa"], 5) << " Pa |\n"
     << "| Young's modulus [Pa] | " << num(t["youngs_modulus_Pa"]) << " | "
     << num(v["youngs_modulus_Pa"]) << " | E_contact = " << num(v["contact_youngs_modulus_Pa"])
@@ -77,8 +79,7 @@ void write_calibration_report(const fs::path& dir, const json& j) {
       << num(r["micro_cohesion_Pa"], 5) << " | "
       << pm(r["friction_angle_deg"], r["se_friction_angle_deg"]) << " | "
       << pm(r["cohesion_Pa"], r["se_cohesion_Pa"], 5) << " | " << pm(r["ucs_Pa"], r["se_ucs_Pa"], 5)
-      << " | "
-      << (r["within_tolerance"].get<bool>() ? "yes" : "no") << " |\n";
+      << " | " << (r["within_tolerance"].get<bool>() ? "yes" : "no") << " |\n";
   const json& f = j["fits"];
   o << "\n## Fits (each coefficient ± its standard error)\n\n"
     << "Mohr-Coulomb envelopes of the direct shear sweep (figure `envelopes.png`, curves in "

@@ -148,9 +148,10 @@ AchievedProperties achieved_properties(const std::vector<double>& sigma_n_pa,
                                        const std::vector<std::vector<double>>& peaks_pa,
                                        const std::vector<double>& ucs_pa) {
   if (peaks_pa.empty() || peaks_pa.size() != ucs_pa.size()) {
-    throw std::invalid_argument("achieved_properties: need one UCS per replicate and at least one "
-                                "replicate, got " + std::to_string(peaks_pa.size()) + " and " +
-                                std::to_string(ucs_pa.size()));
+    throw std::invalid_argument(
+        "achieved_properties: need one UCS per replicate and at least one "
+        "replicate, got " +
+        std::to_string(peaks_pa.size()) + " and " + std::to_string(ucs_pa.size()));
   }
   std::vector<double> sigma, tau;
   for (const auto& rep : peaks_pa) {
@@ -170,8 +171,8 @@ AchievedProperties achieved_properties(const std::vector<double>& sigma_n_pa,
   for (double u : ucs_pa) a.ucs_pa += u / n;
   double ss = 0;
   for (double u : ucs_pa) ss += (u - a.ucs_pa) * (u - a.ucs_pa);
-  a.se_ucs_pa = ucs_pa.size() > 1 ? std::sqrt(ss / (n - 1) / n)
-                                  : std::numeric_limits<double>::quiet_NaN();
+  a.se_ucs_pa =
+      ucs_pa.size() > 1 ? std::sqrt(ss / (n - 1) / n) : std::numeric_limits<double>::quiet_NaN();
   a.c_pa = cohesion_from_ucs(a.ucs_pa, a.phi_deg);
   // dc/dphi = UCS d/dphi[(1 - sin)/(2 cos)] = -UCS / (2 (1 + sin phi)) per radian.
   const double dc_dphi = -a.ucs_pa / (2.0 * (1.0 + std::sin(a.phi_deg * kDegToRad))) * kDegToRad;

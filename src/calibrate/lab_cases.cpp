@@ -111,13 +111,14 @@ std::string lab_case_hash(const LabCase& c, const LabCaseSetup& s) {
      << c.normal_pressure << '\n';
   if (shear) {
     const DirectShearSpec& d = s.shear;
-    os << specimen_hash(s.shear_specs.at(std::size_t(c.replicate))) << ' ' << d.shear_velocity << ' ' << d.shear_distance << ' '
-       << d.consolidation_max_time << ' ' << d.servo_gain << ' ' << d.servo_integral_gain << ' '
-       << d.servo_max_speed << ' ' << d.record_every << '\n';
+    os << specimen_hash(s.shear_specs.at(std::size_t(c.replicate))) << ' ' << d.shear_velocity
+       << ' ' << d.shear_distance << ' ' << d.consolidation_max_time << ' ' << d.servo_gain << ' '
+       << d.servo_integral_gain << ' ' << d.servo_max_speed << ' ' << d.record_every << '\n';
   } else {
     const CompressionSpec& u = s.compression;
-    os << specimen_hash(s.compression_specs.at(std::size_t(c.replicate))) << ' ' << u.platen_velocity << ' ' << u.final_strain
-       << ' ' << u.stop_below_fraction_of_peak << ' ' << u.record_every_strain << '\n';
+    os << specimen_hash(s.compression_specs.at(std::size_t(c.replicate))) << ' '
+       << u.platen_velocity << ' ' << u.final_strain << ' ' << u.stop_below_fraction_of_peak << ' '
+       << u.record_every_strain << ' ' << u.stop_after_strain << '\n';
   }
   const std::string text = os.str();
   Fnv1a h;

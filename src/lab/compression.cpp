@@ -26,6 +26,17 @@ double initial_modulus(const std::vector<CompressionPoint>& curve, double ucs,
   return n >= 2 && n * sxx - sx * sx > 0 ? (n * sxy - sx * sy) / (n * sxx - sx * sx) : 0.0;
 }
 
+bool past_the_peak(const std::vector<CompressionPoint>& curve, double ucs, double strain_at_peak,
+                   double fraction, double window) {
+  if (!(ucs > 0) || curve.size() < 2) return false;
+  const double last = curve.back().strain;
+  if (last <= 2 * strain_at_peak || last - strain_at_peak < window) return false;
+  std::size_t n = 0;
+  for (auto it = curve.rbegin(); it != curve.rend() && last - it->strain <= window; ++it, ++n)
+    if (it->stress >= fraction * ucs) return false;
+  return n >= 2;
+}
+
 CompressionResult run_unconfined_compression(World w, double D, const CompressionSpec& spec) {
   const auto t_start = std::chrono::steady_clock::now();
   const double R = 0.5 * D, area = M_PI * R * R;
@@ -79,8 +90,9 @@ CompressionResult run_unconfined_compression(World w, double D, const Compressio
         res.kinetic_to_elastic_max =
             std::max(res.kinetic_to_elastic_max, (e.kinetic_translation + e.kinetic_rotation) / el);
       next += spec.record_every_strain;
-      if (spec.stop_below_fraction_of_peak > 0 && res.ucs > 0 && strain > 2 * res.strain_at_peak &&
-          stress < spec.stop_below_fraction_of_peak * res.ucs)
+      if (spec.stop_below_fraction_of_peak > 0 &&
+          past_the_peak(res.curve, res.ucs, res.strain_at_peak, spec.stop_below_fraction_of_peak,
+                        spec.stop_after_strain))
         break;
     }
     if (strain >= spec.final_strain) break;

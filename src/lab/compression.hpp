@@ -13,6 +13,9 @@ struct CompressionSpec {
   double platen_velocity = 0.05;  // m/s (the paper's 1 mm/min is far too slow, ERRATA)
   double final_strain = 0.20;
   double stop_below_fraction_of_peak = 0.0;  // >0: stop once past the peak and below this
+  // ... for this much strain without a break: the first grain the platen meets
+  // gives a blip (measured: 24 Pa, then 0) that is not the peak.
+  double stop_after_strain = 0.005;
   double record_every_strain = 1e-4;  // the peak comes at ~0.2-0.5 % strain: resolve the rise
   bool progress = false;              // a progress line on stderr every 10 s
 };
@@ -38,6 +41,12 @@ struct CompressionResult {
 // first rise between 10 % and 50 % of the peak.
 double initial_modulus(const std::vector<CompressionPoint>& curve, double ucs,
                        double strain_at_peak);
+
+// Whether a test recording `curve` is past its peak: every point over the last
+// `window` of strain (and at least two) lies below fraction x the peak, and
+// the strain is beyond twice the peak's.
+bool past_the_peak(const std::vector<CompressionPoint>& curve, double ucs, double strain_at_peak,
+                   double fraction, double window);
 
 CompressionResult run_unconfined_compression(World specimen, double diameter,
                                              const CompressionSpec& spec);

@@ -48,6 +48,7 @@ std::uint64_t bin_hash(const TillageSpec& t) {
      << int(t.model.normal) << ' ' << int(t.model.damping) << ' ' << int(t.model.tangential) << ' '
      << int(t.model.cohesion) << ' ' << int(t.model.rolling) << ' ' << t.model.bond_distance_factor
      << ' ' << t.model.bond_starts_unloaded << ' ' << t.model.bond_reform << '\n';
+  if (t.periodic_sides) os << "periodic y\n";  // (walled bins keep the hashes they had)
   const std::string s = os.str();
   Fnv1a h;
   h.bytes(s.data(), s.size());
@@ -83,6 +84,12 @@ World soil_bin_skeleton(const TillageSpec& t) {
              plane("x_end", Vec3(L, 0, 0), -Vec3::UnitX(), kBinSmooth),
              plane("side_left", Vec3(0, 0.5 * W, 0), -Vec3::UnitY(), side),
              plane("side_right", Vec3(0, -0.5 * W, 0), Vec3::UnitY(), side)};
+  if (t.periodic_sides) {
+    w.walls.resize(3);  // no side walls: y wraps over the width
+    w.periodic.axis = 1;
+    w.periodic.lo = -0.5 * W;
+    w.periodic.hi = 0.5 * W;
+  }
   w.nl.skin = std::max(0.4 * t.soil.radius_min,
                        1.05 * (t.model.bond_distance_factor - 1.0) * 2.0 * t.soil.radius_max);
   return w;

@@ -109,9 +109,12 @@ TillageSpec read_tillage_file(const std::string& path) {
   t.bin_width = positive_number(b, "width", 0, "m");
   t.soil_depth = positive_number(b, "soil_depth", 0, "m");
   const std::string sides = b.string("sides", "frictionless");
-  if (sides != "frictionless" && sides != "rough")
-    b.fail("sides", "allowed: \"frictionless\" (plane strain, a mirror) or \"rough\" (steel)");
+  if (sides != "frictionless" && sides != "rough" && sides != "periodic")
+    b.fail("sides",
+           "allowed: \"frictionless\" (plane strain, a mirror), \"rough\" (steel) or "
+           "\"periodic\" (an endless bed: no side walls)");
   t.frictionless_sides = sides == "frictionless";
+  t.periodic_sides = sides == "periodic";
   t.settle_kinetic_ratio = positive_number(b, "settle_kinetic_ratio", t.settle_kinetic_ratio, "");
   t.local_damping = b.number("local_damping", t.local_damping);
   t.anchored_base = b.boolean("anchored_base", t.anchored_base);
@@ -193,7 +196,10 @@ std::string describe_tillage(const TillageSpec& t) {
      << "  particles            radii " << t.soil.radius_min << " .. " << t.soil.radius_max
      << " m, bulk density " << t.soil.bulk_density << " kg/m^3\n"
      << "  bin                  " << t.bin_length << " x " << t.bin_width << " m, soil "
-     << t.soil_depth << " m deep, " << (t.frictionless_sides ? "frictionless" : "rough")
+     << t.soil_depth << " m deep, "
+     << (t.periodic_sides       ? "periodic"
+         : t.frictionless_sides ? "frictionless"
+                                : "rough")
      << " sides\n"
      << "  tool                 " << t.tool_kind << " " << t.mesh_path << ", rake "
      << t.rake_angle_deg << " deg, width " << t.tool_width << " m, depth " << t.working_depth

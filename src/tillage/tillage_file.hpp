@@ -29,6 +29,9 @@ struct TillageSpec {
   // Bin: x along travel in [0, length], y in [-width/2, width/2], soil from z = 0 to depth.
   double bin_length = 0, bin_width = 0, soil_depth = 0;
   bool frictionless_sides = true;  // plane strain: a mirror, as periodic sides are for a wide blade
+  // No side walls: y is periodic over the bin's width (a tool either spans it
+  // or stands clear of its edges; a narrow one is then a row of tools).
+  bool periodic_sides = false;
   double settle_kinetic_ratio = 1e-4, local_damping = 0.4, safety_factor = 0.2;
   // The bottom layer of grains (bottom within a mean radius of the floor) is
   // held fixed during a pass: the ground the bin stands for continues below

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "core/error.hpp"
 #include "geometry/mesh_check.hpp"
@@ -75,6 +76,22 @@ void mean_std(const std::vector<ForceSample>& f, double from, double to, double 
 
 }  // namespace
 
+void check_tool_in_period(const Aabb& tool, double width, double reach, const std::string& path) {
+  // A grain meets only the tool itself, never its image across the period:
+  // so the tool either covers the whole width with a grain's reach to spare,
+  // or keeps that reach clear of both edges.
+  const double h = 0.5 * width;
+  const bool spans = tool.min.y() <= -h - reach && tool.max.y() >= h + reach;
+  const bool clear = tool.min.y() >= -h + reach && tool.max.y() <= h - reach;
+  if (spans || clear) return;
+  std::ostringstream os;
+  os << path << ": with [bin] sides = \"periodic\" the tool must span the bin's " << width
+     << " m width and a grain radius (" << reach
+     << " m) more on each side, or stand that far clear "
+     << "of both edges; it spans y = " << tool.min.y() << " to " << tool.max.y() << " m";
+  throw Error(os.str());
+}
+
 WedgeResult tillage_reference(const TillageSpec& t, double bulk_density, double speed) {
   SoilProperties s;
   s.unit_weight = bulk_density * kG;
@@ -110,6 +127,8 @@ TillageResult run_tillage_pass(const TillageSpec& spec, World w, const SoilBinRe
                    bin.surface_z - t.working_depth - b0.min.z());
   for (auto& v : mesh.vertices) v += shift;
   if (t.tool_width <= 0) t.tool_width = std::min(t.bin_width, b0.max.y() - b0.min.y());
+  if (t.periodic_sides)
+    check_tool_in_period(mesh.bounds(), t.bin_width, w.p.max_radius(), t.mesh_path);
   // Grains where the tool stands at the start are removed: it is placed, not pushed in.
   std::vector<char> remove(w.p.size(), 0);
   const Aabb bb = mesh.bounds();
@@ -221,7 +240,7 @@ TillageResult run_tillage_pass(const TillageSpec& spec, World w, const SoilBinRe
   const double dmean = t.soil.radius_min + t.soil.radius_max;
   double moved_solid = 0;
   for (std::size_t i = 0; i < w.p.size(); ++i)
-    if ((w.p.x[i] - x_start[w.p.id[i]]).norm() > dmean)
+    if (w.periodic.nearest(w.p.x[i] - x_start[w.p.id[i]]).norm() > dmean)
       moved_solid += 4.0 / 3.0 * M_PI * std::pow(w.p.r[i], 3);
   res.disturbed_volume = moved_solid / std::max(1e-9, 1.0 - bin.porosity);
   const std::vector<double> after = surface_by_strip(w, fx0, fx1, t.bin_width, strips);

@@ -42,6 +42,11 @@ struct TillageResult {
 
 // The analytical reference of the spec's tool in its soil at a speed.
 WedgeResult tillage_reference(const TillageSpec& spec, double bulk_density, double speed);
+// Periodic sides: throws terron::Error naming the mesh unless the tool's box
+// spans the width (centred on y = 0) plus `reach` each side, or stays `reach`
+// clear of both edges.
+void check_tool_in_period(const Aabb& tool_bounds, double width, double reach,
+                          const std::string& mesh_path);
 
 // Runs the pass on a copy of bin; vtk (may be null) gets the frames;
 // on_step (may be empty) sees the world after every step, for tests.

@@ -122,7 +122,9 @@ int run_tillage_file(const std::string& path, const RunOptions& o) {
               {"particle_density", bin.particle_density},
               {"bulk_density", bin.bulk_density},
               {"bonds", bin.bonds},
-              {"sides", spec.frictionless_sides ? "frictionless (plane strain)" : "rough"},
+              {"sides", spec.periodic_sides       ? "periodic"
+                        : spec.frictionless_sides ? "frictionless (plane strain)"
+                                                  : "rough"},
               {"reused", bin.reused},
               {"anchored_grains", r.anchored},
               {"anchored_note", "the bottom layer, held fixed: the ground below the bin"}};

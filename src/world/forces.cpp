@@ -41,7 +41,7 @@ double pair_kernel(PairKernelArgs& a) {
     const Index k = a.active[q];
     const Index i = a.nl.pi[k], j = a.nl.pj[k];
     const PairConstants& pc = a.table[p.material[i] * a.nmat + p.material[j]];
-    const Vec3 dx = p.x[j] - p.x[i];
+    const Vec3 dx = a.nl.periodic.nearest(p.x[j] - p.x[i]);
     const double d = dx.norm();
     const double ri = p.r[i], rj = p.r[j];
     ContactInput in;
@@ -182,7 +182,7 @@ void World::compute_pair_forces() {
         continue;
       const double s = p.r[i] + p.r[j];
       std::uint8_t& fl = nl.history.flags[k];
-      if ((p.x[j] - p.x[i]).squaredNorm() < s * s || (fl & kBonded)) {
+      if (branch(i, j).squaredNorm() < s * s || (fl & kBonded)) {
         out.push_back(Index(k));
       } else if (fl & kTouching) {
         fl = 0;
@@ -231,7 +231,7 @@ void World::compute_pair_forces() {
     for (std::size_t q = 0; q < active_.size(); ++q) {
       const Index k = active_[q];
       const Index i = nl.pi[k], j = nl.pj[k];
-      const double rel = (p.r[i] + p.r[j] - (p.x[j] - p.x[i]).norm()) / std::min(p.r[i], p.r[j]);
+      const double rel = (p.r[i] + p.r[j] - branch(i, j).norm()) / std::min(p.r[i], p.r[j]);
       if (rel > most) most = rel, bad = k;
     }
     throw InstabilityError(

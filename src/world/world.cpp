@@ -82,6 +82,9 @@ void World::rebuild_neighbours() {
 
 void World::build_neighbours(const std::vector<Index>& prev_of_new_in) {
   std::vector<Index> prev_of_new = prev_of_new_in;
+  nl.periodic = periodic;
+  if (periodic.on())
+    for (auto& x : p.x) periodic.wrap(x);
   if (reorder_on_build && p.size() > 1) {
     const std::vector<Index> order = nl.spatial_order(p);
     p.permute(order);
@@ -194,10 +197,11 @@ double World::first_half_kick_drift() {
       p.v[i] += h * p.inv_m[i] * p.f[i];
       p.w[i] += h * p.inv_I[i] * p.t[i];
       p.x[i] += dt * p.v[i];
+      periodic.wrap(p.x[i]);
     }
     p.f[i].setZero();
     p.t[i].setZero();
-    if (have_ref) m2 = std::max(m2, (p.x[i] - nl.x_ref[i]).squaredNorm());
+    if (have_ref) m2 = std::max(m2, periodic.nearest(p.x[i] - nl.x_ref[i]).squaredNorm());
   }
   return have_ref ? std::sqrt(m2) : INFINITY;
 }
@@ -285,7 +289,7 @@ std::size_t World::form_bonds() {
   for (std::size_t k = 0; k < nl.size(); ++k) {
     const Index i = nl.pi[k], j = nl.pj[k];
     const double s = p.r[i] + p.r[j];
-    const double d = (p.x[j] - p.x[i]).norm();
+    const double d = branch(i, j).norm();
     if (d < model.bond_distance_factor * s &&
         pair_constants(p.material[i], p.material[j]).tensile > 0.0) {
       if (!(nl.history.flags[k] & kBonded)) ++n;
@@ -318,7 +322,7 @@ EnergyBreakdown World::energy() const {
   for (std::size_t k = 0; k < nl.size(); ++k) {
     const Index i = nl.pi[k], j = nl.pj[k];
     const std::uint8_t fl = nl.history.flags[k];
-    const double delta = p.r[i] + p.r[j] - (p.x[j] - p.x[i]).norm();
+    const double delta = p.r[i] + p.r[j] - branch(i, j).norm();
     const bool bonded = fl & kBonded;
     if (delta <= 0 && !bonded) continue;
     const double kn = pair_kn(i, j);
@@ -351,7 +355,7 @@ std::vector<std::int32_t> World::coordination() const {
   for (std::size_t k = 0; k < nl.size(); ++k) {
     const Index i = nl.pi[k], j = nl.pj[k];
     const double s = p.r[i] + p.r[j];
-    if ((p.x[j] - p.x[i]).squaredNorm() < s * s) ++c[i], ++c[j];
+    if (branch(i, j).squaredNorm() < s * s) ++c[i], ++c[j];
   }
   return c;
 }

@@ -10,6 +10,7 @@
 #include "contact/contact_model.hpp"
 #include "contact/law.hpp"
 #include "contact/material.hpp"
+#include "core/periodic.hpp"
 #include "core/phase_timer.hpp"
 #include "core/rng.hpp"
 #include "geometry/walls.hpp"
@@ -63,6 +64,10 @@ class World {
   bool reorder_on_build = true;
   // Shortcut for a frozen far field: pairs of two fixed particles get no force.
   bool skip_frozen_pairs = false;
+  // Periodic axis (tillage: across the bin); positions stay inside it.
+  PeriodicAxis periodic;
+  // x_j - x_i, through the nearest periodic image.
+  Vec3 branch(std::size_t i, std::size_t j) const { return periodic.nearest(p.x[j] - p.x[i]); }
 
   // Call after particles, walls, materials or the model change.
   void prepare();

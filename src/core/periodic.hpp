@@ -1,0 +1,38 @@
+// One periodic axis: what leaves the box at hi comes back at lo, and a pair's
+// branch vector is its nearest image. Tillage uses it across the bin (y) so
+// that a wide blade cuts a slice of an endless bed: the plane-strain setting
+// of the 2-D wedge model without the side walls' own boundary.
+#pragma once
+#include <cmath>
+
+#include "core/types.hpp"
+
+namespace terron {
+
+struct PeriodicAxis {
+  int axis = -1;  // 0, 1, 2 for x, y, z; -1: none
+  double lo = 0.0, hi = 0.0;
+
+  bool on() const { return axis >= 0; }
+  double length() const { return hi - lo; }
+  // The nearest image of a difference vector; exact only while |d| < length / 2,
+  // which the neighbour list guarantees by refusing shorter periods.
+  Vec3 nearest(Vec3 d) const {
+    if (axis >= 0) {
+      const double L = hi - lo;
+      d[axis] -= L * std::round(d[axis] / L);
+    }
+    return d;
+  }
+  // Brings a position back into [lo, hi) after a step (moves are far below L).
+  void wrap(Vec3& x) const {
+    if (axis < 0) return;
+    const double L = hi - lo;
+    if (x[axis] >= hi)
+      x[axis] -= L;
+    else if (x[axis] < lo)
+      x[axis] += L;
+  }
+};
+
+}  // namespace terron
