@@ -80,6 +80,25 @@ TEST(FitLine, NoisyStandardErrorsMatchEigenCovariance) {
   for (std::size_t i = 0; i < x.size(); ++i) EXPECT_NEAR(yhat[i] + f.residuals[i], y[i], 1e-12);
 }
 
+// The line's value at x0 has variance [1 x0] cov [1 x0]^T, cov = s^2 (X^T X)^-1:
+// computed here with Eigen, against prediction_se's closed form.
+TEST(FitLine, PredictionErrorMatchesEigenCovariance) {
+  const std::vector<double> x = {0.1, 1.0, 3.0, 8.0};
+  std::vector<double> y;
+  for (std::size_t i = 0; i < x.size(); ++i) y.push_back(20.0 + 1.8 * x[i] + 2.0 * noise(int(i)));
+  const LinearFit f = fit_line(x, y);
+  Eigen::MatrixXd X(4, 2);
+  for (int i = 0; i < 4; ++i) X(i, 0) = 1.0, X(i, 1) = x[i];
+  double ss = 0;
+  for (double r : f.residuals) ss += r * r;
+  const Eigen::Matrix2d cov = ss / 2.0 * (X.transpose() * X).inverse();
+  for (double x0 : {0.0, 1.02, 3.0, 10.0}) {
+    const Eigen::Vector2d v(1.0, x0);
+    EXPECT_NEAR(prediction_se(f, x, x0), std::sqrt(v.dot(cov * v)), 1e-12) << x0;
+  }
+  EXPECT_TRUE(std::isnan(prediction_se(fit_line({0.0, 1.0}, {1.0, 2.0}), {0.0, 1.0}, 0.5)));
+}
+
 TEST(FitLine, TwoPointsGiveExactLineAndNaNErrors) {
   const LinearFit f = fit_line({1.0, 3.0}, {2.0, 8.0});
   EXPECT_NEAR(f.slope, 3.0, 1e-12);

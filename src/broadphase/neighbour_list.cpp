@@ -92,9 +92,14 @@ Grid make_grid(const ParticleStore& p, double cutoff, const PeriodicAxis& per) {
 double NeighbourList::max_displacement(const std::vector<Vec3>& x) const {
   if (x_ref.size() != x.size()) return INFINITY;
   double m2 = 0.0;
+  const PeriodicAxis per = periodic;
+  const bool is_periodic = per.on();
 #pragma omp parallel for reduction(max : m2) schedule(static) if (x.size() > kParallelMin)
-  for (std::size_t i = 0; i < x.size(); ++i)
-    m2 = std::max(m2, periodic.nearest(x[i] - x_ref[i]).squaredNorm());
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    Vec3 d = x[i] - x_ref[i];
+    if (is_periodic) per.fold(d);
+    m2 = std::max(m2, d.squaredNorm());
+  }
   return std::sqrt(m2);
 }
 
@@ -124,6 +129,7 @@ void NeighbourList::build(const ParticleStore& p, const std::vector<Index>& prev
           " m is not more than twice the contact reach " + std::to_string(cutoff) +
           " m (two images of one pair would touch)");
     const Grid g = make_grid(p, cutoff, periodic);
+    const bool is_periodic = periodic.on();
     new_pi.reserve(n * 8);
     new_pj.reserve(n * 8);
     for (std::size_t i = 0; i < n; ++i) {
@@ -138,7 +144,9 @@ void NeighbourList::build(const ParticleStore& p, const std::vector<Index>& prev
               const Index j = g.items[k];
               if (j <= Index(i)) continue;
               const double reach = p.r[i] + p.r[j] + skin;
-              if (periodic.nearest(p.x[j] - xi).squaredNorm() < reach * reach) {
+              Vec3 d = p.x[j] - xi;
+              if (is_periodic) periodic.fold(d);
+              if (d.squaredNorm() < reach * reach) {
                 new_pi.push_back(Index(i));
                 new_pj.push_back(j);
               }

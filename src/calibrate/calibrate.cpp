@@ -406,10 +406,21 @@ int run_calibration_file(const std::string& path, const CalibrateOptions& opt) {
       // through them points anywhere.
       const SecantUpdate up =
           secant_correct(rel, cur, spec.target.friction_angle_deg, spec.target.cohesion);
-      // A noisy envelope (its standard error is 1-4 deg on CI-sized boxes)
-      // can send the step outside the sweep; stay inside it unless asked.
-      phi_mu = spec.allow_extrapolation ? std::max(up.phi_mu_deg, 0.0)
-                                        : std::clamp(up.phi_mu_deg, rel.phimu_min, rel.phimu_max);
+      // The step weighs the run against the sweep: the fitted line predicts
+      // phi at phi_mu within sigma_fit, the run measured it within sigma_run,
+      // and the run moves phi_mu by the share sigma_fit^2 / (sigma_fit^2 +
+      // sigma_run^2) of its full step (a Kalman gain): a run as noisy as
+      // the sweep's prediction moves it half way, not all the way.
+      const double s_fit = prediction_se(rel.phi_of_phimu, spec.micro_friction_deg, cur.phi_mu_deg);
+      const double s_run = ach.se_phi_deg;
+      const double gain = std::isfinite(s_fit) && std::isfinite(s_run) && s_fit + s_run > 0
+                              ? s_fit * s_fit / (s_fit * s_fit + s_run * s_run)
+                              : 1.0;
+      j_ver.back()["friction_step_gain"] = gain;
+      const double step_to = cur.phi_mu_deg + gain * (up.phi_mu_deg - cur.phi_mu_deg);
+      // Stay inside the sweep unless asked.
+      phi_mu = spec.allow_extrapolation ? std::max(step_to, 0.0)
+                                        : std::clamp(step_to, rel.phimu_min, rel.phimu_max);
       // c is affine in c_mu (intercept c0), not proportional: a Newton step
       // with the fitted slope at the new phi_mu, rather than c_mu c_t / c_got.
       const double k_new = rel.slope_of_phimu.eval(phi_mu);

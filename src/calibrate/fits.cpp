@@ -105,6 +105,17 @@ LinearFit fit_line(const std::vector<double>& x, const std::vector<double>& y) {
   return f;
 }
 
+double prediction_se(const LinearFit& fit, const std::vector<double>& x, double x0) {
+  const std::size_t n = x.size();
+  if (n != fit.residuals.size() || n < 3) return std::numeric_limits<double>::quiet_NaN();
+  double mean = 0, ss = 0, sxx = 0;
+  for (double v : x) mean += v / double(n);
+  for (std::size_t i = 0; i < n; ++i)
+    ss += fit.residuals[i] * fit.residuals[i], sxx += (x[i] - mean) * (x[i] - mean);
+  const double s2 = ss / double(n - 2);
+  return std::sqrt(s2 * (1.0 / double(n) + (x0 - mean) * (x0 - mean) / sxx));
+}
+
 std::vector<double> predict(const LinearFit& fit, const std::vector<double>& x) {
   std::vector<double> y(x.size());
   for (std::size_t i = 0; i < x.size(); ++i) y[i] = fit.intercept + fit.slope * x[i];

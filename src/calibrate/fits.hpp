@@ -49,6 +49,9 @@ struct LinearFit {
 // Throws std::invalid_argument for fewer than 2 points, mismatched sizes, non-finite values, or
 // all x equal (the slope is then undefined).
 LinearFit fit_line(const std::vector<double>& x, const std::vector<double>& y);
+// Standard error of the fitted line's value at x0 (fit made on x):
+// s sqrt(1/n + (x0 - mean x)^2 / Sxx), s^2 = sum(residuals^2) / (n - 2); NaN for n = 2.
+double prediction_se(const LinearFit& fit, const std::vector<double>& x, double x0);
 
 // intercept + slope * x for each x.
 std::vector<double> predict(const LinearFit& fit, const std::vector<double>& x);

@@ -2,6 +2,8 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <string>
 
 #include "core/error.hpp"
 #include "lab/specimen.hpp"
@@ -79,13 +81,27 @@ DirectShearResult run_direct_shear(World w, double D, double H, const DirectShea
   const double t0 = w.time;
   const std::int64_t steps_at_start = w.step_count;
   int settled_windows = 0;
+  // Consolidation ends when the pressure settles, which cannot be foreseen:
+  // the fraction is of the longest it may take, with the pressure error beside it.
+  ProgressMeter consolidation_meter;
+  if (spec.progress)
+    consolidation_meter =
+        ProgressMeter("consolidation at " +
+                      std::to_string(int(std::lround(spec.normal_pressure / 1e3))) + " kPa");
+  double err = 1.0;
   while (w.time - t0 < spec.consolidation_max_time && settled_windows < 3) {
+    consolidation_meter.update(
+        (w.time - t0) / spec.consolidation_max_time, w.step_count - steps_at_start, [&] {
+          char b[64];
+          std::snprintf(b, sizeof b, " of the longest, pressure off %.1f %%", 100 * err);
+          return std::string(b);
+        });
     double sum = 0;
     for (int k = 0; k < 200; ++k) {
       w.step();
       sum += w.walls[5].force.z();
     }
-    const double err = std::abs(sum / 200 - servo.target_force) / servo.target_force;
+    err = std::abs(sum / 200 - servo.target_force) / servo.target_force;
     if (err < 0.05) w.servos[0].integral_gain = spec.servo_integral_gain;
     settled_windows = err < 0.01 && kinetic_ratio(w) < 1e-4 ? settled_windows + 1 : 0;
   }

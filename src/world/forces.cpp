@@ -31,17 +31,26 @@ struct PairKernelArgs {
   std::vector<Vec3>& Tj;
 };
 
+// Out of line on purpose: inlined, the periodic branch tipped GCC into
+// calling Eigen's 3-vector assignments out of line in the whole kernel (19 %
+// slower without any periodic axis, measured on a tillage pass).
+__attribute__((noinline)) void fold_periodic(Vec3& d, const PeriodicAxis& per) { per.fold(d); }
+
 template <DampingModel D, TangentialModel T, CohesionModel C, RollingModel R>
 double pair_kernel(PairKernelArgs& a) {
   const auto& p = a.p;
   double worst = 0.0;  // largest overlap relative to the smaller radius
   const std::int64_t n = std::int64_t(a.active.size());
+  const PeriodicAxis per = a.nl.periodic;
+  const bool periodic = per.on();
 #pragma omp parallel for schedule(static) reduction(max : worst) if (n > kParallelMin)
   for (std::int64_t q = 0; q < n; ++q) {
     const Index k = a.active[q];
     const Index i = a.nl.pi[k], j = a.nl.pj[k];
     const PairConstants& pc = a.table[p.material[i] * a.nmat + p.material[j]];
-    const Vec3 dx = a.nl.periodic.nearest(p.x[j] - p.x[i]);
+    Vec3 dx = p.x[j] - p.x[i];
+    if (periodic) [[unlikely]]
+      fold_periodic(dx, per);
     const double d = dx.norm();
     const double ri = p.r[i], rj = p.r[j];
     ContactInput in;
@@ -167,6 +176,8 @@ void World::compute_pair_forces() {
   const int nth = omp_get_max_threads();
   auto& local = active_per_thread_;
   if (int(local.size()) < nth) local.resize(nth);
+  const PeriodicAxis per = periodic;
+  const bool is_periodic = per.on();
 #pragma omp parallel num_threads(nth) if (npairs > kParallelMin)
   {
     const int t = omp_get_thread_num();
@@ -182,7 +193,9 @@ void World::compute_pair_forces() {
         continue;
       const double s = p.r[i] + p.r[j];
       std::uint8_t& fl = nl.history.flags[k];
-      if (branch(i, j).squaredNorm() < s * s || (fl & kBonded)) {
+      Vec3 d = p.x[j] - p.x[i];
+      if (is_periodic) per.fold(d);
+      if (d.squaredNorm() < s * s || (fl & kBonded)) {
         out.push_back(Index(k));
       } else if (fl & kTouching) {
         fl = 0;

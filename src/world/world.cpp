@@ -190,6 +190,8 @@ double World::first_half_kick_drift() {
   const std::int64_t n = std::int64_t(p.size());
   const double h = 0.5 * dt;
   const bool have_ref = nl.x_ref.size() == p.size();
+  const PeriodicAxis per = periodic;
+  const bool is_periodic = per.on();
   double m2 = 0.0;
 #pragma omp parallel for schedule(static) reduction(max : m2) if (n > kParallelMin)
   for (std::int64_t i = 0; i < n; ++i) {
@@ -197,11 +199,15 @@ double World::first_half_kick_drift() {
       p.v[i] += h * p.inv_m[i] * p.f[i];
       p.w[i] += h * p.inv_I[i] * p.t[i];
       p.x[i] += dt * p.v[i];
-      periodic.wrap(p.x[i]);
+      if (is_periodic) per.wrap(p.x[i]);
     }
     p.f[i].setZero();
     p.t[i].setZero();
-    if (have_ref) m2 = std::max(m2, periodic.nearest(p.x[i] - nl.x_ref[i]).squaredNorm());
+    if (have_ref) {
+      Vec3 d = p.x[i] - nl.x_ref[i];
+      if (is_periodic) per.fold(d);
+      m2 = std::max(m2, d.squaredNorm());
+    }
   }
   return have_ref ? std::sqrt(m2) : INFINITY;
 }

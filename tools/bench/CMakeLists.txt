@@ -13,3 +13,7 @@ target_link_libraries(bench_mesh_search PRIVATE terron_lib fcl)
 # bench_lab_rate: the loading-rate study of the direct shear and compression tests.
 add_executable(bench_lab_rate bench_lab_rate.cpp)
 target_link_libraries(bench_lab_rate PRIVATE terron_lib)
+# bench_calibration_fidelity: a calibration's verification tests at given micro
+# parameters with the loading slowed by a factor (the default fidelity's error).
+add_executable(bench_calibration_fidelity bench_calibration_fidelity.cpp)
+target_link_libraries(bench_calibration_fidelity PRIVATE terron_lib)

@@ -1,0 +1,121 @@
+// How far the default fidelity's calibrated micro parameters are from what a
+// higher-fidelity test gives (issue 5, "speed against error"): the
+// verification tests of a calibration file (every normal pressure and the
+// compression, on REPLICATES specimens) at the given phi_mu and c_mu, with the
+// loading slowed by FACTOR; prints phi and c with their standard errors.
+// Specimens and cases come from the calibration's caches (out/specimens,
+// out/cases), so the default-rate run (FACTOR 1) of a finished calibration
+// costs nothing.
+//
+//   bench_calibration_fidelity FILE PHI_MU_DEG C_MU_PA FACTOR [REPLICATES] [JOBS] [CACHE]
+//
+// CACHE: the folder holding specimens/ and cases/ (the calibration's output's parent; out).
+#include <omp.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include "calibrate/calibration_file.hpp"
+#include "calibrate/fits.hpp"
+#include "calibrate/lab_cases.hpp"
+#include "lab/specimen_cache.hpp"
+
+using namespace terron;
+
+int main(int argc, char** argv) {
+  if (argc < 5) {
+    std::fprintf(stderr,
+                 "usage: bench_calibration_fidelity FILE PHI_MU_DEG C_MU_PA FACTOR [REPLICATES] "
+                 "[JOBS] [CACHE]\n");
+    return 2;
+  }
+  const CalibrationSpec spec = read_calibration_file(argv[1]);
+  const double phi_mu = std::atof(argv[2]), c_mu = std::atof(argv[3]), factor = std::atof(argv[4]);
+  const int reps = argc > 5 ? std::atoi(argv[5]) : spec.verification_replicates;
+  const int jobs = argc > 6 ? std::atoi(argv[6]) : 0;
+  if (!(factor >= 1) || reps < 1) {
+    std::fprintf(stderr, "FACTOR must be >= 1 and REPLICATES >= 1\n");
+    return 2;
+  }
+  const std::string cache = argc > 7 ? argv[7] : "out";
+  std::vector<World> shear(static_cast<std::size_t>(reps)), comp(static_cast<std::size_t>(reps));
+  LabCaseSetup setup;
+  for (int k = 0; k < reps; ++k) {
+    SpecimenSpec ss = spec.shear_specimen, cs = spec.compression_specimen;
+    ss.seed += std::uint64_t(k);
+    cs.seed += std::uint64_t(k);
+    SpecimenReport r;
+    shear[std::size_t(k)] = load_or_make_specimen(ss, cache + "/specimens", r);
+    comp[std::size_t(k)] = load_or_make_specimen(cs, cache + "/specimens", r);
+    setup.shear_specs.push_back(ss);
+    setup.compression_specs.push_back(cs);
+  }
+  for (int k = 0; k < reps; ++k) {
+    setup.shear_specimens.push_back(&shear[std::size_t(k)]);
+    setup.compression_specimens.push_back(&comp[std::size_t(k)]);
+  }
+  setup.shear = spec.shear;
+  setup.compression = spec.compression;
+  setup.compression.stop_below_fraction_of_peak = 0.5;  // as the calibration runs it
+  setup.shear.shear_velocity /= factor;
+  setup.compression.platen_velocity /= factor;
+  setup.cache_dir = cache + "/cases";
+  setup.jobs = jobs;
+  const double E = spec.shear_specimen.soil.youngs_modulus;
+  std::vector<LabCase> cases;
+  for (int k = 0; k < reps; ++k) {
+    for (double p : spec.normal_pressures) {
+      LabCase c;
+      c.kind = LabCase::Kind::shear;
+      c.micro_friction_deg = phi_mu;
+      c.micro_cohesion = spec.shear_micro_cohesion;
+      c.tensile_strength = spec.tensile_to_cohesion * spec.shear_micro_cohesion;
+      c.youngs_modulus = E;
+      c.normal_pressure = p;
+      c.replicate = k;
+      c.label =
+          "shear at " + std::to_string(int(p / 1e3)) + " kPa, specimen " + std::to_string(k + 1);
+      cases.push_back(c);
+    }
+    LabCase c;
+    c.kind = LabCase::Kind::compression;
+    c.micro_friction_deg = phi_mu;
+    c.micro_cohesion = c_mu;
+    c.tensile_strength = spec.tensile_to_cohesion * c_mu;
+    c.youngs_modulus = E;
+    c.replicate = k;
+    c.label = "compression, specimen " + std::to_string(k + 1);
+    cases.push_back(c);
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::vector<LabCaseResult> r = run_lab_cases(cases, setup);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const std::size_t np = spec.normal_pressures.size();
+  std::vector<std::vector<double>> peaks(static_cast<std::size_t>(reps));
+  std::vector<double> ucs;
+  double case_seconds = 0;
+  for (int k = 0; k < reps; ++k) {
+    const std::size_t base = std::size_t(k) * (np + 1);
+    for (std::size_t q = 0; q < np; ++q) peaks[std::size_t(k)].push_back(r[base + q].peak);
+    ucs.push_back(r[base + np].peak);
+  }
+  for (const auto& x : r) case_seconds += x.wall_seconds;
+  const AchievedProperties a = achieved_properties(spec.normal_pressures, peaks, ucs);
+  std::printf(
+      "loading / %.3g (shear %.4g m/s, platen %.4g m/s), %d specimens: phi %.2f +- %.2f deg, "
+      "UCS %.0f +- %.0f Pa, c %.0f +- %.0f Pa (target phi %.2f deg, c %.0f Pa); %.0f "
+      "case-seconds, %.0f s wall\n",
+      factor, setup.shear.shear_velocity, setup.compression.platen_velocity, reps, a.phi_deg,
+      a.se_phi_deg, a.ucs_pa, a.se_ucs_pa, a.c_pa, a.se_c_pa, spec.target.friction_angle_deg,
+      spec.target.cohesion, case_seconds, wall);
+  for (int k = 0; k < reps; ++k) {
+    std::printf("  specimen %d: peaks", k + 1);
+    for (double p : peaks[std::size_t(k)]) std::printf(" %.0f", p);
+    std::printf(" Pa, UCS %.0f Pa\n", ucs[std::size_t(k)]);
+  }
+  return 0;
+}
