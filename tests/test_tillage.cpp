@@ -66,6 +66,22 @@ TillageResult pass(const TillageSpec& t) {
   return run_tillage_pass(t, b, rep, nullptr, true);
 }
 
+// |tool + walls + grains' contact forces| over the sum of their sizes: zero
+// by Newton's third law. After a step p.f of a free grain holds the total
+// force, weight included: take it out. The anchored (fixed) base layer gets
+// no weight.
+double force_imbalance(const World& w) {
+  Vec3 sum = w.tools[0].force;
+  double scale = w.tools[0].force.norm();
+  for (const auto& wall : w.walls) sum += wall.force, scale += wall.force.norm();
+  for (std::size_t i = 0; i < w.p.size(); ++i) {
+    const Vec3 contact =
+        w.p.f[i] - (w.p.mobility[i] == Mobility::free ? Vec3(w.p.m[i] * w.gravity) : Vec3::Zero());
+    sum += contact, scale += contact.norm();
+  }
+  return sum.norm() / std::max(scale, 1e-300);
+}
+
 }  // namespace
 
 TEST(SoilBin, HasTheWantedBulkDensityAndIsBonded) {
@@ -94,18 +110,7 @@ TEST(TillagePass, ToolWallsAndGrainsBalanceEveryStep) {
   SoilBinReport rep;
   const World& b = bin(&rep);
   run_tillage_pass(t, b, rep, nullptr, true, [&](const World& w) {
-    Vec3 sum = w.tools[0].force;
-    double scale = w.tools[0].force.norm();
-    for (const auto& wall : w.walls) sum += wall.force, scale += wall.force.norm();
-    // After a step p.f of a free grain holds the total force, weight
-    // included: take it out. The anchored (fixed) base layer gets no weight.
-    for (std::size_t i = 0; i < w.p.size(); ++i) {
-      const Vec3 contact =
-          w.p.f[i] -
-          (w.p.mobility[i] == Mobility::free ? Vec3(w.p.m[i] * w.gravity) : Vec3::Zero());
-      sum += contact, scale += contact.norm();
-    }
-    worst = std::max(worst, sum.norm() / std::max(scale, 1e-300));
+    worst = std::max(worst, force_imbalance(w));
     touching += w.tools[0].contacts > 0;
     ++steps;
   });
@@ -128,20 +133,11 @@ TEST(TillagePass, PeriodicBedBalancesEveryStepAndKeepsGrainsInThePeriod) {
   std::size_t steps = 0, touching = 0, outside = 0, seam_pairs = 0;
   double worst = 0;
   run_tillage_pass(t, b, rep, nullptr, true, [&](const World& w) {
-    Vec3 sum = w.tools[0].force;
-    double scale = w.tools[0].force.norm();
-    for (const auto& wall : w.walls) sum += wall.force, scale += wall.force.norm();
-    for (std::size_t i = 0; i < w.p.size(); ++i) {
-      const Vec3 contact =
-          w.p.f[i] -
-          (w.p.mobility[i] == Mobility::free ? Vec3(w.p.m[i] * w.gravity) : Vec3::Zero());
-      sum += contact, scale += contact.norm();
-      outside += w.p.x[i].y() < -0.025 || w.p.x[i].y() >= 0.025;
-    }
+    for (const auto& x : w.p.x) outside += x.y() < -0.025 || x.y() >= 0.025;
     if (steps == 0)
       for (std::size_t k = 0; k < w.nl.size(); ++k)
         seam_pairs += std::abs(w.p.x[w.nl.pj[k]].y() - w.p.x[w.nl.pi[k]].y()) > 0.025;
-    worst = std::max(worst, sum.norm() / std::max(scale, 1e-300));
+    worst = std::max(worst, force_imbalance(w));
     touching += w.tools[0].contacts > 0;
     ++steps;
   });

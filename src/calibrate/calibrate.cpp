@@ -47,38 +47,14 @@ json clean(json j) {
   return j;
 }
 
-std::string kpa(double p) {
-  std::ostringstream os;
-  os << p * 1e-3 << "kPa";
-  return os.str();
-}
-
-// One lab case of a stage (the pressure is used by shear cases only).
-LabCase lab_case(LabCase::Kind kind, double phi_mu, double c_mu, double pressure, double E,
-                 double ratio, const std::string& stage) {
-  LabCase c;
-  c.kind = kind;
-  c.micro_friction_deg = phi_mu;
-  c.micro_cohesion = c_mu;
-  c.tensile_strength = ratio * c_mu;
-  c.youngs_modulus = E;
-  c.normal_pressure = kind == LabCase::Kind::shear ? pressure : 0.0;
-  std::ostringstream os;
-  os << stage << (kind == LabCase::Kind::shear ? " shear" : " compression") << " phi_mu " << phi_mu
-     << " deg c_mu " << kpa(c_mu);
-  if (kind == LabCase::Kind::shear) os << " at " << kpa(pressure);
-  c.label = os.str();
-  return c;
-}
-
 LabCase shear_case(double phi_mu, double c_mu, double pressure, double E, double ratio,
                    const std::string& stage) {
-  return lab_case(LabCase::Kind::shear, phi_mu, c_mu, pressure, E, ratio, stage);
+  return make_lab_case(LabCase::Kind::shear, phi_mu, c_mu, pressure, E, ratio, stage);
 }
 
 LabCase compression_case(double phi_mu, double c_mu, double E, double ratio,
                          const std::string& stage) {
-  return lab_case(LabCase::Kind::compression, phi_mu, c_mu, 0.0, E, ratio, stage);
+  return make_lab_case(LabCase::Kind::compression, phi_mu, c_mu, 0.0, E, ratio, stage);
 }
 
 void write_curve(const fs::path& file, const LabCase& c, const LabCaseResult& r) {

@@ -100,7 +100,30 @@ LabCaseResult run_one(const LabCase& c, const LabCaseSetup& s) {
   return r;
 }
 
+std::string kpa(double p) {
+  std::ostringstream os;
+  os << p * 1e-3 << "kPa";
+  return os.str();
+}
+
 }  // namespace
+
+LabCase make_lab_case(LabCase::Kind kind, double phi_mu, double c_mu, double pressure, double E,
+                      double ratio, const std::string& stage) {
+  LabCase c;
+  c.kind = kind;
+  c.micro_friction_deg = phi_mu;
+  c.micro_cohesion = c_mu;
+  c.tensile_strength = ratio * c_mu;
+  c.youngs_modulus = E;
+  c.normal_pressure = kind == LabCase::Kind::shear ? pressure : 0.0;
+  std::ostringstream os;
+  os << stage << (kind == LabCase::Kind::shear ? " shear" : " compression") << " phi_mu " << phi_mu
+     << " deg c_mu " << kpa(c_mu);
+  if (kind == LabCase::Kind::shear) os << " at " << kpa(pressure);
+  c.label = os.str();
+  return c;
+}
 
 std::string lab_case_hash(const LabCase& c, const LabCaseSetup& s) {
   std::ostringstream os;

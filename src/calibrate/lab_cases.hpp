@@ -26,6 +26,11 @@ struct LabCase {
   std::string label;            // for progress and file names
 };
 
+// One case of a calibration stage (the pressure is used by shear cases only;
+// tensile strength = ratio c_mu), labelled with the stage and its inputs.
+LabCase make_lab_case(LabCase::Kind kind, double phi_mu, double c_mu, double pressure, double E,
+                      double ratio, const std::string& stage);
+
 struct LabCaseResult {
   // Shear: peak and residual shear stress; compression: UCS in `peak`.
   double peak = 0, residual = 0, strain_at_peak = 0, youngs_modulus = 0;

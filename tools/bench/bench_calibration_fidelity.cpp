@@ -67,29 +67,16 @@ int main(int argc, char** argv) {
   setup.jobs = jobs;
   const double E = spec.shear_specimen.soil.youngs_modulus;
   std::vector<LabCase> cases;
+  const double ratio = spec.tensile_to_cohesion;
   for (int k = 0; k < reps; ++k) {
+    const std::string stage = "specimen " + std::to_string(k + 1);
     for (double p : spec.normal_pressures) {
-      LabCase c;
-      c.kind = LabCase::Kind::shear;
-      c.micro_friction_deg = phi_mu;
-      c.micro_cohesion = spec.shear_micro_cohesion;
-      c.tensile_strength = spec.tensile_to_cohesion * spec.shear_micro_cohesion;
-      c.youngs_modulus = E;
-      c.normal_pressure = p;
-      c.replicate = k;
-      c.label =
-          "shear at " + std::to_string(int(p / 1e3)) + " kPa, specimen " + std::to_string(k + 1);
-      cases.push_back(c);
+      cases.push_back(make_lab_case(LabCase::Kind::shear, phi_mu, spec.shear_micro_cohesion, p, E,
+                                    ratio, stage));
+      cases.back().replicate = k;
     }
-    LabCase c;
-    c.kind = LabCase::Kind::compression;
-    c.micro_friction_deg = phi_mu;
-    c.micro_cohesion = c_mu;
-    c.tensile_strength = spec.tensile_to_cohesion * c_mu;
-    c.youngs_modulus = E;
-    c.replicate = k;
-    c.label = "compression, specimen " + std::to_string(k + 1);
-    cases.push_back(c);
+    cases.push_back(make_lab_case(LabCase::Kind::compression, phi_mu, c_mu, 0, E, ratio, stage));
+    cases.back().replicate = k;
   }
   const auto t0 = std::chrono::steady_clock::now();
   const std::vector<LabCaseResult> r = run_lab_cases(cases, setup);
