@@ -1,8 +1,5 @@
 #include "calibrate/calibrate.hpp"
 
-#include <omp.h>
-
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -13,7 +10,6 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
-#include <thread>
 
 #include "calibrate/calibration_file.hpp"
 #include "calibrate/calibration_report.hpp"
@@ -91,56 +87,13 @@ int run_calibration_file(const std::string& path, const CalibrateOptions& opt) {
   if (!quiet)
     std::fprintf(stderr, "terron: calibrate %s: making the specimens\n", spec.name.c_str());
   const int reps = spec.verification_replicates;
-  SpecimenReport shear_rep, comp_rep;
-  bool shear_reused = false, comp_reused = false;
-  std::vector<World> shear_specimens(static_cast<std::size_t>(reps)),
-      comp_specimens(static_cast<std::size_t>(reps));
   LabCaseSetup setup;
-  for (int k = 0; k < reps; ++k) {
-    SpecimenSpec ss = spec.shear_specimen, cs = spec.compression_specimen;
-    ss.seed += std::uint64_t(k);
-    cs.seed += std::uint64_t(k);
-    setup.shear_specs.push_back(ss);
-    setup.compression_specs.push_back(cs);
-  }
-  {
-    // The specimens are independent: made side by side, one core each.
-    const std::size_t tasks = 2 * std::size_t(reps);
-    std::vector<SpecimenReport> reports(tasks);
-    std::vector<char> reused(tasks, 0);
-    std::vector<std::string> errors(tasks);
-    std::atomic<std::size_t> next{0};
-    auto work = [&] {
-      omp_set_num_threads(1);
-      for (std::size_t q; (q = next++) < tasks;) {
-        const std::size_t k = q / 2;
-        const bool shear = q % 2 == 0;
-        bool r = false;
-        try {
-          World w = load_or_make_specimen(shear ? setup.shear_specs[k] : setup.compression_specs[k],
-                                          (cache / "specimens").string(), reports[q], &r);
-          (shear ? shear_specimens : comp_specimens)[k] = std::move(w);
-        } catch (const std::exception& e) {
-          errors[q] = e.what();
-        }
-        reused[q] = r;
-      }
-    };
-    const int cores = int(std::max(1u, std::thread::hardware_concurrency()));
-    const int n = std::max(1, std::min<int>(opt.jobs > 0 ? opt.jobs : cores, int(tasks)));
-    std::vector<std::thread> pool;
-    for (int t = 1; t < n; ++t) pool.emplace_back(work);
-    work();
-    for (auto& t : pool) t.join();
-    for (const auto& e : errors)
-      if (!e.empty()) throw Error(e);
-    shear_rep = reports[0], comp_rep = reports[1];
-    shear_reused = reused[0], comp_reused = reused[1];
-  }
-  for (int k = 0; k < reps; ++k) {
-    setup.shear_specimens.push_back(&shear_specimens[std::size_t(k)]);
-    setup.compression_specimens.push_back(&comp_specimens[std::size_t(k)]);
-  }
+  ReplicateSpecimens specimens;
+  make_replicate_specimens(spec.shear_specimen, spec.compression_specimen, reps,
+                           (cache / "specimens").string(), opt.jobs, specimens, setup);
+  const SpecimenReport& shear_rep = specimens.shear_report;
+  const SpecimenReport& comp_rep = specimens.compression_report;
+  const bool shear_reused = specimens.shear_reused, comp_reused = specimens.compression_reused;
   setup.shear = spec.shear;
   setup.compression = spec.compression;
   setup.compression.stop_below_fraction_of_peak = 0.5;  // the peak is what the fit needs

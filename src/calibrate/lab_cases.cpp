@@ -149,6 +149,61 @@ std::string lab_case_hash(const LabCase& c, const LabCaseSetup& s) {
   return rs_hash_hex(h.h);
 }
 
+void make_replicate_specimens(const SpecimenSpec& shear_spec, const SpecimenSpec& comp_spec,
+                              int replicates, const std::string& cache_dir, int jobs,
+                              ReplicateSpecimens& out, LabCaseSetup& setup) {
+  const std::size_t reps = std::size_t(std::max(1, replicates));
+  out.shear.assign(reps, World());
+  out.compression.assign(reps, World());
+  setup.shear_specs.clear();
+  setup.compression_specs.clear();
+  for (std::size_t k = 0; k < reps; ++k) {
+    SpecimenSpec ss = shear_spec, cs = comp_spec;
+    ss.seed += std::uint64_t(k);
+    cs.seed += std::uint64_t(k);
+    setup.shear_specs.push_back(ss);
+    setup.compression_specs.push_back(cs);
+  }
+  // The specimens are independent: made side by side, one core each.
+  const std::size_t tasks = 2 * reps;
+  std::vector<SpecimenReport> reports(tasks);
+  std::vector<char> reused(tasks, 0);
+  std::vector<std::string> errors(tasks);
+  std::atomic<std::size_t> next{0};
+  auto work = [&] {
+    omp_set_num_threads(1);
+    for (std::size_t q; (q = next++) < tasks;) {
+      const std::size_t k = q / 2;
+      const bool shear = q % 2 == 0;
+      bool r = false;
+      try {
+        World w = load_or_make_specimen(shear ? setup.shear_specs[k] : setup.compression_specs[k],
+                                        cache_dir, reports[q], &r);
+        (shear ? out.shear : out.compression)[k] = std::move(w);
+      } catch (const std::exception& e) {
+        errors[q] = e.what();
+      }
+      reused[q] = r;
+    }
+  };
+  const int cores = int(std::max(1u, std::thread::hardware_concurrency()));
+  const int n = std::max(1, std::min<int>(jobs > 0 ? jobs : cores, int(tasks)));
+  std::vector<std::thread> pool;
+  for (int t = 1; t < n; ++t) pool.emplace_back(work);
+  work();
+  for (auto& t : pool) t.join();
+  for (const auto& e : errors)
+    if (!e.empty()) throw Error(e);
+  out.shear_report = reports[0], out.compression_report = reports[1];
+  out.shear_reused = reused[0], out.compression_reused = reused[1];
+  setup.shear_specimens.clear();
+  setup.compression_specimens.clear();
+  for (std::size_t k = 0; k < reps; ++k) {
+    setup.shear_specimens.push_back(&out.shear[k]);
+    setup.compression_specimens.push_back(&out.compression[k]);
+  }
+}
+
 std::vector<LabCaseResult> run_lab_cases(const std::vector<LabCase>& cases, const LabCaseSetup& s) {
   std::vector<LabCaseResult> out(cases.size());
   std::vector<std::size_t> todo;

@@ -53,6 +53,19 @@ struct LabCaseSetup {
   bool quiet = false;
 };
 
+// The specimens of `replicates` seeds (the specs' seed + k, k = 0 ..) for both
+// tests, loaded from cache_dir or made side by side, up to `jobs` at once on
+// one core each (0: the cores); fills setup's specimens and specs, which point
+// into `out` (keep it alive and unmoved while the setup is used).
+struct ReplicateSpecimens {
+  std::vector<World> shear, compression;
+  SpecimenReport shear_report, compression_report;  // of the first seed
+  bool shear_reused = false, compression_reused = false;
+};
+void make_replicate_specimens(const SpecimenSpec& shear, const SpecimenSpec& compression,
+                              int replicates, const std::string& cache_dir, int jobs,
+                              ReplicateSpecimens& out, LabCaseSetup& setup);
+
 // Runs every case (or loads it from the cache); results in the cases' order.
 std::vector<LabCaseResult> run_lab_cases(const std::vector<LabCase>& cases,
                                          const LabCaseSetup& setup);

@@ -22,7 +22,6 @@
 #include "calibrate/calibration_file.hpp"
 #include "calibrate/fits.hpp"
 #include "calibrate/lab_cases.hpp"
-#include "lab/specimen_cache.hpp"
 
 using namespace terron;
 
@@ -42,22 +41,10 @@ int main(int argc, char** argv) {
     return 2;
   }
   const std::string cache = argc > 7 ? argv[7] : "out";
-  std::vector<World> shear(static_cast<std::size_t>(reps)), comp(static_cast<std::size_t>(reps));
   LabCaseSetup setup;
-  for (int k = 0; k < reps; ++k) {
-    SpecimenSpec ss = spec.shear_specimen, cs = spec.compression_specimen;
-    ss.seed += std::uint64_t(k);
-    cs.seed += std::uint64_t(k);
-    SpecimenReport r;
-    shear[std::size_t(k)] = load_or_make_specimen(ss, cache + "/specimens", r);
-    comp[std::size_t(k)] = load_or_make_specimen(cs, cache + "/specimens", r);
-    setup.shear_specs.push_back(ss);
-    setup.compression_specs.push_back(cs);
-  }
-  for (int k = 0; k < reps; ++k) {
-    setup.shear_specimens.push_back(&shear[std::size_t(k)]);
-    setup.compression_specimens.push_back(&comp[std::size_t(k)]);
-  }
+  ReplicateSpecimens specimens;
+  make_replicate_specimens(spec.shear_specimen, spec.compression_specimen, reps,
+                           cache + "/specimens", jobs, specimens, setup);
   setup.shear = spec.shear;
   setup.compression = spec.compression;
   setup.compression.stop_below_fraction_of_peak = 0.5;  // as the calibration runs it
