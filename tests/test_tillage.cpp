@@ -252,6 +252,16 @@ TEST(TillageFile, BadValuesAreRefusedNamingKeyAndRange) {
   const std::string rake = refusal(
       std::string(text).replace(text.find("rake_angle_deg = 45"), 19, "rake_angle_deg = 120"));
   EXPECT_NE(rake.find("0 < rake <= 90"), std::string::npos) << rake;
+  // A periodic width must exceed twice the contact reach (2 r_max + skin):
+  // 26 mm is enough for the 1.2 mm skin (18.4 mm), not for the 7.6 mm skin of
+  // bonds reaching 1.9 (r_a + r_b) (31.1 mm).
+  const std::string narrow = std::string(text).replace(text.find("width = 0.05\n"), 13,
+                                                       "width = 0.026\nsides = \"periodic\"\n");
+  EXPECT_EQ(refusal(narrow), "");
+  const std::string reach = refusal(std::string(narrow).replace(
+      narrow.find("[soil]\n"), 7, "[contact]\nbond_distance_factor = 1.9\n[soil]\n"));
+  EXPECT_NE(reach.find("width"), std::string::npos) << reach;
+  EXPECT_NE(reach.find("twice the contact reach"), std::string::npos) << reach;
   const std::string far =
       refusal(std::string(text).replace(text.find("distance = 0.08"), 15, "distance = 0.5"));
   EXPECT_NE(far.find("far end"), std::string::npos) << far;

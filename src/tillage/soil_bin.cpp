@@ -57,6 +57,11 @@ std::uint64_t bin_hash(const TillageSpec& t) {
 
 }  // namespace
 
+double soil_bin_skin(const TillageSpec& t) {
+  return std::max(0.4 * t.soil.radius_min,
+                  1.05 * (t.model.bond_distance_factor - 1.0) * 2.0 * t.soil.radius_max);
+}
+
 World soil_bin_skeleton(const TillageSpec& t) {
   World w;
   Material soil = t.soil.particles;
@@ -90,8 +95,7 @@ World soil_bin_skeleton(const TillageSpec& t) {
     w.periodic.lo = -0.5 * W;
     w.periodic.hi = 0.5 * W;
   }
-  w.nl.skin = std::max(0.4 * t.soil.radius_min,
-                       1.05 * (t.model.bond_distance_factor - 1.0) * 2.0 * t.soil.radius_max);
+  w.nl.skin = soil_bin_skin(t);
   return w;
 }
 

@@ -30,6 +30,8 @@ World make_soil_bin(const TillageSpec& spec, SoilBinReport& report);
 World load_or_make_soil_bin(const TillageSpec& spec, const std::string& cache_dir,
                             SoilBinReport& report);
 // The world's skeleton (materials, model, walls) before particles.
+// The neighbour skin of a bin: bonded pairs must stay listed up to the bond distance.
+double soil_bin_skin(const TillageSpec& t);
 World soil_bin_skeleton(const TillageSpec& spec);
 
 }  // namespace terron

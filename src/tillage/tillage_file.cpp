@@ -10,6 +10,7 @@
 #include "io/scenario.hpp"
 #include "io/strict_toml.hpp"
 #include "lab/lab_reader.hpp"
+#include "tillage/soil_bin.hpp"
 
 namespace fs = std::filesystem;
 
@@ -124,6 +125,11 @@ TillageSpec read_tillage_file(const std::string& path) {
     b.fail("safety_factor", "allowed: 0 < safety_factor <= 1");
   if (t.bin_width < 6 * s.radius_max || t.soil_depth < 6 * s.radius_max)
     b.fail("width", "the bin must be at least 3 particle diameters wide and deep");
+  // Across a periodic width two images of one pair must not both be in reach.
+  const double reach = 2.0 * s.radius_max + soil_bin_skin(t);
+  if (t.periodic_sides && !(t.bin_width > 2.0 * reach))
+    b.fail("width", "with sides = \"periodic\" the width must exceed twice the contact reach, " +
+                        std::to_string(2.0 * reach) + " m (2 radius_max + the bond skin)");
   b.finish();
 
   StrictTable tl = top.table("tool");
