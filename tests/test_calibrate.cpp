@@ -177,6 +177,11 @@ TEST_F(CalibrationFile, PhysicallyInvalidValuesAreRefused) {
       replace(tiny_calibration(), "max_iterations = 3", "max_iterations = 3\nreplicates = 0"));
   EXPECT_NE(r.find("replicates"), std::string::npos) << r;
   EXPECT_NE(r.find("1 to 10"), std::string::npos) << r;
+  // A peak window as long as the shear leaves no window to slide.
+  const std::string w = refusal(replace(tiny_calibration(), "shear_distance = 0.002",
+                                        "shear_distance = 0.002\npeak_window = 0.002"));
+  EXPECT_NE(w.find("peak_window"), std::string::npos) << w;
+  EXPECT_NE(w.find("< shear_distance"), std::string::npos) << w;
 }
 
 // The whole method on tiny specimens: sweep, fits, inversion, verification

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <map>
 
+#include "core/error.hpp"
 #include "lab/compression.hpp"
 #include "lab/direct_shear.hpp"
 #include "lab/specimen.hpp"
@@ -110,6 +111,39 @@ TEST(DirectShear, OverlapAreaOfTwoCircles) {
   EXPECT_NEAR(circle_overlap_area(R, 2 * R), 0, 1e-15);
   // d = R: 2R^2 acos(1/2) - (R/2) sqrt(3) R = R^2 (2 pi/3 - sqrt(3)/2).
   EXPECT_NEAR(circle_overlap_area(R, R), R * R * (2 * M_PI / 3 - std::sqrt(3.0) / 2), 1e-15);
+}
+
+// A plateau with an alternating rattle: over an even number of points the
+// rattle cancels exactly, so the windowed peak is the plateau, where the raw
+// peak is plateau + rattle.
+TEST(DirectShear, WindowedPeakAveragesTheRattleOutAndMatchesBruteForce) {
+  std::vector<double> x, y;
+  const double plateau = 20e3, rattle = 6e3, dx = 2e-4;
+  for (int i = 0; i <= 20; ++i) {
+    x.push_back(i * dx);
+    // Rising to half the plateau over the first 0.8 mm, then the plateau
+    // rattling by +- rattle.
+    y.push_back(i < 5 ? plateau * i / 10.0 : plateau + (i % 2 ? rattle : -rattle));
+  }
+  double at = 0;
+  EXPECT_DOUBLE_EQ(peak_of_moving_mean(x, y, 0.0, &at), plateau + rattle);
+  EXPECT_NEAR(at, 5 * dx, 1e-15);  // the first rattle peak after the rise, i = 5
+  // 1.4 mm spans 8 points: every window on the plateau averages to the plateau.
+  EXPECT_NEAR(peak_of_moving_mean(x, y, 1.4e-3, &at), plateau, 1e-9);
+  // Brute force on a random curve: every start point's window mean, largest.
+  std::vector<double> r(x.size());
+  std::uint64_t state = 12345;
+  for (double& v : r) v = double((state = state * 6364136223846793005ull + 1) >> 11) * 0x1p-53;
+  for (int span = 0; span <= 10; ++span) {
+    double best = -1;
+    for (int i = 0; i + span <= 20; ++i) {
+      double sum = 0;
+      for (int j = i; j <= i + span; ++j) sum += r[std::size_t(j)];
+      best = std::max(best, sum / (span + 1));
+    }
+    EXPECT_NEAR(peak_of_moving_mean(x, r, span * dx, nullptr), best, 1e-15) << span;
+  }
+  EXPECT_THROW(peak_of_moving_mean(x, y, 5e-3), Error);  // longer than the 4 mm curve
 }
 
 static CompressionResult compress(double cohesion, bool bonds) {

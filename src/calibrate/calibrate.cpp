@@ -428,6 +428,7 @@ int run_calibration_file(const std::string& path, const CalibrateOptions& opt) {
                       {"height_m", spec.compression_specimen.height}}}};
   j["settings"] = {{"shear_velocity_m_s", spec.shear.shear_velocity},
                    {"shear_distance_m", spec.shear.shear_distance},
+                   {"peak_window_m", spec.shear.peak_window},
                    {"platen_velocity_m_s", spec.compression.platen_velocity},
                    {"shear_micro_cohesion_Pa", spec.shear_micro_cohesion},
                    {"tensile_to_cohesion", spec.tensile_to_cohesion},

@@ -154,7 +154,8 @@ std::string describe_calibration(const CalibrationSpec& c) {
      << " in the verification (" << c.verification_replicates << " specimen"
      << (c.verification_replicates > 1 ? "s" : "") << " per test)\n"
      << "  shear specimen       " << c.shear_specimen.diameter << " x " << c.shear_specimen.height
-     << " m, shear " << c.shear.shear_distance << " m at " << c.shear.shear_velocity << " m/s\n"
+     << " m, shear " << c.shear.shear_distance << " m at " << c.shear.shear_velocity
+     << " m/s, peak over " << c.shear.peak_window << " m\n"
      << "  compression specimen " << c.compression_specimen.diameter << " x "
      << c.compression_specimen.height << " m, platen " << c.compression.platen_velocity
      << " m/s to strain " << c.compression.final_strain << "\n"

@@ -72,7 +72,9 @@ void write_calibration_report(const fs::path& dir, const json& j) {
     << "Mohr-Coulomb with the achieved phi: c = UCS (1 - sin phi) / (2 cos phi).\n\n"
     << "## Verification runs\n\nEach test on " << v["replicates"]
     << " specimen(s); phi from one envelope through all their peaks, c from their mean UCS "
-       "(± standard errors).\n\n| run | phi_mu [deg] | c_mu [Pa] | phi [deg] | c [Pa] | UCS [Pa] "
+       "(± standard errors). A shear test's peak is its largest mean over "
+    << num(j["settings"]["peak_window_m"]) << " m of displacement (0: its largest point)."
+    << "\n\n| run | phi_mu [deg] | c_mu [Pa] | phi [deg] | c [Pa] | UCS [Pa] "
        "| within |\n|---|---|---|---|---|---|---|\n";
   for (const auto& r : j["verification"])
     o << "| " << r["iteration"] << " | " << num(r["micro_friction_deg"]) << " | "

@@ -100,6 +100,14 @@ LabCaseResult run_one(const LabCase& c, const LabCaseSetup& s) {
   return r;
 }
 
+// A shear case keeps its whole curve, and its peak is taken from the curve
+// here rather than kept: a cached case then serves any peak window.
+void take_shear_peak(LabCaseResult& r, double window) {
+  std::vector<double> x, tau;
+  for (const auto& p : r.curve) x.push_back(p[0]), tau.push_back(p[1]);
+  r.peak = peak_of_moving_mean(x, tau, window, &r.strain_at_peak);
+}
+
 std::string kpa(double p) {
   std::ostringstream os;
   os << p * 1e-3 << "kPa";
@@ -214,7 +222,14 @@ std::vector<LabCaseResult> run_lab_cases(const std::vector<LabCase>& cases, cons
     else
       todo.push_back(k);
   }
-  if (todo.empty()) return out;
+  auto take_peaks = [&] {
+    for (std::size_t k = 0; k < cases.size(); ++k)
+      if (cases[k].kind == LabCase::Kind::shear) take_shear_peak(out[k], s.shear.peak_window);
+  };
+  if (todo.empty()) {
+    take_peaks();
+    return out;
+  }
   if (!s.cache_dir.empty()) fs::create_directories(s.cache_dir);
   const int cores = int(std::max(1u, std::thread::hardware_concurrency()));
   const int jobs = std::max(1, std::min<int>(s.jobs > 0 ? s.jobs : cores, int(todo.size())));
@@ -273,6 +288,7 @@ std::vector<LabCaseResult> run_lab_cases(const std::vector<LabCase>& cases, cons
   for (int j = 0; j < jobs; ++j) pool.emplace_back(worker);
   for (auto& t : pool) t.join();
   if (!first_error.empty()) throw Error("calibration case failed: " + first_error);
+  take_peaks();
   return out;
 }
 

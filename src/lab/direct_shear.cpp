@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <string>
 
 #include "core/error.hpp"
@@ -16,6 +17,24 @@ double circle_overlap_area(double R, double d) {
   d = std::abs(d);
   if (d >= 2 * R) return 0.0;
   return 2 * R * R * std::acos(d / (2 * R)) - 0.5 * d * std::sqrt(4 * R * R - d * d);
+}
+
+double peak_of_moving_mean(const std::vector<double>& x, const std::vector<double>& y,
+                           double window, double* at) {
+  if (x.size() != y.size() || x.empty()) throw Error("peak of a curve: no points");
+  const double tol = 1e-9 * std::max(window, std::abs(x.back()));
+  if (x.back() - x.front() + tol < window)
+    throw Error("peak of a curve: the window (" + std::to_string(window) +
+                " m) is longer than the curve (" + std::to_string(x.back() - x.front()) + " m)");
+  double best = -std::numeric_limits<double>::infinity(), where = x.front();
+  for (std::size_t i = 0; i < x.size() && x[i] + window <= x.back() + tol; ++i) {
+    double sum = 0;
+    std::size_t n = 0;
+    for (std::size_t j = i; j < x.size() && x[j] <= x[i] + window + tol; ++j) sum += y[j], ++n;
+    if (sum / double(n) > best) best = sum / double(n), where = x[i] + 0.5 * window;
+  }
+  if (at) *at = where;
+  return best;
 }
 
 DirectShearResult run_direct_shear(World w, double D, double H, const DirectShearSpec& spec) {
@@ -170,9 +189,10 @@ DirectShearResult run_direct_shear(World w, double D, double H, const DirectShea
     }
     if (disp >= spec.shear_distance) break;
   }
-  for (const auto& p : res.curve)
-    if (p.shear_stress > res.peak_shear_stress)
-      res.peak_shear_stress = p.shear_stress, res.displacement_at_peak = p.displacement;
+  std::vector<double> xs, taus;
+  for (const auto& p : res.curve) xs.push_back(p.displacement), taus.push_back(p.shear_stress);
+  res.peak_shear_stress =
+      peak_of_moving_mean(xs, taus, spec.peak_window, &res.displacement_at_peak);
   double rsum = 0;
   int rn = 0;
   for (const auto& p : res.curve)

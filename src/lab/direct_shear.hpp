@@ -19,7 +19,11 @@ struct DirectShearSpec {
   // approach after drops, which biased the mean force high (+5 % with 0.1 m/s).
   double servo_max_speed = 0.5;  // m/s
   double record_every = 2e-4;    // m of shear displacement between curve points
-  bool progress = false;         // a progress line on stderr every 10 s
+  // The peak is the largest mean of the curve over this much displacement (0:
+  // the largest point). A small box's curve rattles by a third of its level
+  // as single force chains form and buckle; its raw maximum is that rattle.
+  double peak_window = 0.0;  // m
+  bool progress = false;     // a progress line on stderr every 10 s
 };
 
 struct ShearPoint {
@@ -50,6 +54,11 @@ struct DirectShearResult {
 // box's diameter, height = the box's). The mould becomes the two halves.
 DirectShearResult run_direct_shear(World specimen, double box_diameter, double box_height,
                                    const DirectShearSpec& spec);
+// The largest mean of y over a window of x (points x_i .. x_i + window, the
+// window inside the curve), with the window's centre in `at`; window 0: the
+// largest y. x ascending; throws when the curve is shorter than the window.
+double peak_of_moving_mean(const std::vector<double>& x, const std::vector<double>& y,
+                           double window, double* at = nullptr);
 // Area common to two circles of radius R whose centres are d apart.
 double circle_overlap_area(double R, double d);
 

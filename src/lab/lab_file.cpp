@@ -105,7 +105,7 @@ std::string check_lab_file(const std::string& path) {
     os << "  normal pressures    ";
     for (double p : f.pressures) os << " " << p;
     os << " Pa\n  shear                " << f.shear.shear_distance << " m at "
-       << f.shear.shear_velocity << " m/s\n";
+       << f.shear.shear_velocity << " m/s, peak over " << f.shear.peak_window << " m\n";
   } else {
     os << "  platen               " << f.compression.platen_velocity << " m/s to strain "
        << f.compression.final_strain << "\n";
@@ -188,6 +188,8 @@ int run_lab_file(const std::string& path, const RunOptions& o) {
                   {"max_speed_m_s", f.shear.servo_max_speed},
                   {"deviation_window_m", f.shear.record_every}};
     j["shear_distance_m"] = f.shear.shear_distance;
+    j["peak_window_m"] = f.shear.peak_window;
+    j["peak"] = "largest mean shear stress over peak_window_m of displacement";
     j["area_correction"] =
         "shear and normal stress use the overlap area of the two halves' circular sections";
     j["tests"] = tests;

@@ -100,6 +100,9 @@ void read_direct_shear(StrictTable& d, DirectShearSpec& f) {
   if (!(f.servo_integral_gain >= 0 && f.servo_integral_gain < 0.01))
     d.fail("servo_integral_gain", "allowed: 0 <= integral gain < 0.01 (per step)");
   f.record_every = positive_number(d, "record_every", f.record_every, "m");
+  f.peak_window = d.number("peak_window", f.peak_window);
+  if (!(f.peak_window >= 0 && f.peak_window < f.shear_distance))
+    d.fail("peak_window", "allowed: 0 <= peak_window < shear_distance (m)");
 }
 
 void read_compression(StrictTable& c, CompressionSpec& f) {
