@@ -80,6 +80,25 @@ TEST(FitLine, NoisyStandardErrorsMatchEigenCovariance) {
   for (std::size_t i = 0; i < x.size(); ++i) EXPECT_NEAR(yhat[i] + f.residuals[i], y[i], 1e-12);
 }
 
+// A weight of k is the point k times over: the weighted fit equals the plain
+// fit of the data with each point repeated, standard errors included.
+TEST(FitLine, WeightsCountPointsAsRepeatsDo) {
+  const std::vector<double> x = {0.1, 1.0, 3.0, 8.0, 2.7}, w = {1, 1, 1, 1, 3};
+  std::vector<double> y, xr, yr;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    y.push_back(17.0 + 1.6 * x[i] + 2.0 * noise(int(i)));
+    for (int k = 0; k < int(w[i]); ++k) xr.push_back(x[i]), yr.push_back(y[i]);
+  }
+  const LinearFit a = fit_weighted_line(x, y, w), b = fit_line(xr, yr);
+  EXPECT_NEAR(a.slope, b.slope, 1e-12);
+  EXPECT_NEAR(a.intercept, b.intercept, 1e-12);
+  EXPECT_NEAR(a.se_slope, b.se_slope, 1e-12);
+  EXPECT_NEAR(a.se_intercept, b.se_intercept, 1e-12);
+  EXPECT_NEAR(a.r2, b.r2, 1e-12);
+  EXPECT_THROW(fit_weighted_line(x, y, {1, 1, 1, 1, 0}), std::invalid_argument);
+  EXPECT_THROW(fit_weighted_line(x, y, {1, 1}), std::invalid_argument);
+}
+
 // The line's value at x0 has variance [1 x0] cov [1 x0]^T, cov = s^2 (X^T X)^-1:
 // computed here with Eigen, against prediction_se's closed form.
 TEST(FitLine, PredictionErrorMatchesEigenCovariance) {
@@ -213,7 +232,7 @@ TEST(Achieved, IdenticalReplicatesHaveNoErrorAndOneHasNoUcsError) {
   const AchievedProperties b = achieved_properties(sigma, {one}, {150e3});
   EXPECT_TRUE(std::isnan(b.se_ucs_pa));
   EXPECT_TRUE(std::isnan(b.se_c_pa));
-  EXPECT_THROW(achieved_properties(sigma, {one, one}, {150e3}), std::invalid_argument);
+  EXPECT_THROW(achieved_properties(sigma, {one, one}, {}), std::invalid_argument);
   EXPECT_THROW(achieved_properties(sigma, {{1.0, 2.0}}, {150e3}), std::invalid_argument);
 }
 

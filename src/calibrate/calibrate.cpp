@@ -86,10 +86,10 @@ int run_calibration_file(const std::string& path, const CalibrateOptions& opt) {
   // verification repeats each test on `replicates` specimens (seeds seed + k).
   if (!quiet)
     std::fprintf(stderr, "terron: calibrate %s: making the specimens\n", spec.name.c_str());
-  const int reps = spec.verification_replicates;
+  const int reps = spec.verification_replicates, creps = spec.compression_replicates();
   LabCaseSetup setup;
   ReplicateSpecimens specimens;
-  make_replicate_specimens(spec.shear_specimen, spec.compression_specimen, reps,
+  make_replicate_specimens(spec.shear_specimen, spec.compression_specimen, reps, creps,
                            (cache / "specimens").string(), opt.jobs, specimens, setup);
   const SpecimenReport& shear_rep = specimens.shear_report;
   const SpecimenReport& comp_rep = specimens.compression_report;
@@ -246,37 +246,26 @@ int run_calibration_file(const std::string& path, const CalibrateOptions& opt) {
   if (spec.calibrate_youngs_modulus && E_mean_ratio > 0)
     E = spec.target.youngs_modulus / E_mean_ratio;  // macro E is proportional to contact E
   json j_ver = json::array();
+  std::vector<double> pooled_x = spec.micro_friction_deg, pooled_phi = phi_macro, pooled_w(nf, 1.0);
   bool verified = false;
   Achieved got;
   for (int it = 1; it <= spec.max_iterations; ++it) {
     const std::string stage = "verify" + std::to_string(it);
-    std::vector<LabCase> cases;
     // Friction is verified as it was calibrated: at the shear sweep's c_mu
     // (bonds of ~1 MPa make a 24 mm box's envelope at 30-90 kPa bond-dominated).
     const double shear_c =
         spec.verify_shear_with_inverted_cohesion ? c_mu : spec.shear_micro_cohesion;
-    for (int k = 0; k < reps; ++k) {
-      for (double p : spec.normal_pressures) {
-        cases.push_back(shear_case(phi_mu, shear_c, p, E, ratio, stage));
-        cases.back().replicate = k;
-      }
-      cases.push_back(compression_case(phi_mu, c_mu, E, ratio, stage));
-      cases.back().replicate = k;
-    }
+    const std::vector<LabCase> cases = verification_cases(
+        phi_mu, shear_c, c_mu, spec.normal_pressures, E, ratio, stage, reps, creps);
     if (!quiet)
       std::fprintf(stderr,
                    "terron: calibrate: verification %d at phi_mu %.3f deg, c_mu %.0f Pa (%d "
-                   "specimen%s per test)\n",
-                   it, phi_mu, c_mu, reps, reps > 1 ? "s" : "");
-    const std::vector<LabCaseResult> vr = run(cases, stage);
-    std::vector<std::vector<double>> peaks(static_cast<std::size_t>(reps));
-    std::vector<double> ucs, moduli;
-    for (int k = 0; k < reps; ++k) {
-      const std::size_t base = std::size_t(k) * (np + 1);
-      for (std::size_t q = 0; q < np; ++q) peaks[std::size_t(k)].push_back(vr[base + q].peak);
-      ucs.push_back(vr[base + np].peak);
-      moduli.push_back(vr[base + np].youngs_modulus);
-    }
+                   "specimen%s per shear test, %d per compression test)\n",
+                   it, phi_mu, c_mu, reps, reps > 1 ? "s" : "", creps);
+    const VerificationResults vr = split_verification(run(cases, stage), np, reps, creps);
+    const std::vector<std::vector<double>>& peaks = vr.peaks;
+    const std::vector<double>& ucs = vr.ucs;
+    const std::vector<double>& moduli = vr.moduli;
     const AchievedProperties ach = achieved_properties(spec.normal_pressures, peaks, ucs);
     got.envelope = ach.envelope;
     got.phi = ach.phi_deg;
@@ -301,6 +290,7 @@ int run_calibration_file(const std::string& path, const CalibrateOptions& opt) {
                      {"shear_micro_cohesion_Pa", shear_c},
                      {"contact_youngs_modulus_Pa", E},
                      {"replicates", reps},
+                     {"compression_replicates", creps},
                      {"peak_shear_stress_Pa", reps == 1 ? json(peaks[0]) : json(peaks)},
                      {"envelope_cohesion_Pa", got.envelope.cohesion_pa},
                      {"friction_angle_deg", got.phi},
@@ -329,31 +319,42 @@ int run_calibration_file(const std::string& path, const CalibrateOptions& opt) {
     if (it == spec.max_iterations) break;
     const CalibrationIterate cur{phi_mu, c_mu, got.phi, got.c};
     try {
-      // The step uses the sweep's fitted slopes, not a secant through the
-      // last two runs: those differ by less than their own noise (measured:
-      // phi_mu 1.24 and 1.58 deg gave 25.5 and 22.7 deg), and a secant
-      // through them points anywhere.
       const SecantUpdate up =
           secant_correct(rel, cur, spec.target.friction_angle_deg, spec.target.cohesion);
-      // The step weighs the run against the sweep: the fitted line predicts
-      // phi at phi_mu within sigma_fit, the run measured it within sigma_run,
-      // and the run moves phi_mu by the share sigma_fit^2 / (sigma_fit^2 +
-      // sigma_run^2) of its full step (a Kalman gain): a run as noisy as
-      // the sweep's prediction moves it half way, not all the way.
-      const double s_fit = prediction_se(rel.phi_of_phimu, spec.micro_friction_deg, cur.phi_mu_deg);
-      const double s_run = ach.se_phi_deg;
-      const double gain = std::isfinite(s_fit) && std::isfinite(s_run) && s_fit + s_run > 0
-                              ? s_fit * s_fit / (s_fit * s_fit + s_run * s_run)
-                              : 1.0;
-      j_ver.back()["friction_step_gain"] = gain;
-      const double step_to = cur.phi_mu_deg + gain * (up.phi_mu_deg - cur.phi_mu_deg);
-      // Stay inside the sweep unless asked.
-      phi_mu = spec.allow_extrapolation ? std::max(step_to, 0.0)
-                                        : std::clamp(step_to, rel.phimu_min, rel.phimu_max);
-      // c is affine in c_mu (intercept c0), not proportional: a Newton step
-      // with the fitted slope at the new phi_mu, rather than c_mu c_t / c_got.
+      // phi_mu comes from one line through every envelope so far: the sweep's
+      // (one specimen each) and each verification's (weighing its replicates).
+      // A run's envelope scatters by ~2 deg around the trend (the same specimen
+      // at phi_mu 3.0 and 3.008 deg gave 21.4 and 25.1 deg), so a lone run
+      // neither overrules the sweep nor is ignored by it.
+      pooled_x.push_back(phi_mu), pooled_phi.push_back(got.phi), pooled_w.push_back(double(reps));
+      const LinearFit pooled = fit_weighted_line(pooled_x, pooled_phi, pooled_w);
+      const double step_to =
+          pooled.slope > 0 ? (spec.target.friction_angle_deg - pooled.intercept) / pooled.slope
+                           : up.phi_mu_deg;
+      j_ver.back()["friction_line_pooled"] = line_json(pooled);
+      // A friction already within tolerance stays where it is: a step would
+      // chase the run's noise, and the shear tests (cohesionless) are then
+      // the cached ones, so a run that corrects c alone costs only the
+      // compression tests.
+      if (std::abs(dphi) > spec.friction_tolerance_deg)
+        phi_mu = spec.allow_extrapolation ? std::max(step_to, 0.0)
+                                          : std::clamp(step_to, rel.phimu_min, rel.phimu_max);
+      // c is affine in c_mu, c = c0 + k c_mu, with k from eq. 8 (the sweep's
+      // wide c_mu range knows it well) and c0 from every run so far at this
+      // phi_mu, weighed by its compression specimens: one run's UCS scatters
+      // by 5-10 %, and a Newton step on it alone (c_mu + (c_t - c) / k) sends
+      // the next run as far off the other way.
       const double k_new = rel.slope_of_phimu.eval(phi_mu);
-      c_mu = k_new > 0 ? c_mu + (spec.target.cohesion - got.c) / k_new : up.c_mu_pa;
+      double c0_sum = 0, c0_w = 0;
+      for (const auto& r : j_ver)
+        if (r["micro_friction_deg"].get<double>() == phi_mu) {
+          const double w = r["compression_replicates"].get<double>();
+          c0_sum +=
+              w * (r["cohesion_Pa"].get<double>() - k_new * r["micro_cohesion_Pa"].get<double>());
+          c0_w += w;
+        }
+      const double c0_here = c0_w > 0 ? c0_sum / c0_w : got.c - k_new * c_mu;
+      c_mu = k_new > 0 ? (spec.target.cohesion - c0_here) / k_new : up.c_mu_pa;
       if (!(c_mu > 0)) c_mu = up.c_mu_pa;
     } catch (const std::exception& e) {
       j_ver.back()["correction_refused"] = e.what();
@@ -437,12 +438,20 @@ int run_calibration_file(const std::string& path, const CalibrateOptions& opt) {
                    {"loading", "rigid platens"}};
   j["sweep"] = {{"shear", j_shear}, {"compression", j_comp}};
   j["fits"] = fits;
-  j["inversion"] = {{"micro_friction_deg", inv.phi_mu_deg},
-                    {"micro_cohesion_Pa", inv.c_mu_pa},
-                    {"micro_cohesion_through_origin_Pa", c_mu_eq8},
-                    {"cohesion_intercept_mean_Pa", c0},
-                    {"rule", "phi_mu from eq. 7; c_mu = (c - c0) / (a phi_mu^2 + b)"},
-                    {"extrapolated", inv.extrapolated}};
+  j["inversion"] = {
+      {"micro_friction_deg", inv.phi_mu_deg},
+      {"micro_cohesion_Pa", inv.c_mu_pa},
+      {"micro_cohesion_through_origin_Pa", c_mu_eq8},
+      {"cohesion_intercept_mean_Pa", c0},
+      {"rule", "phi_mu from eq. 7; c_mu = (c - c0) / (a phi_mu^2 + b)"},
+      // How well the sweep's line knows phi at the inverted phi_mu.
+      {"friction_line_se_at_inversion_deg",
+       prediction_se(rel.phi_of_phimu, spec.micro_friction_deg, inv.phi_mu_deg)},
+      {"iteration_rule",
+       "phi_mu from one line through the sweep's envelopes (weight 1) and each "
+       "verification's (weight: its replicates), kept once within tolerance; c_mu from eq. 8's "
+       "slope and the mean offset c - k c_mu of the runs at that phi_mu"},
+      {"extrapolated", inv.extrapolated}};
   j["verification"] = j_ver;
   j["result"] = verification_result;
   j["result"]["chosen_as"] =

@@ -124,6 +124,10 @@ CalibrationSpec read_calibration_file(const std::string& path) {
     c.verification_replicates = int(v.integer("replicates", 1));
     if (c.verification_replicates < 1 || c.verification_replicates > 10)
       v.fail("replicates", "allowed: 1 to 10 specimens per verification test");
+    c.verification_compression_replicates = int(v.integer("compression_replicates", 0));
+    if (c.verification_compression_replicates < 0 || c.verification_compression_replicates > 20)
+      v.fail("compression_replicates",
+             "allowed: 1 to 20 specimens per verification compression test (0: as replicates)");
     v.finish();
   }
   top.finish();
@@ -150,9 +154,11 @@ std::string describe_calibration(const CalibrationSpec& c) {
      << "  cases                "
      << c.micro_friction_deg.size() * (c.normal_pressures.size() + c.micro_cohesion.size())
      << " in the sweep, up to "
-     << c.max_iterations * c.verification_replicates * (c.normal_pressures.size() + 1)
+     << c.max_iterations *
+            (c.verification_replicates * c.normal_pressures.size() + c.compression_replicates())
      << " in the verification (" << c.verification_replicates << " specimen"
-     << (c.verification_replicates > 1 ? "s" : "") << " per test)\n"
+     << (c.verification_replicates > 1 ? "s" : "") << " per shear test, "
+     << c.compression_replicates() << " per compression test)\n"
      << "  shear specimen       " << c.shear_specimen.diameter << " x " << c.shear_specimen.height
      << " m, shear " << c.shear.shear_distance << " m at " << c.shear.shear_velocity
      << " m/s, peak over " << c.shear.peak_window << " m\n"

@@ -38,6 +38,14 @@ struct CalibrationSpec {
   // Specimens (seeds seed, seed + 1, ...) each verification test runs on; their
   // mean is what is checked, so its noise falls as 1 / sqrt(replicates).
   int verification_replicates = 1;
+  // Specimens each verification compression test runs on (0: as many as the
+  // shear test): compression tests cost a tenth of a shear envelope, and the
+  // UCS of one specimen scatters by ~10 %.
+  int verification_compression_replicates = 0;
+  int compression_replicates() const {
+    return verification_compression_replicates > 0 ? verification_compression_replicates
+                                                   : verification_replicates;
+  }
   bool allow_extrapolation = false;
   bool calibrate_youngs_modulus = false;
   // Shear verification with the inverted c_mu instead of the sweep's

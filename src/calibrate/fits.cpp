@@ -52,9 +52,15 @@ std::string range_str(double lo, double hi, const char* unit) {
 }  // namespace
 
 LinearFit fit_line(const std::vector<double>& x, const std::vector<double>& y) {
-  if (x.size() != y.size()) {
+  return fit_weighted_line(x, y, std::vector<double>(x.size(), 1.0));
+}
+
+LinearFit fit_weighted_line(const std::vector<double>& x, const std::vector<double>& y,
+                            const std::vector<double>& w) {
+  if (x.size() != y.size() || x.size() != w.size()) {
     throw std::invalid_argument("fit_line: x has " + std::to_string(x.size()) +
-                                " values but y has " + std::to_string(y.size()));
+                                " values but y has " + std::to_string(y.size()) + " and w " +
+                                std::to_string(w.size()));
   }
   const std::size_t n = x.size();
   if (n < 2) {
@@ -66,6 +72,9 @@ LinearFit fit_line(const std::vector<double>& x, const std::vector<double>& y) {
       throw std::invalid_argument("fit_line: point " + std::to_string(i) + " (" + fmt(x[i]) + ", " +
                                   fmt(y[i]) + ") is not finite");
     }
+    if (!finite(w[i]) || w[i] <= 0.0)
+      throw std::invalid_argument("fit_line: point " + std::to_string(i) + " has weight " +
+                                  fmt(w[i]) + "; weights must be finite and > 0");
   }
   const auto [xmin, xmax] = std::minmax_element(x.begin(), x.end());
   if (*xmin == *xmax) {
@@ -75,15 +84,17 @@ LinearFit fit_line(const std::vector<double>& x, const std::vector<double>& y) {
 
   // Centred two-pass sums: the uncentred normal equations lose digits when |xbar| >> spread,
   // which is the case for normal stresses of tens of kPa varying by tens of kPa.
-  const double nd = static_cast<double>(n);
-  const double xbar = std::accumulate(x.begin(), x.end(), 0.0) / nd;
-  const double ybar = std::accumulate(y.begin(), y.end(), 0.0) / nd;
+  // Weights count points (a weight of 3 is the point three times over), so
+  // the degrees of freedom are sum(w) - 2.
+  const double nd = std::accumulate(w.begin(), w.end(), 0.0);
+  double xbar = 0.0, ybar = 0.0;
+  for (std::size_t i = 0; i < n; ++i) xbar += w[i] * x[i] / nd, ybar += w[i] * y[i] / nd;
   double sxx = 0.0, sxy = 0.0, syy = 0.0;  // sxx > 0: x has distinct values (checked above)
   for (std::size_t i = 0; i < n; ++i) {
     const double dx = x[i] - xbar, dy = y[i] - ybar;
-    sxx += dx * dx;
-    sxy += dx * dy;
-    syy += dy * dy;
+    sxx += w[i] * dx * dx;
+    sxy += w[i] * dx * dy;
+    syy += w[i] * dy * dy;
   }
 
   LinearFit f;
@@ -94,10 +105,10 @@ LinearFit fit_line(const std::vector<double>& x, const std::vector<double>& y) {
   double ssr = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
     f.residuals[i] = y[i] - (f.intercept + f.slope * x[i]);
-    ssr += f.residuals[i] * f.residuals[i];
+    ssr += w[i] * f.residuals[i] * f.residuals[i];
   }
   f.r2 = syy > 0.0 ? 1.0 - ssr / syy : 1.0;
-  if (n > 2) {
+  if (nd > 2.0 + 1e-12) {
     const double s2 = ssr / (nd - 2.0);
     f.se_slope = std::sqrt(s2 / sxx);
     f.se_intercept = std::sqrt(s2 * (1.0 / nd + xbar * xbar / sxx));
@@ -158,10 +169,9 @@ double ucs_from_cohesion(double cohesion_pa, double phi_deg) {
 AchievedProperties achieved_properties(const std::vector<double>& sigma_n_pa,
                                        const std::vector<std::vector<double>>& peaks_pa,
                                        const std::vector<double>& ucs_pa) {
-  if (peaks_pa.empty() || peaks_pa.size() != ucs_pa.size()) {
+  if (peaks_pa.empty() || ucs_pa.empty()) {
     throw std::invalid_argument(
-        "achieved_properties: need one UCS per replicate and at least one "
-        "replicate, got " +
+        "achieved_properties: need at least one shear and one compression replicate, got " +
         std::to_string(peaks_pa.size()) + " and " + std::to_string(ucs_pa.size()));
   }
   std::vector<double> sigma, tau;
@@ -174,7 +184,7 @@ AchievedProperties achieved_properties(const std::vector<double>& sigma_n_pa,
     tau.insert(tau.end(), rep.begin(), rep.end());
   }
   AchievedProperties a;
-  a.replicates = ucs_pa.size();
+  a.replicates = peaks_pa.size();
   a.envelope = fit_mohr_coulomb(sigma, tau);
   a.phi_deg = a.envelope.phi_deg;
   a.se_phi_deg = a.envelope.se_phi_deg;

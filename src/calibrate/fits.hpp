@@ -49,6 +49,11 @@ struct LinearFit {
 // Throws std::invalid_argument for fewer than 2 points, mismatched sizes, non-finite values, or
 // all x equal (the slope is then undefined).
 LinearFit fit_line(const std::vector<double>& x, const std::vector<double>& y);
+// The same with point weights that count points: weight k is the point k times
+// over (the standard errors then have sum(w) - 2 degrees of freedom). Residuals
+// are unweighted; weights must be > 0.
+LinearFit fit_weighted_line(const std::vector<double>& x, const std::vector<double>& y,
+                            const std::vector<double>& w);
 // Standard error of the fitted line's value at x0 (fit made on x):
 // s sqrt(1/n + (x0 - mean x)^2 / Sxx), s^2 = sum(residuals^2) / (n - 2); NaN for n = 2.
 double prediction_se(const LinearFit& fit, const std::vector<double>& x, double x0);
@@ -82,7 +87,8 @@ double cohesion_from_ucs(double ucs_pa, double phi_deg);
 double ucs_from_cohesion(double cohesion_pa, double phi_deg);
 
 // What a verification achieved, from replicate tests: one Mohr-Coulomb fit
-// through every replicate's peaks (peaks[r][k] at sigma_n[k]), the mean UCS,
+// through every shear replicate's peaks (peaks[r][k] at sigma_n[k]), the mean
+// UCS of the compression replicates (as many or more),
 // and c from that UCS with the fitted phi. Standard errors: phi from the pooled
 // fit; the UCS from the replicates' scatter (NaN for one replicate); c from
 // both, to first order (NaN where the UCS has none).
@@ -91,7 +97,7 @@ struct AchievedProperties {
   double phi_deg = 0, se_phi_deg = 0;
   double ucs_pa = 0, se_ucs_pa = 0;
   double c_pa = 0, se_c_pa = 0;
-  std::size_t replicates = 0;
+  std::size_t replicates = 0;  // shear specimens
 };
 AchievedProperties achieved_properties(const std::vector<double>& sigma_n_pa,
                                        const std::vector<std::vector<double>>& peaks_pa,

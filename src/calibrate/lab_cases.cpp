@@ -158,22 +158,31 @@ std::string lab_case_hash(const LabCase& c, const LabCaseSetup& s) {
 }
 
 void make_replicate_specimens(const SpecimenSpec& shear_spec, const SpecimenSpec& comp_spec,
-                              int replicates, const std::string& cache_dir, int jobs,
-                              ReplicateSpecimens& out, LabCaseSetup& setup) {
-  const std::size_t reps = std::size_t(std::max(1, replicates));
-  out.shear.assign(reps, World());
-  out.compression.assign(reps, World());
+                              int shear_replicates, int compression_replicates,
+                              const std::string& cache_dir, int jobs, ReplicateSpecimens& out,
+                              LabCaseSetup& setup) {
+  const std::size_t ns = std::size_t(std::max(1, shear_replicates)),
+                    nc = std::size_t(std::max(1, compression_replicates));
+  out.shear.assign(ns, World());
+  out.compression.assign(nc, World());
   setup.shear_specs.clear();
   setup.compression_specs.clear();
-  for (std::size_t k = 0; k < reps; ++k) {
+  for (std::size_t k = 0; k < std::max(ns, nc); ++k) {
     SpecimenSpec ss = shear_spec, cs = comp_spec;
     ss.seed += std::uint64_t(k);
     cs.seed += std::uint64_t(k);
-    setup.shear_specs.push_back(ss);
-    setup.compression_specs.push_back(cs);
+    if (k < ns) setup.shear_specs.push_back(ss);
+    if (k < nc) setup.compression_specs.push_back(cs);
   }
-  // The specimens are independent: made side by side, one core each.
-  const std::size_t tasks = 2 * reps;
+  // The specimens are independent: made side by side, one core each. Tasks
+  // alternate shear and compression while both last, so task 0 is the first
+  // shear specimen and task 1 the first compression one.
+  std::vector<std::pair<bool, std::size_t>> order;  // (shear?, seed offset)
+  for (std::size_t k = 0; k < std::max(ns, nc); ++k) {
+    if (k < ns) order.push_back({true, k});
+    if (k < nc) order.push_back({false, k});
+  }
+  const std::size_t tasks = order.size();
   std::vector<SpecimenReport> reports(tasks);
   std::vector<char> reused(tasks, 0);
   std::vector<std::string> errors(tasks);
@@ -181,8 +190,8 @@ void make_replicate_specimens(const SpecimenSpec& shear_spec, const SpecimenSpec
   auto work = [&] {
     omp_set_num_threads(1);
     for (std::size_t q; (q = next++) < tasks;) {
-      const std::size_t k = q / 2;
-      const bool shear = q % 2 == 0;
+      const std::size_t k = order[q].second;
+      const bool shear = order[q].first;
       bool r = false;
       try {
         World w = load_or_make_specimen(shear ? setup.shear_specs[k] : setup.compression_specs[k],
@@ -206,10 +215,42 @@ void make_replicate_specimens(const SpecimenSpec& shear_spec, const SpecimenSpec
   out.shear_reused = reused[0], out.compression_reused = reused[1];
   setup.shear_specimens.clear();
   setup.compression_specimens.clear();
-  for (std::size_t k = 0; k < reps; ++k) {
-    setup.shear_specimens.push_back(&out.shear[k]);
-    setup.compression_specimens.push_back(&out.compression[k]);
+  for (const World& w : out.shear) setup.shear_specimens.push_back(&w);
+  for (const World& w : out.compression) setup.compression_specimens.push_back(&w);
+}
+
+std::vector<LabCase> verification_cases(double phi_mu, double shear_c_mu, double c_mu,
+                                        const std::vector<double>& pressures, double E,
+                                        double ratio, const std::string& stage,
+                                        int shear_replicates, int compression_replicates) {
+  std::vector<LabCase> cases;
+  for (int k = 0; k < shear_replicates; ++k)
+    for (double p : pressures) {
+      cases.push_back(make_lab_case(LabCase::Kind::shear, phi_mu, shear_c_mu, p, E, ratio, stage));
+      cases.back().replicate = k;
+    }
+  for (int k = 0; k < compression_replicates; ++k) {
+    cases.push_back(make_lab_case(LabCase::Kind::compression, phi_mu, c_mu, 0, E, ratio, stage));
+    cases.back().replicate = k;
   }
+  return cases;
+}
+
+VerificationResults split_verification(const std::vector<LabCaseResult>& r, std::size_t pressures,
+                                       int shear_replicates, int compression_replicates) {
+  const std::size_t ns = std::size_t(shear_replicates), nc = std::size_t(compression_replicates);
+  if (r.size() != ns * pressures + nc)
+    throw Error("verification: " + std::to_string(r.size()) + " results for " +
+                std::to_string(ns * pressures + nc) + " cases");
+  VerificationResults v;
+  v.peaks.resize(ns);
+  for (std::size_t k = 0; k < ns; ++k)
+    for (std::size_t q = 0; q < pressures; ++q) v.peaks[k].push_back(r[k * pressures + q].peak);
+  for (std::size_t k = 0; k < nc; ++k) {
+    v.ucs.push_back(r[ns * pressures + k].peak);
+    v.moduli.push_back(r[ns * pressures + k].youngs_modulus);
+  }
+  return v;
 }
 
 std::vector<LabCaseResult> run_lab_cases(const std::vector<LabCase>& cases, const LabCaseSetup& s) {

@@ -31,6 +31,14 @@ struct LabCase {
 LabCase make_lab_case(LabCase::Kind kind, double phi_mu, double c_mu, double pressure, double E,
                       double ratio, const std::string& stage);
 
+// The cases of one verification run at (phi_mu, c_mu): the shear test at
+// each pressure on specimens 0 .. shear_replicates - 1 (micro-cohesion
+// shear_c_mu), then the compression test on specimens 0 .. compression_replicates - 1.
+std::vector<LabCase> verification_cases(double phi_mu, double shear_c_mu, double c_mu,
+                                        const std::vector<double>& pressures, double E,
+                                        double ratio, const std::string& stage,
+                                        int shear_replicates, int compression_replicates);
+
 struct LabCaseResult {
   // Shear: peak and residual shear stress; compression: UCS in `peak`.
   double peak = 0, residual = 0, strain_at_peak = 0, youngs_modulus = 0;
@@ -53,18 +61,28 @@ struct LabCaseSetup {
   bool quiet = false;
 };
 
-// The specimens of `replicates` seeds (the specs' seed + k, k = 0 ..) for both
-// tests, loaded from cache_dir or made side by side, up to `jobs` at once on
-// one core each (0: the cores); fills setup's specimens and specs, which point
-// into `out` (keep it alive and unmoved while the setup is used).
+// The specimens of seeds seed + k, k = 0 .. replicates - 1, for each test, loaded from cache_dir or
+// made side by side, up to `jobs` at once on one core each (0: the cores); fills setup's specimens
+// and specs, which point into `out` (keep it alive and unmoved while the setup is used).
 struct ReplicateSpecimens {
   std::vector<World> shear, compression;
   SpecimenReport shear_report, compression_report;  // of the first seed
   bool shear_reused = false, compression_reused = false;
 };
 void make_replicate_specimens(const SpecimenSpec& shear, const SpecimenSpec& compression,
-                              int replicates, const std::string& cache_dir, int jobs,
-                              ReplicateSpecimens& out, LabCaseSetup& setup);
+                              int shear_replicates, int compression_replicates,
+                              const std::string& cache_dir, int jobs, ReplicateSpecimens& out,
+                              LabCaseSetup& setup);
+
+// A verification run's results in verification_cases' order, by specimen:
+// peaks[k][q] at pressure q on shear specimen k; UCS and initial modulus of
+// compression specimen k.
+struct VerificationResults {
+  std::vector<std::vector<double>> peaks;
+  std::vector<double> ucs, moduli;
+};
+VerificationResults split_verification(const std::vector<LabCaseResult>& r, std::size_t pressures,
+                                       int shear_replicates, int compression_replicates);
 
 // Runs every case (or loads it from the cache); results in the cases' order.
 std::vector<LabCaseResult> run_lab_cases(const std::vector<LabCase>& cases,

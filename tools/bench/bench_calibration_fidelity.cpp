@@ -43,7 +43,7 @@ int main(int argc, char** argv) {
   const std::string cache = argc > 7 ? argv[7] : "out";
   LabCaseSetup setup;
   ReplicateSpecimens specimens;
-  make_replicate_specimens(spec.shear_specimen, spec.compression_specimen, reps,
+  make_replicate_specimens(spec.shear_specimen, spec.compression_specimen, reps, reps,
                            cache + "/specimens", jobs, specimens, setup);
   setup.shear = spec.shear;
   setup.compression = spec.compression;
@@ -53,30 +53,17 @@ int main(int argc, char** argv) {
   setup.cache_dir = cache + "/cases";
   setup.jobs = jobs;
   const double E = spec.shear_specimen.soil.youngs_modulus;
-  std::vector<LabCase> cases;
-  const double ratio = spec.tensile_to_cohesion;
-  for (int k = 0; k < reps; ++k) {
-    const std::string stage = "specimen " + std::to_string(k + 1);
-    for (double p : spec.normal_pressures) {
-      cases.push_back(make_lab_case(LabCase::Kind::shear, phi_mu, spec.shear_micro_cohesion, p, E,
-                                    ratio, stage));
-      cases.back().replicate = k;
-    }
-    cases.push_back(make_lab_case(LabCase::Kind::compression, phi_mu, c_mu, 0, E, ratio, stage));
-    cases.back().replicate = k;
-  }
+  const std::vector<LabCase> cases =
+      verification_cases(phi_mu, spec.shear_micro_cohesion, c_mu, spec.normal_pressures, E,
+                         spec.tensile_to_cohesion, "fidelity", reps, reps);
   const auto t0 = std::chrono::steady_clock::now();
   const std::vector<LabCaseResult> r = run_lab_cases(cases, setup);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const std::size_t np = spec.normal_pressures.size();
-  std::vector<std::vector<double>> peaks(static_cast<std::size_t>(reps));
-  std::vector<double> ucs;
+  const VerificationResults v = split_verification(r, np, reps, reps);
+  const std::vector<std::vector<double>>& peaks = v.peaks;
+  const std::vector<double>& ucs = v.ucs;
   double case_seconds = 0;
-  for (int k = 0; k < reps; ++k) {
-    const std::size_t base = std::size_t(k) * (np + 1);
-    for (std::size_t q = 0; q < np; ++q) peaks[std::size_t(k)].push_back(r[base + q].peak);
-    ucs.push_back(r[base + np].peak);
-  }
   for (const auto& x : r) case_seconds += x.wall_seconds;
   const AchievedProperties a = achieved_properties(spec.normal_pressures, peaks, ucs);
   std::printf(
