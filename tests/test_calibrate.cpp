@@ -6,11 +6,13 @@
 
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <regex>
 
 #include "calibrate/calibrate.hpp"
 #include "calibrate/calibration_file.hpp"
+#include "calibrate/calibration_report.hpp"
 #include "core/error.hpp"
 
 namespace fs = std::filesystem;
@@ -182,6 +184,55 @@ TEST_F(CalibrationFile, PhysicallyInvalidValuesAreRefused) {
                                         "shear_distance = 0.002\npeak_window = 0.002"));
   EXPECT_NE(w.find("peak_window"), std::string::npos) << w;
   EXPECT_NE(w.find("< shear_distance"), std::string::npos) << w;
+}
+
+namespace {
+// The numbers a calibration.json carries that a comparison reads.
+nlohmann::json minimal_calibration(double phi_mu, double c_mu, double phi, double c) {
+  return {{"fits",
+           {{"friction_line", {{"intercept", 17.0}, {"slope", 1.6}}},
+            {"slope_fit", {{"a", 1e-4}, {"b", 0.13}}}}},
+          {"inversion",
+           {{"cohesion_intercept_mean_Pa", -2e4},
+            {"micro_friction_deg", phi_mu},
+            {"micro_cohesion_Pa", c_mu}}},
+          {"result",
+           {{"micro_friction_deg", phi_mu},
+            {"micro_cohesion_Pa", c_mu},
+            {"friction_angle_deg", phi},
+            {"cohesion_Pa", c}}},
+          {"settings", {{"shear_velocity_m_s", 0.01}}}};
+}
+}  // namespace
+
+// The report's comparison with a higher-fidelity run: differences and
+// relative differences of each compared number, by hand.
+TEST_F(CalibrationFile, ReferenceRunDifferencesAreThisMinusReference) {
+  const nlohmann::json mine = minimal_calibration(2.0, 8e5, 22.9, 65e3),
+                       ref = minimal_calibration(2.5, 7e5, 22.2, 72.6e3);
+  const std::string file = (dir_ / "ref.json").string();
+  std::ofstream(file) << ref.dump();
+  const nlohmann::json r = compare_calibrations(mine, read_reference_calibration(file), file);
+  std::map<std::string, nlohmann::json> rows;
+  for (const auto& row : r["rows"]) rows[row["quantity"].get<std::string>()] = row;
+  EXPECT_NEAR(rows.at("final phi_mu")["difference"].get<double>(), -0.5, 1e-12);
+  EXPECT_NEAR(rows.at("final phi_mu")["relative"].get<double>(), -0.2, 1e-12);
+  EXPECT_NEAR(rows.at("inverted c_mu")["difference"].get<double>(), 1e5, 1e-6);
+  EXPECT_NEAR(rows.at("achieved c")["relative"].get<double>(), (65e3 - 72.6e3) / 72.6e3, 1e-12);
+  EXPECT_NEAR(rows.at("eq. 7 slope")["difference"].get<double>(), 0.0, 1e-15);
+  EXPECT_EQ(r["settings"]["shear_velocity_m_s"].get<double>(), 0.01);
+  // Not a calibration.json: refused naming the file and the missing number.
+  nlohmann::json broken = ref;
+  broken["result"].erase("cohesion_Pa");
+  std::ofstream(file) << broken.dump();
+  try {
+    read_reference_calibration(file);
+    ADD_FAILURE() << "a reference without result.cohesion_Pa was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("result.cohesion_Pa"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("ref.json"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(read_reference_calibration((dir_ / "none.json").string()), Error);
 }
 
 // The whole method on tiny specimens: sweep, fits, inversion, verification

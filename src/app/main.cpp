@@ -46,6 +46,9 @@ int main(int argc, char** argv) {
   calibrate->add_flag("--force", cal.run.force, "replace an existing output folder once finished");
   calibrate->add_flag("-q,--quiet", cal.run.quiet, "no progress on stderr");
   calibrate->add_option("--jobs", cal.jobs, "cases run at once (default: the cores)");
+  calibrate->add_option("--reference", cal.reference,
+                        "a higher-fidelity run's calibration.json: the report says how far "
+                        "this run's fits and parameters are from it");
 
   auto* check = app.add_subcommand("check", "validate a scenario and print derived quantities");
   std::string check_path;

@@ -74,6 +74,7 @@ struct Achieved {
 int run_calibration_file(const std::string& path, const CalibrateOptions& opt) {
   const auto t_start = std::chrono::steady_clock::now();
   const CalibrationSpec spec = read_calibration_file(path);
+  const json reference = opt.reference.empty() ? json() : read_reference_calibration(opt.reference);
   const OutputFolders folders = check_output_folders(opt.run, spec.name);
   const fs::path out = folders.final_dir, tmp = folders.work_dir;
   const fs::path cache = out.parent_path();
@@ -491,6 +492,8 @@ int run_calibration_file(const std::string& path, const CalibrateOptions& opt) {
   j["wall_seconds"] =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   j = clean(j);
+  if (!opt.reference.empty())
+    j["reference"] = clean(compare_calibrations(j, reference, opt.reference));
   std::ofstream(tmp / "calibration.json") << j.dump(2) << "\n";
   write_soil_toml(tmp / "soil.toml", j);
   write_calibration_report(tmp, j);

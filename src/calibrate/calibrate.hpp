@@ -7,8 +7,9 @@
 //      macro c = UCS (1 - sin phi) / (2 cos phi) against c_mu as a line per
 //      phi_mu, and its slope c/c_mu = a phi_mu^2 + b;
 //   3. invert for the target phi and c;
-//   4. verify by running both tests at the inverted parameters, correcting by
-//      secant steps until within tolerance or out of iterations.
+//   4. verify by running both tests at the inverted parameters, correcting
+//      phi_mu on one line through every envelope so far and c_mu on eq. 8's
+//      slope, until within tolerance or out of iterations.
 // Writes calibration.json, soil.toml, report.md, curves/ and PNG figures.
 #pragma once
 #include <string>
@@ -20,6 +21,9 @@ namespace terron {
 struct CalibrateOptions {
   RunOptions run;  // output folder, --force, --quiet
   int jobs = 0;    // cases at once; 0: the cores
+  // A higher-fidelity run's calibration.json: the report gives how far this
+  // run's fits and parameters are from it.
+  std::string reference;
 };
 
 // Returns the exit code: 0 verified within tolerance, 3 finished but the

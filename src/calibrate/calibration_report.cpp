@@ -1,9 +1,13 @@
 #include "calibrate/calibration_report.hpp"
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
+#include <vector>
+
+#include "core/error.hpp"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -24,7 +28,80 @@ std::string pm(const json& v, const json& se, int precision = 4) {
   return num(v, precision) + (se.is_number() ? " ± " + num(se, 2) : std::string());
 }
 
+// The quantities compared with a reference run: name, unit, JSON path.
+struct Compared {
+  const char* quantity;
+  const char* unit;
+  std::vector<const char*> path;
+};
+const std::vector<Compared>& compared() {
+  static const std::vector<Compared> c = {
+      {"eq. 7 intercept", "deg", {"fits", "friction_line", "intercept"}},
+      {"eq. 7 slope", "deg/deg", {"fits", "friction_line", "slope"}},
+      {"eq. 8 a", "1/deg^2", {"fits", "slope_fit", "a"}},
+      {"eq. 8 b", "-", {"fits", "slope_fit", "b"}},
+      {"c(c_mu) mean intercept", "Pa", {"inversion", "cohesion_intercept_mean_Pa"}},
+      {"inverted phi_mu", "deg", {"inversion", "micro_friction_deg"}},
+      {"inverted c_mu", "Pa", {"inversion", "micro_cohesion_Pa"}},
+      {"final phi_mu", "deg", {"result", "micro_friction_deg"}},
+      {"final c_mu", "Pa", {"result", "micro_cohesion_Pa"}},
+      {"achieved phi", "deg", {"result", "friction_angle_deg"}},
+      {"achieved c", "Pa", {"result", "cohesion_Pa"}},
+  };
+  return c;
+}
+
+const json* at_path(const json& j, const std::vector<const char*>& path) {
+  const json* v = &j;
+  for (const char* k : path) {
+    if (!v->is_object() || !v->contains(k)) return nullptr;
+    v = &(*v)[k];
+  }
+  return v;
+}
+
 }  // namespace
+
+json read_reference_calibration(const std::string& file) {
+  std::ifstream in(file);
+  if (!in) throw Error(file + ": cannot open the reference calibration (missing or unreadable)");
+  json j;
+  try {
+    in >> j;
+  } catch (const std::exception& e) {
+    throw Error(file + ": the reference is not JSON (" + e.what() + ")");
+  }
+  for (const Compared& c : compared()) {
+    const json* v = at_path(j, c.path);
+    if (!v || !v->is_number()) {
+      std::string key;
+      for (const char* k : c.path) key += (key.empty() ? "" : ".") + std::string(k);
+      throw Error(file + ": the reference has no number at " + key +
+                  " (expected a calibration.json written by terron calibrate)");
+    }
+  }
+  return j;
+}
+
+json compare_calibrations(const json& mine, const json& ref, const std::string& file) {
+  json rows = json::array();
+  for (const Compared& c : compared()) {
+    const json *a = at_path(mine, c.path), *b = at_path(ref, c.path);
+    if (!a || !b || !a->is_number() || !b->is_number())
+      throw Error(file + ": cannot compare " + c.quantity + " (missing in one of the runs)");
+    const double x = a->get<double>(), y = b->get<double>();
+    rows.push_back({{"quantity", c.quantity},
+                    {"unit", c.unit},
+                    {"this", x},
+                    {"reference", y},
+                    {"difference", x - y},
+                    {"relative", y != 0 ? json((x - y) / std::abs(y)) : json(nullptr)}});
+  }
+  return {{"file", file},
+          {"settings", ref.contains("settings") ? ref["settings"] : json::object()},
+          {"specimens", ref.contains("specimens") ? ref["specimens"] : json::object()},
+          {"rows", rows}};
+}
 
 void write_soil_toml(const fs::path& file, const json& j) {
   const json& s = j.at("soil");
@@ -45,6 +122,26 @@ void write_soil_toml(const fs::path& file, const json& j) {
     v << s[k].get<double>();
     o << k << " = " << v.str() << "\n";
   }
+}
+
+// The comparison with a higher-fidelity run, when one was given (--reference).
+std::string reference_section(const json& j) {
+  if (!j.contains("reference")) return "";
+  const json& r = j["reference"];
+  std::ostringstream o;
+  o << "## Against a higher-fidelity run\n\nReference `" << r["file"].get<std::string>()
+    << "` (its settings: " << r["settings"].dump() << ").\n\n"
+    << "| quantity | this run | reference | difference |\n|---|---|---|---|\n";
+  for (const auto& row : r["rows"]) {
+    o << "| " << row["quantity"].get<std::string>() << " [" << row["unit"].get<std::string>()
+      << "] | " << num(row["this"]) << " | " << num(row["reference"]) << " | "
+      << num(row["difference"], 3);
+    if (row["relative"].is_number())
+      o << " (" << num(100 * row["relative"].get<double>(), 2) << " %)";
+    o << " |\n";
+  }
+  o << "\n";
+  return o.str();
 }
 
 void write_calibration_report(const fs::path& dir, const json& j) {
@@ -112,7 +209,7 @@ void write_calibration_report(const fs::path& dir, const json& j) {
     << "Young's modulus check: the initial modulus of the compression sweep is "
     << num(j["youngs_modulus_check"]["macro_to_contact_ratio_mean"], 3)
     << " times the contacts' E on average.\n\n"
-    << "## Settings\n\n```\n"
+    << reference_section(j) << "## Settings\n\n```\n"
     << j["settings"].dump(2) << "\n"
     << j["specimens"].dump(2) << "\n```\n";
   o.close();

@@ -4,8 +4,20 @@
 #pragma once
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <string>
 
 namespace terron {
+
+// How far a calibration's fitted relations, inverted and final parameters and
+// achieved properties are from those of a reference (higher-fidelity) run:
+// {"file", "settings", "rows": [{quantity, unit, this, reference, difference,
+// relative}]}. Throws terron::Error naming the file when it is not a
+// calibration.json.
+nlohmann::json compare_calibrations(const nlohmann::json& calibration,
+                                    const nlohmann::json& reference,
+                                    const std::string& reference_file);
+// Reads and checks a reference calibration.json (before anything runs).
+nlohmann::json read_reference_calibration(const std::string& file);
 
 void write_soil_toml(const std::filesystem::path& file, const nlohmann::json& calibration);
 // report.md and the figures in folder; a missing matplotlib only warns.
