@@ -167,8 +167,10 @@ void write_calibration_report(const fs::path& dir, const json& j) {
     << "Tolerance: " << num(j["tolerance"]["friction_deg"]) << " deg and "
     << num(j["tolerance"]["cohesion_fraction"]) << " of c. Macro c is from the UCS through "
     << "Mohr-Coulomb with the achieved phi: c = UCS (1 - sin phi) / (2 cos phi).\n\n"
-    << "## Verification runs\n\nEach test on " << v["replicates"]
-    << " specimen(s); phi from one envelope through all their peaks, c from their mean UCS "
+    << "## Verification runs\n\nEach shear test on " << v["replicates"]
+    << " specimen(s), each compression test on "
+    << (v.contains("compression_replicates") ? v["compression_replicates"] : v["replicates"])
+    << "; phi from one envelope through all their peaks, c from their mean UCS "
        "(± standard errors). A shear test's peak is its largest mean over "
     << num(j["settings"]["peak_window_m"]) << " m of displacement (0: its largest point)."
     << "\n\n| run | phi_mu [deg] | c_mu [Pa] | phi [deg] | c [Pa] | UCS [Pa] "
