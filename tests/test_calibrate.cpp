@@ -179,6 +179,10 @@ TEST_F(CalibrationFile, PhysicallyInvalidValuesAreRefused) {
       replace(tiny_calibration(), "max_iterations = 3", "max_iterations = 3\nreplicates = 0"));
   EXPECT_NE(r.find("replicates"), std::string::npos) << r;
   EXPECT_NE(r.find("1 to 10"), std::string::npos) << r;
+  const std::string cr = refusal(replace(tiny_calibration(), "max_iterations = 3",
+                                         "max_iterations = 3\ncompression_replicates = 21"));
+  EXPECT_NE(cr.find("compression_replicates"), std::string::npos) << cr;
+  EXPECT_NE(cr.find("1 to 20"), std::string::npos) << cr;
   // A peak window as long as the shear leaves no window to slide.
   const std::string w = refusal(replace(tiny_calibration(), "shear_distance = 0.002",
                                         "shear_distance = 0.002\npeak_window = 0.002"));
