@@ -78,9 +78,10 @@ int run_calibration_file(const std::string& path, const CalibrateOptions& opt) {
   const OutputFolders folders = check_output_folders(opt.run, spec.name);
   const fs::path out = folders.final_dir, tmp = folders.work_dir;
   const fs::path cache = out.parent_path();
+  prepare_work_folder(folders);
   std::error_code ec;
-  fs::remove_all(tmp, ec);
-  fs::create_directories(tmp / "curves");
+  fs::create_directories(tmp / "curves", ec);
+  if (ec) throw Error((tmp / "curves").string() + ": cannot create (" + ec.message() + ")");
   const bool quiet = opt.run.quiet;
 
   // One specimen per test for the whole sweep, as the paper does; the

@@ -149,10 +149,16 @@ class Writer {
     file_ = Hid(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()), H5Fclose);
     if (!file_.valid())
       fail(path_, "cannot create the temporary file " + tmp_ + ": " + hdf5_reason());
+    // HDF5 stamps every object with its creation time by default; without the stamps the same
+    // state gives the same bytes, so a resumed run's final.h5 equals an uninterrupted one's.
+    for (Hid* plist : {&dataset_plist_, &group_plist_})
+      if (!plist->valid() || H5Pset_obj_track_times(plist->get(), false) < 0)
+        fail(path_, "cannot set up the object properties: " + hdf5_reason());
   }
 
   void group(const std::string& name) {
-    Hid g(H5Gcreate2(file_.get(), name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
+    Hid g(H5Gcreate2(file_.get(), name.c_str(), H5P_DEFAULT, group_plist_.get(), H5P_DEFAULT),
+          H5Gclose);
     if (!g.valid())
       fail(path_, "cannot create group " + name + " in " + tmp_ + ": " + hdf5_reason());
   }
@@ -209,8 +215,8 @@ class Writer {
 
  private:
   void write(const std::string& name, hid_t type, const Hid& space, const void* data) {
-    Hid d(H5Dcreate2(file_.get(), name.c_str(), type, space.get(), H5P_DEFAULT, H5P_DEFAULT,
-                     H5P_DEFAULT),
+    Hid d(H5Dcreate2(file_.get(), name.c_str(), type, space.get(), H5P_DEFAULT,
+                     dataset_plist_.get(), H5P_DEFAULT),
           H5Dclose);
     if (!d.valid() ||
         (data != nullptr && H5Dwrite(d.get(), type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0) ||
@@ -225,6 +231,8 @@ class Writer {
   }
 
   std::string tmp_, path_;
+  Hid dataset_plist_{H5Pcreate(H5P_DATASET_CREATE), H5Pclose};
+  Hid group_plist_{H5Pcreate(H5P_GROUP_CREATE), H5Pclose};
   Hid file_;
 };
 

@@ -7,21 +7,35 @@
 
 namespace terron {
 
-HistoryWriter::HistoryWriter(const std::string& path, const World& w) : path_(path) {
-  f_ = std::fopen(path.c_str(), "w");
-  if (!f_) throw Error(path + ": cannot write the history (" + std::strerror(errno) + ")");
-  std::fprintf(f_,
-               "time_s,step,stage,particles,contacts,bonds,kinetic_energy_J,"
-               "rotational_energy_J,elastic_energy_J");
+std::string history_header(const World& w) {
+  std::string h =
+      "time_s,step,stage,particles,contacts,bonds,kinetic_energy_J,"
+      "rotational_energy_J,elastic_energy_J";
   for (const auto& wall : w.walls)
     for (const char* q : {"x_m", "y_m", "z_m", "fx_N", "fy_N", "fz_N"})
-      std::fprintf(f_, ",%s_%s", wall.name.c_str(), q);
+      h += "," + wall.name + "_" + q;
   // Tools: the reference point, the force of the particles on the tool and its torque about
   // the reference point.
   for (const auto& tool : w.tools)
     for (const char* q : {"x_m", "y_m", "z_m", "fx_N", "fy_N", "fz_N", "tx_Nm", "ty_Nm", "tz_Nm"})
-      std::fprintf(f_, ",%s_%s", tool.name.c_str(), q);
-  std::fprintf(f_, "\n");
+      h += "," + tool.name + "_" + q;
+  return h + "\n";
+}
+
+HistoryWriter::HistoryWriter(const std::string& path, const World& w,
+                             const std::string& earlier_rows)
+    : path_(path) {
+  f_ = std::fopen(path.c_str(), "w");
+  if (!f_) throw Error(path + ": cannot write the history (" + std::strerror(errno) + ")");
+  const std::string header = history_header(w);
+  std::fputs(header.c_str(), f_);
+  std::fputs(earlier_rows.c_str(), f_);
+  if (std::ferror(f_)) throw Error(path_ + ": write failed (disk full?)");
+}
+
+void HistoryWriter::flush() {
+  if (f_ && std::fflush(f_) != 0)
+    throw Error(path_ + ": write failed (" + std::strerror(errno) + ")");
 }
 
 HistoryWriter::~HistoryWriter() { close(); }

@@ -46,6 +46,12 @@ class VtkSeriesWriter {
   std::size_t frames_written() const { return frames_written_; }
   const std::filesystem::path& directory() const { return directory_; }
   std::filesystem::path collection_path() const;  // the .pvd
+  // Continues the series of an interrupted run: takes its first `frames` frames from the .pvd
+  // of the same series in `source_dir` (copying their files here unless it is this folder,
+  // where the frames past them are deleted), so the next frame written is number `frames`.
+  // Returns the frames taken over; on a missing or shorter series, 0 and `reason` says why.
+  std::size_t continue_series(const std::filesystem::path& source_dir, std::size_t frames,
+                              std::string& reason);
 
  private:
   struct Entry {

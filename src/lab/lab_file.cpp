@@ -124,9 +124,7 @@ int run_lab_file(const std::string& path, const RunOptions& o) {
   const LabFile f = read_lab(path, text);
   const OutputFolders folders = check_output_folders(o, f.name);
   const fs::path out = folders.final_dir, tmp = folders.work_dir;
-  std::error_code ec;
-  fs::remove_all(tmp, ec);
-  fs::create_directories(tmp);
+  prepare_work_folder(folders);
   if (!o.quiet) std::fprintf(stderr, "terron: making the specimen (%s)\n", f.name.c_str());
   SpecimenReport rep;
   // Kept beside the results: a rerun or a sweep with the same specimen

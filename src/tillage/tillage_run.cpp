@@ -43,9 +43,7 @@ int run_tillage_file(const std::string& path, const RunOptions& o) {
   const TillageSpec spec = read_tillage_file(path);
   const OutputFolders folders = check_output_folders(o, spec.name);
   const fs::path out = folders.final_dir, tmp = folders.work_dir;
-  std::error_code ec;
-  fs::remove_all(tmp, ec);
-  fs::create_directories(tmp);
+  prepare_work_folder(folders);
   if (!o.quiet)
     std::fprintf(stderr, "terron: till %s: preparing the soil bin\n", spec.name.c_str());
   SoilBinReport bin;

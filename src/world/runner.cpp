@@ -15,6 +15,7 @@
 #include "core/error.hpp"
 #include "io/checkpoint.hpp"
 #include "io/history.hpp"
+#include "io/history_resume.hpp"
 #include "io/vtk_surfaces.hpp"
 #include "io/vtk_writer.hpp"
 #include "world/setup.hpp"
@@ -262,19 +263,49 @@ std::string rs_hash_hex(std::uint64_t h) {
   return os.str();
 }
 
-OutputFolders check_output_folders(const RunOptions& o, const std::string& name) {
-  const fs::path out = o.output_dir.empty() ? fs::path("out") / name : fs::path(o.output_dir);
-  if (fs::exists(out) && !o.force)
-    throw Error("output folder " + out.string() +
-                " already holds results of an earlier run; pass --force to replace them once "
-                "this run has finished, or choose another folder with -o");
-  return {out.string(), out.string() + ".incomplete"};
+namespace {
+
+// Where a resumed run stands against the run it continues: its history rows
+// and VTK frames are taken over so the outputs read as one run.
+struct Continuation {
+  std::string checkpoint;  // empty: a fresh run
+  fs::path source_dir;     // the checkpoint's folder (the interrupted run's outputs)
+  bool same_folder = false;
+  EarlierHistory history;
+  std::int64_t step = 0;
+  double time = 0;
+};
+
+Continuation find_continuation(const RunOptions& o, const OutputFolders& folders, const World& w) {
+  Continuation c;
+  if (o.restart.empty()) return c;
+  c.checkpoint = o.restart;
+  c.source_dir = fs::path(o.restart).parent_path();
+  if (c.source_dir.empty()) c.source_dir = ".";
+  std::error_code ec;
+  c.same_folder = fs::equivalent(c.source_dir, folders.work_dir, ec);
+  c.step = w.step_count;
+  c.time = w.time;
+  c.history = read_history_through_step((c.source_dir / "history.csv").string(),
+                                        history_header(w), w.step_count);
+  return c;
 }
 
-void publish_output(const OutputFolders& f) {
-  if (fs::exists(f.final_dir)) fs::remove_all(f.final_dir);
-  fs::rename(f.work_dir, f.final_dir);
+void continue_vtk(const Continuation& c, const RunState& rs, VtkSeriesWriter& vtk,
+                  nlohmann::json& restart) {
+  std::string why;
+  const std::size_t taken =
+      rs.vtk_frames > 0 ? vtk.continue_series(c.source_dir / "vtk", std::size_t(rs.vtk_frames), why)
+                        : 0;
+  restart["vtk_frames_continued"] = taken;
+  if (rs.vtk_frames > 0 && taken == 0) {
+    restart["vtk_not_continued_because"] = why;
+    std::fprintf(stderr, "terron: warning: the VTK series starts again at the restart: %s\n",
+                 why.c_str());
+  }
 }
+
+}  // namespace
 
 int run_scenario(const Scenario& s, const RunOptions& o) {
   const OutputFolders folders = check_output_folders(o, s.name);
@@ -284,13 +315,25 @@ int run_scenario(const Scenario& s, const RunOptions& o) {
   build_world(s, w);
   RunState rs;
   if (!o.restart.empty()) load_checkpoint(o.restart, w, rs, s.hash);
-  // A failed earlier attempt's folder is replaced (after its checkpoint was read above).
-  std::error_code ec;
-  fs::remove_all(tmp, ec);
-  fs::create_directories(tmp);
+  // The interrupted run's history is read before its folder may be replaced.
+  const Continuation resumed = find_continuation(o, folders, w);
+  if (!resumed.same_folder) prepare_work_folder(folders);
+  nlohmann::json restart;
+  if (!resumed.checkpoint.empty()) {
+    restart = {{"checkpoint", resumed.checkpoint},
+               {"step", resumed.step},
+               {"time_s", resumed.time},
+               {"history_rows_continued", resumed.history.count}};
+    if (!resumed.history.reason.empty()) {
+      restart["history_not_continued_because"] = resumed.history.reason;
+      std::fprintf(stderr, "terron: warning: history.csv starts again at the restart: %s\n",
+                   resumed.history.reason.c_str());
+    }
+  }
 
-  HistoryWriter history((tmp / "history.csv").string(), w);
+  HistoryWriter history((tmp / "history.csv").string(), w, resumed.history.rows);
   VtkSeriesWriter vtk(tmp / "vtk", s.name);
+  if (!resumed.checkpoint.empty()) continue_vtk(resumed, rs, vtk, restart);
   const std::string checkpoint = (tmp / "checkpoint.h5").string();
   const double total = s.total_duration();
   const auto t0 = std::chrono::steady_clock::now();
@@ -301,9 +344,9 @@ int run_scenario(const Scenario& s, const RunOptions& o) {
   auto write_summary = [&] {
     const double secs =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    write_text_atomically(
-        tmp / "summary.json",
-        summary_json(s, w, rs, status, message, secs, w.step_count - step0).dump(2) + "\n");
+    nlohmann::json j = summary_json(s, w, rs, status, message, secs, w.step_count - step0);
+    if (!restart.is_null()) j["restart"] = restart;
+    write_text_atomically(tmp / "summary.json", j.dump(2) + "\n");
   };
   try {
     if (w.step_count == 0 && rs.vtk_frames == 0) {
@@ -333,9 +376,11 @@ int run_scenario(const Scenario& s, const RunOptions& o) {
         if (s.output.checkpoint_interval > 0 &&
             w.time >= rs.next_checkpoint_time + s.output.checkpoint_interval - 0.5 * w.dt) {
           rs.next_checkpoint_time += s.output.checkpoint_interval;
+          history.flush();  // the rows up to the checkpoint survive a kill after it
           save_checkpoint(checkpoint, w, rs, s.hash);
         }
         if (o.stop_after >= 0 && w.time >= o.stop_after - 0.5 * w.dt) {
+          history.flush();
           save_checkpoint(checkpoint, w, rs, s.hash);
           status = "interrupted";
           write_summary();
@@ -378,7 +423,8 @@ int run_scenario(const Scenario& s, const RunOptions& o) {
                  message.c_str(), tmp.string().c_str());
     return code;
   }
-  fs::remove(checkpoint, ec);
+  std::error_code ec;
+  fs::remove(checkpoint, ec);  // the finished run has final.h5; a stale periodic one only misleads
   publish_output(folders);
   if (!o.quiet)
     std::fprintf(stderr, "terron: finished %s: %lld steps, t = %.4g s; results in %s\n",

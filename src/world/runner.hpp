@@ -6,6 +6,7 @@
 #include <string>
 
 #include "io/scenario.hpp"
+#include "world/output_folders.hpp"
 #include "world/run_state.hpp"
 #include "world/world.hpp"
 
@@ -19,14 +20,11 @@ struct RunOptions {
   double stop_after = -1;  // s of simulated time, for tests of interrupted runs (-1: no)
 };
 
-// Where a run named `name` writes: OUT (default out/<name>) and its working
-// folder OUT.incomplete. Refuses an existing OUT unless forced.
-struct OutputFolders {
-  std::string final_dir, work_dir;
-};
-OutputFolders check_output_folders(const RunOptions& o, const std::string& name);
-// Moves the finished work folder into place, replacing an earlier result.
-void publish_output(const OutputFolders& f);
+// Where a run named `name` writes (output_folders.hpp: the rules that keep a
+// user's files safe).
+inline OutputFolders check_output_folders(const RunOptions& o, const std::string& name) {
+  return check_output_folders(o.output_dir, o.force, name);
+}
 
 // Exit codes: 0 finished, 3 unstable (diagnostic printed, checkpoint kept).
 int run_scenario(const Scenario& s, const RunOptions& o);
