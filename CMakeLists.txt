@@ -45,7 +45,7 @@ target_link_libraries(terron_lib PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX hdf5::h
                       assimp::assimp fcl CGAL::CGAL CLI11::CLI11 nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus)
 target_compile_definitions(terron_lib PUBLIC TOML_EXCEPTIONS=1 TERRON_SOURCE_ROOT="${CMAKE_SOURCE_DIR}")
 
-add_executable(terron src/app/main.cpp)
+add_executable(terron src/app/main.cpp src/app/thread_choice.cpp)
 target_link_libraries(terron PRIVATE terron_lib)
 
 if(TERRON_BUILD_BENCHMARKS)

@@ -15,8 +15,13 @@ foreach(src ${TERRON_TEST_SOURCES})
   target_compile_definitions(${name} PRIVATE TERRON_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                                              TERRON_BINARY="$<TARGET_FILE:terron>")
   add_dependencies(${name} terron)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 ENVIRONMENT
-                       ${TERRON_TEST_ENV})
+  # The shared-machine guard times runs beside a busy process of its own: it must run alone.
+  set(serial FALSE)
+  if(name STREQUAL "test_shared_machine")
+    set(serial TRUE)
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 RUN_SERIAL ${serial}
+                       ENVIRONMENT ${TERRON_TEST_ENV})
 endforeach()
 
 # Tests that read our VTK XML back with VTK's own reader (an independent parser).

@@ -4,6 +4,7 @@
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <cstdlib>
 #include <iostream>
 
 #include "calibrate/calibrate.hpp"
@@ -16,8 +17,10 @@
 #include "tillage/tillage_pass.hpp"
 #include "world/runner.hpp"
 #include "world/setup.hpp"
+#include "app/thread_choice.hpp"
 
 int main(int argc, char** argv) {
+  terron::prefer_passive_openmp_wait(argv);
   CLI::App app{"terron: discrete element simulation of frictional-cohesive soil and tillage tools"};
   app.require_subcommand(0, 1);
   bool list_models = false;
@@ -59,6 +62,15 @@ int main(int argc, char** argv) {
     if (list_models) {
       std::cout << terron::format_registry();
       return 0;
+    }
+    if (*run && threads == 0 && !std::getenv("OMP_NUM_THREADS")) {
+      double busy = 0;
+      threads = terron::idle_core_count(busy);
+      if (!opts.quiet && threads < omp_get_num_procs())
+        std::fprintf(stderr,
+                     "terron: other processes keep %.1f of %d cores busy: running on %d "
+                     "thread%s (--threads N to choose)\n",
+                     busy, omp_get_num_procs(), threads, threads == 1 ? "" : "s");
     }
     if (threads > 0) omp_set_num_threads(threads);
     if (*check) {
