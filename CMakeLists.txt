@@ -26,7 +26,7 @@ find_package(nlohmann_json 3 REQUIRED)
 # Fast, IEEE-exact arithmetic: no -ffast-math (it would hide NaN checks and
 # make results depend on the compiler's reassociation). -fno-math-errno lets
 # gcc vectorise sqrt. FCL exposes Eigen fixed-size types, whose alignment
-# -march=native would change (DESIGN.md), so static alignment is pinned to 16.
+# -march=native would change (docs/model.md), so static alignment is pinned to 16.
 add_compile_options(-Wall -Wextra -fno-math-errno)
 add_compile_definitions(EIGEN_MAX_STATIC_ALIGN_BYTES=16)
 if(TERRON_NATIVE)

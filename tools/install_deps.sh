@@ -22,6 +22,6 @@ if ((${#missing[@]})); then
   export DEBIAN_FRONTEND=noninteractive
   apt-get update
   # --no-install-recommends: recommended packages would drag in paraview,
-  # which would make apt remove libvtk9-dev (DESIGN.md).
+  # which would make apt remove libvtk9-dev (docs/model.md).
   apt-get install -y --no-install-recommends "${missing[@]}"
 fi
