@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "contact/interface.hpp"
 #include "contact/surface_dispatch.hpp"
 #include "core/error.hpp"
 #include "world/world.hpp"
@@ -61,8 +62,8 @@ double pair_kernel(PairKernelArgs& a) {
     in.spin_n = 0.5 * (p.w[i] + p.w[j]).dot(in.n);
     in.w_rel = p.w[i] - p.w[j];
     const double rmin = std::min(ri, rj);
-    in.area = M_PI * rmin * rmin;
-    in.kn = a.normal == NormalModel::hentz ? pc.k_coef * in.area / (ri + rj) : pc.k_coef;
+    in.area = pair_interface_area(ri, rj);
+    in.kn = pair_normal_stiffness(pc, a.normal, ri, rj);
     const double inv_sum = p.inv_m[i] + p.inv_m[j];
     in.m_eff = inv_sum > 0 ? 1.0 / inv_sum : 0.5 * (p.m[i] + p.m[j]);
     in.r_eff = ri * rj / (ri + rj);
@@ -147,8 +148,8 @@ void wall_kernel(const ParticleStore& p, Wall& w, const std::vector<PairConstant
     in.vc = p.v[i] + (h.arm * p.w[i]).cross(h.n) - w.velocity;
     in.spin_n = 0.0;
     in.w_rel = p.w[i];
-    in.area = M_PI * r * r;
-    in.kn = normal == NormalModel::hentz ? pc.k_coef * M_PI * r : pc.k_coef;
+    in.area = surface_interface_area(r);
+    in.kn = surface_normal_stiffness(pc, normal, r);
     in.m_eff = p.inv_m[i] > 0 ? p.m[i] : 0.0;
     in.r_eff = r;
     ContactOutput out;

@@ -1,3 +1,4 @@
+#include "contact/interface.hpp"
 #include "world/setup.hpp"
 
 #include <algorithm>
@@ -184,11 +185,7 @@ DerivedQuantities derive(const Scenario& s, const World& w) {
   if (w.p.size() == 0) return d;
   const double rmin = w.p.min_radius(), rmax = w.p.max_radius();
   const PairConstants& pc = w.pair_constants(0, 0);
-  auto kn_pair = [&](double a, double b) {
-    if (s.model.normal == NormalModel::constant) return pc.k_coef;
-    const double r = std::min(a, b);
-    return pc.k_coef * M_PI * r * r / (a + b);
-  };
+  auto kn_pair = [&](double a, double b) { return pair_normal_stiffness(pc, s.model.normal, a, b); };
   d.kn_min_pair = kn_pair(rmin, rmin);
   d.kn_max_pair = kn_pair(rmax, rmax);
   std::vector<std::uint16_t> surface_materials;
@@ -198,7 +195,7 @@ DerivedQuantities derive(const Scenario& s, const World& w) {
     const PairConstants& pw = w.wall_constants(0, mat);
     d.kn_max_wall =
         std::max(d.kn_max_wall,
-                 s.model.normal == NormalModel::constant ? pw.k_coef : pw.k_coef * M_PI * rmax);
+                 surface_normal_stiffness(pw, s.model.normal, rmax));
   }
   d.ks_ratio = pc.ks_ratio;
   const double m = w.materials[0].density * 4.0 / 3.0 * M_PI * rmin * rmin * rmin;

@@ -12,6 +12,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "contact/interface.hpp"
 #include "contact/surface_dispatch.hpp"
 #include "world/world.hpp"
 
@@ -78,8 +79,8 @@ void tool_kernel(ToolKernelArgs& a) {
         // The spring is attached to the tool, as it is to a wall: it turns with the tool.
         in.spin_n = tool.angular_velocity.dot(in.n);
         in.w_rel = p.w[i] - tool.angular_velocity;
-        in.area = M_PI * r * r;
-        in.kn = a.normal == NormalModel::hentz ? pc.k_coef * M_PI * r : pc.k_coef;
+        in.area = surface_interface_area(r);
+        in.kn = surface_normal_stiffness(pc, a.normal, r);
         in.m_eff = p.inv_m[i] > 0 ? p.m[i] : 0.0;
         in.r_eff = r;
         ContactOutput o;

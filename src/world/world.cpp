@@ -1,3 +1,4 @@
+#include "contact/interface.hpp"
 #include "world/world.hpp"
 
 #include <algorithm>
@@ -24,16 +25,12 @@ void World::prepare() {
 }
 
 double World::pair_kn(std::size_t i, std::size_t j) const {
-  const PairConstants& pc = pair_constants(p.material[i], p.material[j]);
-  if (model.normal == NormalModel::constant) return pc.k_coef;
-  const double rmin = std::min(p.r[i], p.r[j]);
-  return pc.k_coef * M_PI * rmin * rmin / (p.r[i] + p.r[j]);
+  return pair_normal_stiffness(pair_constants(p.material[i], p.material[j]), model.normal, p.r[i],
+                               p.r[j]);
 }
 
 double World::wall_kn(std::size_t i, const Wall& w) const {
-  const PairConstants& pc = wall_constants(p.material[i], w.material);
-  if (model.normal == NormalModel::constant) return pc.k_coef;
-  return pc.k_coef * M_PI * p.r[i];
+  return surface_normal_stiffness(wall_constants(p.material[i], w.material), model.normal, p.r[i]);
 }
 
 double World::critical_time_step() const {
@@ -56,14 +53,13 @@ double World::critical_time_step() const {
       if (on_particle[b]) {
         const PairConstants& pp = pp_table_[a * nm + b];
         const double mb = materials[b].density * vol;
-        const double kp =
-            model.normal == NormalModel::hentz ? pp.k_coef * M_PI * rmin / 2 : pp.k_coef;
+        const double kp = pair_normal_stiffness(pp, model.normal, rmin, rmin);
         worst = std::max(worst, kp * (m + mb) / (m * mb));
         if (model.damping == DampingModel::viscous) beta = std::max(beta, pp.beta_n);
       }
       if (on_wall[b]) {
         const PairConstants& pw = pw_table_[a * nm + b];
-        const double kw = model.normal == NormalModel::hentz ? pw.k_coef * M_PI * rmin : pw.k_coef;
+        const double kw = surface_normal_stiffness(pw, model.normal, rmin);
         worst = std::max(worst, kw / m);
         if (model.damping == DampingModel::viscous) beta = std::max(beta, pw.beta_n);
       }
