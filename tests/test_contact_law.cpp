@@ -12,7 +12,7 @@ using namespace terron;
 using namespace terron::testing;
 
 TEST(HentzStiffness, CorrectedEquation3GivesPositiveFactor) {
-  // ERRATA.md: (1+2.65)/(0.65*1.28 + 1*(1-2.65*0.28)) = 3.349; eq. 5 ratio 0.2016.
+  // docs/model.md: (1+2.65)/(0.65*1.28 + 1*(1-2.65*0.28)) = 3.349; eq. 5 ratio 0.2016.
   EXPECT_NEAR(hentz_normal_factor(0.28), 3.65 / (0.65 * 1.28 + (1 - 2.65 * 0.28)), 1e-15);
   EXPECT_NEAR(hentz_normal_factor(0.28), 3.349, 5e-4);
   EXPECT_NEAR(hentz_shear_ratio(0.28), 0.2016, 5e-5);

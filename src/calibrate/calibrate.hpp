@@ -1,5 +1,5 @@
 // `terron calibrate FILE`: the paper's micro-macro calibration from sweep to
-// verified micro parameters (seed/paper.md eqs. 7 and 8, ERRATA.md):
+// verified micro parameters (the paper's eqs. 7 and 8; docs/model.md):
 //   1. sweep direct shear over micro-friction x normal pressure and unconfined
 //      compression over micro-friction x micro-cohesion, on one shear and one
 //      compression specimen;

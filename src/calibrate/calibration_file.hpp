@@ -26,8 +26,8 @@ struct CalibrationSpec {
   std::uint64_t seed = 1;
   CalibrationTarget target;
   std::vector<double> micro_friction_deg, normal_pressures, micro_cohesion;
-  double shear_micro_cohesion = 0;   // Pa, c_mu of the shear sweep (ERRATA: open)
-  double tensile_to_cohesion = 1.0;  // bond tensile strength / c_mu (ERRATA: open)
+  double shear_micro_cohesion = 0;   // Pa, c_mu of the shear sweep (docs/model.md: open)
+  double tensile_to_cohesion = 1.0;  // bond tensile strength / c_mu (docs/model.md: open)
   SpecimenSpec shear_specimen, compression_specimen;
   DirectShearSpec shear;
   CompressionSpec compression;

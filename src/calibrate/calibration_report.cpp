@@ -203,7 +203,7 @@ void write_calibration_report(const fs::path& dir, const json& j) {
   o << "\nSlope against micro friction (paper eq. 8, `slope.png`): c/c_mu = "
     << pm(q["a"], q["se_a"]) << " phi_mu^2 + " << pm(q["b"], q["se_b"])
     << ", R^2 = " << num(q["r2"])
-    << " (paper: a = 0.15, b = 0.18; ERRATA: the coefficients differ per DEM code, the form "
+    << " (paper: a = 0.15, b = 0.18; docs/model.md: the coefficients differ per DEM code, the form "
        "holds).\n\n"
     << "Inversion: phi_mu = " << num(j["inversion"]["micro_friction_deg"])
     << " deg, c_mu = " << num(j["inversion"]["micro_cohesion_Pa"], 5) << " Pa"

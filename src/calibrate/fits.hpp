@@ -1,4 +1,4 @@
-// Statistics of the micro-macro calibration (paper ../shared/seed/paper.md, ERRATA.md).
+// Statistics of the micro-macro calibration (the paper; docs/model.md).
 //
 // The calibration sweeps micro parameters, measures macro strength in virtual lab tests, fits
 // the relations below and inverts them for the micro parameters of a target soil:
@@ -14,8 +14,8 @@
 // and phi the measured, noisy one; OLS assumes the error is in y.
 //
 // Units: angles in degrees everywhere in the API (phi, phi_mu; eq. 8 uses phi_mu in degrees);
-// stresses in Pa (sigma_n, tau, c, UCS, and c_mu, which ERRATA.md adopts as a stress).
-// ERRATA.md "Results to reproduce in form": the coefficients depend on particle size
+// stresses in Pa (sigma_n, tau, c, UCS, and c_mu, which docs/model.md adopts as a stress).
+// docs/model.md "Results to reproduce in form": the coefficients depend on particle size
 // distribution, packing and force system, so Terron's numbers differ from the paper's; only the
 // form (linear in phi_mu; c linear in c_mu with a slope quadratic in phi_mu) must hold.
 #pragma once
@@ -186,7 +186,7 @@ struct SecantUpdate {
 //   curvature of the real phi(phi_mu), so the iteration converges superlinearly.
 //
 // Cohesion. The model is c = c_mu k(phi_mu): c is proportional to c_mu at fixed phi_mu (eq. 8,
-//   ERRATA). The run measures k exactly at the current point, k = c_got / c_mu, so the only
+//   docs/model.md). The run measures k exactly at the current point, k = c_got / c_mu, so the only
 //   unknown is how k changes with the phi_mu step. Predict it as
 //     k_hat = k + (k - k_prev) / (phi_mu - phi_mu_prev) * (phi_mu_new - phi_mu)
 //   (secant between iterates, k_prev = c_got_prev / c_mu_prev) when a previous iterate is given,

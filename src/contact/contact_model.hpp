@@ -20,7 +20,7 @@ struct ContactModel {
   CohesionModel cohesion = CohesionModel::none;
   RollingModel rolling = RollingModel::none;
   HentzConstants hentz;
-  // Bond choices the paper leaves open (ERRATA.md); each result names them.
+  // Bond choices the paper leaves open (docs/model.md); each result names them.
   double bond_distance_factor = 1.01;  // pairs with d < factor (r_a + r_b) are bonded
   bool bond_starts_unloaded = true;    // the bond's rest length is the distance at bonding
   bool bond_reform = false;            // a new contact forms a new bond

@@ -1,5 +1,5 @@
-// The frictional-cohesive contact law of the paper (seed/paper.md), with the
-// corrections of seed/ERRATA.md. One law serves particle-particle and
+// The frictional-cohesive contact law of the paper, with the
+// corrections of docs/model.md. One law serves particle-particle and
 // particle-wall contacts. Units: SI (N, m, s, Pa).
 //
 //   normal (eq. 2, as a total force):   F_n = k_n (u_n - u_0) + eta_n du_n/dt
@@ -11,7 +11,7 @@
 //     mean spin of the pair about n) keeping its magnitude (objectivity).
 //   damping (eq. 6 corrected):          eta_i = 2 beta_i sqrt(k_i m_a m_b/(m_a+m_b))
 //   Mohr-Coulomb cap (eq. 1):           |F_t| <= F_n tan(phi_mu) + c_mu A_int
-//     c_mu is a stress (ERRATA). The cap bounds the whole tangential force, so
+//     c_mu is a stress (docs/model.md). The cap bounds the whole tangential force, so
 //     friction never exceeds Coulomb's limit; on sliding the spring is reset
 //     to the capped force (Cundall).
 //   cohesion "contact": c_mu A_int in the cap of every touching contact (the

@@ -29,7 +29,7 @@ struct HentzConstants {
   double gamma = 1.0;
 };
 
-// Eq. (3) as corrected in ERRATA.md: (1+a)/(b(1+nu) + g(1 - a nu)).
+// Eq. (3) as corrected in docs/model.md: (1+a)/(b(1+nu) + g(1 - a nu)).
 double hentz_normal_factor(double nu, const HentzConstants& h = {});
 // Eq. (5): k_s/k_n = (1 - a nu)/(1 + nu). Negative for nu >= 1/a.
 double hentz_shear_ratio(double nu, const HentzConstants& h = {});

@@ -2,7 +2,7 @@
 //
 // The mesh goes through CGAL as a polygon soup: orient_polygon_soup first, then
 // polygon_soup_to_polygon_mesh, because Surface_mesh::add_face silently drops faces whose
-// orientation disagrees with their neighbours (DESIGN.md), which would hide exactly the
+// orientation disagrees with their neighbours (docs/model.md), which would hide exactly the
 // defects this file is meant to report.
 #include "geometry/mesh_check.hpp"
 

@@ -8,7 +8,7 @@
 // One contact per sphere per smooth patch: a sphere on a plate cut into many triangles
 // touches several of them, but only one point of the surface is nearest. A triangle whose
 // nearest point lies on an edge or vertex only owns the contact if every triangle sharing
-// that edge/vertex has its nearest point there too (the Voronoi-region rule of DESIGN.md);
+// that edge/vertex has its nearest point there too (the Voronoi-region rule of docs/model.md);
 // otherwise a neighbour has a nearer point and owns it.
 #pragma once
 #include <cstdint>

@@ -6,7 +6,7 @@
 // querying with the centre mapped into the body frame (candidates_world), so nothing is
 // rebuilt when the tool moves.
 //
-// Implementations: GridMeshSearch (uniform grid of triangle bounding boxes, the default: DESIGN.md
+// Implementations: GridMeshSearch (uniform grid of triangle bounding boxes, the default: docs/model.md
 // measured 70-265 ns per query), FclMeshSearch (FCL 0.7 OBBRSS tree, kept for comparison; only
 // its yes/no detection is used), BruteForceMeshSearch (reference for tests). All three
 // filter with the same exact point-triangle distance, so they return identical sets.

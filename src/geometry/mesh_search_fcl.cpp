@@ -2,7 +2,7 @@
 // second implementation to measure the grid against (see mesh_search.hpp).
 //
 // Only FCL's yes/no detection per triangle is used: its contact geometry is wrong for this
-// purpose (DESIGN.md: negative depths, swapped objects, last-edge-not-nearest). FCL is asked
+// purpose (docs/model.md: negative depths, swapped objects, last-edge-not-nearest). FCL is asked
 // with a slightly larger sphere and every hit is re-checked with the exact distance shared by
 // all searches, so rounding inside FCL cannot make the sets differ at the boundary.
 #include <fcl/geometry/bvh/BVH_model.h>
@@ -50,7 +50,7 @@ void FclMeshSearch::query(const Vec3& c, double r, std::vector<Index>& out) cons
   fcl::collide(&impl_->model, fcl::Transform3d::Identity(), &sphere, tf_sphere, request, result);
   for (std::size_t i = 0; i < result.numContacts(); ++i) {
     const fcl::Contactd& k = result.getContact(i);
-    // FCL may return the pair in either order (DESIGN.md); the mesh side carries the id.
+    // FCL may return the pair in either order (docs/model.md); the mesh side carries the id.
     const int id = (k.o1 == &impl_->model) ? k.b1 : k.b2;
     if (within(static_cast<Index>(id), c, r)) out.push_back(static_cast<Index>(id));
   }

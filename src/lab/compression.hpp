@@ -1,5 +1,5 @@
 // Unconfined compression of a cylindrical specimen (the paper's "biaxial"
-// test, ERRATA): the mould is removed and a top platen is driven down at a
+// test, docs/model.md): the mould is removed and a top platen is driven down at a
 // constant speed to a vertical strain; axial stress against strain gives the
 // peak (UCS), the strain at the peak and the initial Young's modulus.
 #pragma once
@@ -10,7 +10,7 @@
 namespace terron {
 
 struct CompressionSpec {
-  double platen_velocity = 0.05;  // m/s (the paper's 1 mm/min is far too slow, ERRATA)
+  double platen_velocity = 0.05;  // m/s (the paper's 1 mm/min is far too slow, docs/model.md)
   double final_strain = 0.20;
   double stop_below_fraction_of_peak = 0.0;  // >0: stop once past the peak and below this
   // ... for this much strain without a break: the first grain the platen meets

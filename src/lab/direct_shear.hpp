@@ -10,7 +10,7 @@ namespace terron {
 
 struct DirectShearSpec {
   double normal_pressure = 50e3;        // Pa, on the box's full area pi R^2
-  double shear_velocity = 0.05;         // m/s (the paper's 1.3 mm/s is far too slow, ERRATA)
+  double shear_velocity = 0.05;         // m/s (the paper's 1.3 mm/s is far too slow, docs/model.md)
   double shear_distance = 0.02;         // m
   double consolidation_max_time = 0.2;  // s, platen servo before shearing
   double servo_gain = 0.3;  // fraction of the force error closed per step (0.05 lagged 40 % low)

@@ -1,4 +1,4 @@
-// Virtual soil specimens made as the paper makes them (seed/paper.md):
+// Virtual soil specimens made as the paper makes them (the paper; docs/model.md):
 // seeds on a hexagonal close-packed lattice inside the container, radii
 // uniform in [r_min, r_max], deposition under gravity until at rest (kinetic
 // ratio criterion), optional compression and release by a platen, trimming to

@@ -1,5 +1,5 @@
 // The simulated system and one time step. step() reads as the list of its
-// phases (DESIGN.md): prescribed motion and servos -> first half of velocity
+// phases (docs/model.md): prescribed motion and servos -> first half of velocity
 // Verlet -> neighbours (only past half the skin) -> contact forces ->
 // body forces and damping -> second half -> stability check.
 #pragma once
