@@ -37,7 +37,7 @@ file(GLOB_RECURSE TERRON_LIB_SOURCES CONFIGURE_DEPENDS
      ${CMAKE_SOURCE_DIR}/src/core/*.cpp ${CMAKE_SOURCE_DIR}/src/particles/*.cpp
      ${CMAKE_SOURCE_DIR}/src/broadphase/*.cpp ${CMAKE_SOURCE_DIR}/src/contact/*.cpp
      ${CMAKE_SOURCE_DIR}/src/geometry/*.cpp ${CMAKE_SOURCE_DIR}/src/world/*.cpp
-     ${CMAKE_SOURCE_DIR}/src/io/*.cpp ${CMAKE_SOURCE_DIR}/src/lab/*.cpp
+     ${CMAKE_SOURCE_DIR}/src/io/*.cpp ${CMAKE_SOURCE_DIR}/src/run/*.cpp ${CMAKE_SOURCE_DIR}/src/lab/*.cpp
      ${CMAKE_SOURCE_DIR}/src/calibrate/*.cpp ${CMAKE_SOURCE_DIR}/src/tillage/*.cpp)
 add_library(terron_lib STATIC ${TERRON_LIB_SOURCES})
 target_include_directories(terron_lib PUBLIC ${CMAKE_SOURCE_DIR}/src)

@@ -21,7 +21,7 @@
 #include "tillage/tillage_file.hpp"
 #include "io/scenario.hpp"
 #include "lab/specimen.hpp"
-#include "world/setup.hpp"
+#include "run/setup.hpp"
 
 namespace fs = std::filesystem;
 

@@ -5,8 +5,8 @@
 
 #include "io/scenario.hpp"
 #include "scenario_text.hpp"
-#include "world/runner.hpp"
-#include "world/setup.hpp"
+#include "run/runner.hpp"
+#include "run/setup.hpp"
 
 using namespace terron;
 using namespace terron::testing;

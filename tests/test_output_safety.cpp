@@ -10,7 +10,7 @@
 #include <regex>
 
 #include "scenario_text.hpp"
-#include "world/output_folders.hpp"
+#include "run/output_folders.hpp"
 
 namespace fs = std::filesystem;
 

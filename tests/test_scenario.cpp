@@ -5,7 +5,7 @@
 #include "core/error.hpp"
 #include "io/scenario.hpp"
 #include "scenario_text.hpp"
-#include "world/setup.hpp"
+#include "run/setup.hpp"
 
 using namespace terron;
 using namespace terron::testing;

@@ -17,8 +17,8 @@
 #include "geometry/mesh_load.hpp"
 #include "io/checkpoint.hpp"
 #include "io/scenario.hpp"
-#include "world/runner.hpp"
-#include "world/setup.hpp"
+#include "run/runner.hpp"
+#include "run/setup.hpp"
 #include "world_fixtures.hpp"
 
 using namespace terron;

@@ -15,8 +15,8 @@
 #include "lab/lab_file.hpp"
 #include "tillage/tillage_file.hpp"
 #include "tillage/tillage_pass.hpp"
-#include "world/runner.hpp"
-#include "world/setup.hpp"
+#include "run/runner.hpp"
+#include "run/setup.hpp"
 #include "app/thread_choice.hpp"
 
 int main(int argc, char** argv) {

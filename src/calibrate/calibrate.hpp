@@ -14,7 +14,7 @@
 #pragma once
 #include <string>
 
-#include "world/runner.hpp"
+#include "run/runner.hpp"
 
 namespace terron {
 

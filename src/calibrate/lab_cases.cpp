@@ -15,7 +15,7 @@
 #include "core/error.hpp"
 #include "core/hash.hpp"
 #include "lab/specimen_cache.hpp"
-#include "world/runner.hpp"
+#include "run/runner.hpp"
 
 namespace fs = std::filesystem;
 

@@ -4,7 +4,7 @@
 #include <cmath>
 
 #include "core/error.hpp"
-#include "world/progress_meter.hpp"
+#include "run/progress_meter.hpp"
 
 namespace terron {
 

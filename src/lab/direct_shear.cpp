@@ -8,8 +8,8 @@
 
 #include "core/error.hpp"
 #include "lab/specimen.hpp"
-#include "world/progress_meter.hpp"
-#include "world/runner.hpp"
+#include "run/progress_meter.hpp"
+#include "run/runner.hpp"
 
 namespace terron {
 

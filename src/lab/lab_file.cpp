@@ -16,7 +16,7 @@
 #include "lab/lab_reader.hpp"
 #include "lab/specimen.hpp"
 #include "lab/specimen_cache.hpp"
-#include "world/runner.hpp"
+#include "run/runner.hpp"
 
 namespace fs = std::filesystem;
 

@@ -5,9 +5,9 @@
 
 #include "core/error.hpp"
 #include "io/scenario.hpp"
-#include "world/progress_meter.hpp"
-#include "world/runner.hpp"
-#include "world/setup.hpp"
+#include "run/progress_meter.hpp"
+#include "run/runner.hpp"
+#include "run/setup.hpp"
 
 namespace terron {
 

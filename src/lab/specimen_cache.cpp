@@ -10,7 +10,7 @@
 #include "core/hash.hpp"
 #include "io/checkpoint.hpp"
 #include "world/run_state.hpp"
-#include "world/runner.hpp"
+#include "run/runner.hpp"
 
 namespace fs = std::filesystem;
 

@@ -12,8 +12,8 @@
 #include "io/scenario.hpp"
 #include "lab/specimen.hpp"
 #include "world/run_state.hpp"
-#include "world/runner.hpp"
-#include "world/setup.hpp"
+#include "run/runner.hpp"
+#include "run/setup.hpp"
 
 namespace fs = std::filesystem;
 

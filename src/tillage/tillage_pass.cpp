@@ -13,7 +13,7 @@
 #include "geometry/mesh_contact.hpp"
 #include "geometry/mesh_load.hpp"
 #include "io/vtk_writer.hpp"
-#include "world/progress_meter.hpp"
+#include "run/progress_meter.hpp"
 
 namespace fs = std::filesystem;
 

@@ -10,7 +10,7 @@
 
 #include "tillage/soil_bin.hpp"
 #include "tillage/soil_wedge.hpp"
-#include "world/runner.hpp"
+#include "run/runner.hpp"
 
 namespace terron {
 

@@ -1,4 +1,4 @@
-#include "world/runner.hpp"
+#include "run/runner.hpp"
 
 #include <omp.h>
 
@@ -18,7 +18,7 @@
 #include "io/history_resume.hpp"
 #include "io/vtk_surfaces.hpp"
 #include "io/vtk_writer.hpp"
-#include "world/setup.hpp"
+#include "run/setup.hpp"
 
 namespace fs = std::filesystem;
 

@@ -6,7 +6,7 @@
 #include <string>
 
 #include "io/scenario.hpp"
-#include "world/output_folders.hpp"
+#include "run/output_folders.hpp"
 #include "world/run_state.hpp"
 #include "world/world.hpp"
 

@@ -1,4 +1,4 @@
-#include "world/output_folders.hpp"
+#include "run/output_folders.hpp"
 
 #include <filesystem>
 #include <fstream>

@@ -8,7 +8,7 @@
 #include <cstdio>
 #include <string>
 
-#include "world/runner.hpp"
+#include "run/runner.hpp"
 
 namespace terron {
 

@@ -1,5 +1,5 @@
 #include "contact/interface.hpp"
-#include "world/setup.hpp"
+#include "run/setup.hpp"
 
 #include <algorithm>
 #include <cmath>
