@@ -1,15 +1,19 @@
 // The terron command line: parses arguments and hands over to the library.
 // No physics here.
 #include <omp.h>
+#include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 
 #include "calibrate/calibrate.hpp"
 #include "calibrate/calibration_file.hpp"
 #include "contact/registry.hpp"
 #include "core/error.hpp"
+#include "io/checkpoint.hpp"
 #include "io/scenario.hpp"
 #include "lab/lab_file.hpp"
 #include "tillage/tillage_file.hpp"
@@ -17,24 +21,153 @@
 #include "world/runner.hpp"
 #include "world/setup.hpp"
 
+namespace fs = std::filesystem;
+
+namespace {
+
+// Which reader a file is for, from its top-level key (see scenarios/README.md).
+enum class Kind { scenario, lab, tillage, calibration };
+
+Kind kind_of(const std::string& path) {
+  if (terron::is_calibration_file(path)) return Kind::calibration;
+  if (terron::is_tillage_file(path)) return Kind::tillage;
+  if (terron::is_lab_file(path)) return Kind::lab;
+  return Kind::scenario;
+}
+
+const char* kind_name(Kind k) {
+  switch (k) {
+    case Kind::calibration: return "a calibration file (top-level `calibrate = ...`)";
+    case Kind::tillage: return "a tillage file (top-level `till = ...`)";
+    case Kind::lab: return "a lab file (top-level `test = ...`)";
+    default: return "a scenario file";
+  }
+}
+
+// An output folder that cannot be one is refused before anything is read or
+// made, naming the path (not as a filesystem exception later).
+void check_output_path(const std::string& dir) {
+  if (dir.empty()) return;
+  std::error_code ec;
+  const fs::path out(dir);
+  if (fs::exists(out, ec) && !fs::is_directory(out, ec))
+    throw terron::Error("output folder " + dir +
+                        " exists and is not a folder; choose another with -o");
+  fs::path parent = out.parent_path();
+  while (!parent.empty() && !fs::exists(parent, ec)) parent = parent.parent_path();
+  if (parent.empty()) parent = ".";
+  if (!fs::is_directory(parent, ec))
+    throw terron::Error("output folder " + dir + ": " + parent.string() +
+                        " is not a folder, so the results cannot be written there");
+  if (access(parent.c_str(), W_OK | X_OK) != 0)
+    throw terron::Error("output folder " + dir + ": " + parent.string() +
+                        " is not writable, so the results cannot be written there");
+}
+
+// Lab and tillage runs have no checkpoints to restart from or stop with, and
+// a calibration is run by `terron calibrate`.
+void refuse_for_kind(Kind kind, const std::string& path, const terron::RunOptions& opts) {
+  if (kind == Kind::scenario) return;
+  if (!opts.restart.empty())
+    throw terron::Error("--restart: " + path + " is " + kind_name(kind) +
+                        ", which cannot be restarted from a checkpoint (only scenario files can)");
+  if (opts.stop_after >= 0)
+    throw terron::Error("--stop-after: " + path + " is " + kind_name(kind) +
+                        ", which cannot be stopped with a checkpoint (only scenario files can)");
+}
+
+int check_file(const std::string& path, const std::string& restart) {
+  const Kind kind = kind_of(path);
+  terron::RunOptions opts;
+  opts.restart = restart;
+  refuse_for_kind(kind, path, opts);
+  switch (kind) {
+    case Kind::calibration:
+      std::cout << terron::describe_calibration(terron::read_calibration_file(path));
+      return 0;
+    case Kind::tillage:
+      std::cout << terron::describe_tillage(terron::read_tillage_file(path));
+      return 0;
+    case Kind::lab: std::cout << terron::check_lab_file(path); return 0;
+    case Kind::scenario: break;
+  }
+  const terron::Scenario s = terron::read_scenario(path);
+  terron::World w;
+  terron::build_world(s, w);
+  std::cout << terron::format_derived(s, w, terron::derive(s, w));
+  if (!restart.empty()) {
+    terron::RunState rs;
+    terron::load_checkpoint(restart, w, rs, s.hash);
+    std::cout << "  checkpoint           " << restart << ": t = " << w.time << " s, step "
+              << w.step_count << ", stage " << rs.stage + 1 << " of " << s.stages.size() << "\n";
+  }
+  std::cout << "scenario is valid\n";
+  return 0;
+}
+
+int run_file(const std::string& path, const terron::RunOptions& opts) {
+  const Kind kind = kind_of(path);
+  if (kind == Kind::calibration)
+    throw terron::Error(path + " is " + kind_name(kind) + ": run it with `terron calibrate " +
+                        path + "`");
+  refuse_for_kind(kind, path, opts);
+  check_output_path(opts.output_dir);
+  if (kind == Kind::lab) return terron::run_lab_file(path, opts);
+  if (kind == Kind::tillage) return terron::run_tillage_file(path, opts);
+  return terron::run_scenario(terron::read_scenario(path), opts);
+}
+
+int calibrate_file(const std::string& path, const terron::CalibrateOptions& cal) {
+  const Kind kind = kind_of(path);
+  if (kind != Kind::calibration)
+    throw terron::Error(path + " is " + kind_name(kind) +
+                        ", not a calibration file: run it with `terron run " + path + "`");
+  check_output_path(cal.run.output_dir);
+  return terron::run_calibration_file(path, cal);
+}
+
+// A simulated time: finite and >= 0 (CLI11's NonNegativeNumber lets nan through).
+const CLI::Validator kSimulatedTime(
+    [](std::string& text) {
+      double v = 0;
+      if (!CLI::detail::lexical_cast(text, v) || !std::isfinite(v) || v < 0)
+        return std::string("expected a finite time >= 0 s, got " + text);
+      return std::string();
+    },
+    "SECONDS");
+
+// A count of threads or jobs: a whole number >= 1 (0 and below mean nothing).
+const CLI::Validator kPositiveCount(
+    [](std::string& text) {
+      long v = 0;
+      if (!CLI::detail::lexical_cast(text, v) || v < 1)
+        return std::string("expected a whole number >= 1, got " + text);
+      return std::string();
+    },
+    "N");
+
+}  // namespace
+
 int main(int argc, char** argv) {
   CLI::App app{"terron: discrete element simulation of frictional-cohesive soil and tillage tools"};
   app.require_subcommand(0, 1);
   bool list_models = false;
   app.add_flag("--list-models", list_models, "print the contact sub-models and their parameters");
 
-  auto* run = app.add_subcommand("run", "run a scenario");
+  auto* run = app.add_subcommand("run", "run a scenario, lab or tillage file");
   std::string scenario_path;
   terron::RunOptions opts;
   int threads = 0;
-  run->add_option("scenario", scenario_path, "scenario file (TOML)")->required();
+  run->add_option("scenario", scenario_path, "scenario, lab or tillage file (TOML)")->required();
   run->add_option("-o,--output", opts.output_dir, "output folder (default out/<name>)");
   run->add_flag("--force", opts.force, "replace an existing output folder once the run finished");
   run->add_flag("-q,--quiet", opts.quiet, "no progress on stderr");
-  run->add_option("--threads", threads, "OpenMP threads (default: all cores)");
+  run->add_option("--threads", threads, "OpenMP threads (default: all cores)")
+      ->check(kPositiveCount);
   run->add_option("--restart", opts.restart, "continue from this checkpoint (.h5)");
   run->add_option("--stop-after", opts.stop_after,
-                  "stop at this simulated time [s] with a checkpoint (exit code 4)");
+                  "stop at this simulated time [s] with a checkpoint (exit code 4)")
+      ->check(kSimulatedTime);
 
   auto* calibrate = app.add_subcommand(
       "calibrate",
@@ -45,14 +178,19 @@ int main(int argc, char** argv) {
   calibrate->add_option("-o,--output", cal.run.output_dir, "output folder (default out/<name>)");
   calibrate->add_flag("--force", cal.run.force, "replace an existing output folder once finished");
   calibrate->add_flag("-q,--quiet", cal.run.quiet, "no progress on stderr");
-  calibrate->add_option("--jobs", cal.jobs, "cases run at once (default: the cores)");
+  calibrate->add_option("--jobs", cal.jobs, "cases run at once (default: the cores)")
+      ->check(kPositiveCount);
   calibrate->add_option("--reference", cal.reference,
                         "a higher-fidelity run's calibration.json: the report says how far "
                         "this run's fits and parameters are from it");
 
-  auto* check = app.add_subcommand("check", "validate a scenario and print derived quantities");
+  auto* check = app.add_subcommand("check", "validate a file of any kind and print what it runs");
   std::string check_path;
-  check->add_option("scenario", check_path, "scenario file (TOML)")->required();
+  check->add_option("scenario", check_path, "scenario, lab, tillage or calibration file (TOML)")
+      ->required();
+  std::string check_restart;
+  check->add_option("--restart", check_restart,
+                    "also check that this checkpoint (.h5) can continue the scenario");
 
   CLI11_PARSE(app, argc, argv);
   try {
@@ -61,38 +199,19 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (threads > 0) omp_set_num_threads(threads);
-    if (*check) {
-      if (terron::is_calibration_file(check_path)) {
-        std::cout << terron::describe_calibration(terron::read_calibration_file(check_path));
-        return 0;
-      }
-      if (terron::is_tillage_file(check_path)) {
-        std::cout << terron::describe_tillage(terron::read_tillage_file(check_path));
-        return 0;
-      }
-      if (terron::is_lab_file(check_path)) {
-        std::cout << terron::check_lab_file(check_path);
-        return 0;
-      }
-      const terron::Scenario s = terron::read_scenario(check_path);
-      terron::World w;
-      terron::build_world(s, w);
-      std::cout << terron::format_derived(s, w, terron::derive(s, w));
-      std::cout << "scenario is valid\n";
-      return 0;
-    }
-    if (*calibrate) return terron::run_calibration_file(calibration_path, cal);
-    if (*run) {
-      if (terron::is_lab_file(scenario_path)) return terron::run_lab_file(scenario_path, opts);
-      if (terron::is_tillage_file(scenario_path))
-        return terron::run_tillage_file(scenario_path, opts);
-      const terron::Scenario s = terron::read_scenario(scenario_path);
-      return terron::run_scenario(s, opts);
-    }
+    if (*check) return check_file(check_path, check_restart);
+    if (*calibrate) return calibrate_file(calibration_path, cal);
+    if (*run) return run_file(scenario_path, opts);
     std::cout << app.help();
     return 0;
   } catch (const terron::Error& e) {
     std::fprintf(stderr, "terron: error: %s\n", e.what());
+    return 2;
+  } catch (const fs::filesystem_error& e) {
+    // A folder that could not be made or moved (read-only, a file in the way):
+    // the user's to fix, so named as such rather than as an internal error.
+    std::fprintf(stderr, "terron: error: %s%s%s: %s\n", e.path1().c_str(),
+                 e.path2().empty() ? "" : " -> ", e.path2().c_str(), e.code().message().c_str());
     return 2;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "terron: internal error: %s\n", e.what());

@@ -33,6 +33,9 @@ CalibrationSpec read_calibration_file(const std::string& path) {
   const std::string text = slurp_file(path, "calibration file");
   const toml::table root = parse_toml(text, path);
   StrictTable top(root, path, "");
+  top.refuse_unknown({"calibrate", "seed", "target", "materials", "contact", "sweep",
+                      "shear_specimen", "compression_specimen", "direct_shear",
+                      "unconfined_compression", "verification"});
   CalibrationSpec c;
   c.path = path;
   c.name = top.string("calibrate");

@@ -22,6 +22,16 @@ struct Material {
   double stiffness_ratio = 0.0;      // k_s/k_n for the "constant" model (0: from nu, eq. 5)
 };
 
+// The first property of a material that no run can use, as the key a file
+// names it by and what is allowed; key is empty when the material is valid.
+// Shared by scenario and lab files and by soils read from calibration.json, so
+// that a soil is checked the same way wherever it comes from.
+struct MaterialProblem {
+  std::string key, what;
+  explicit operator bool() const { return !key.empty(); }
+};
+MaterialProblem check_material(const Material& m);
+
 // Liao/Hentz dimensionless parameters (Hentz, Donze, Daudeville 2004).
 struct HentzConstants {
   double alpha = 2.65;

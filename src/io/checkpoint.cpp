@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "core/error.hpp"
+#include "io/checkpoint_check.hpp"
 
 namespace terron {
 
@@ -827,6 +828,8 @@ void load_checkpoint(const std::string& path, World& w, RunState& rs,
   r.next_vtk_time = in.scalar<double>("/run_state/next_vtk_time");
   r.next_history_time = in.scalar<double>("/run_state/next_history_time");
   r.next_checkpoint_time = in.scalar<double>("/run_state/next_checkpoint_time");
+
+  check_checkpoint_state(path, {p, nl, walls, tools, servos, r, dt, time, gravity});
 
   // Everything was read and checked: commit (moves and copies that cannot fail).
   w.p = std::move(p);

@@ -9,6 +9,7 @@
 #include "core/hash.hpp"
 #include "io/scenario.hpp"
 #include "io/strict_toml.hpp"
+#include "io/scenario_checks.hpp"
 
 namespace terron {
 
@@ -37,25 +38,7 @@ Material read_material(StrictTable& t) {
   m.stiffness_normal = t.number("stiffness_normal", m.stiffness_normal);
   m.stiffness_ratio = t.number("stiffness_ratio", m.stiffness_ratio);
   t.finish();
-  if (!(m.density > 0)) t.fail("density", "must be > 0 kg/m^3");
-  if (!(m.youngs_modulus > 0)) t.fail("youngs_modulus", "must be > 0 Pa");
-  const HentzConstants h;
-  const double nu_max = 1.0 / h.alpha;
-  if (!(m.poisson_ratio > -1.0 && m.poisson_ratio < nu_max))
-    t.fail("poisson_ratio", "makes k_s = k_n (1 - 2.65 nu)/(1 + nu) = " +
-                                fmt(hentz_shear_ratio(m.poisson_ratio, h)) +
-                                " k_n, not > 0 (eq. 5); allowed: -1 < nu < " + fmt(nu_max));
-  if (!(m.friction_angle_deg >= 0 && m.friction_angle_deg < 90))
-    t.fail("friction_angle_deg", "allowed: 0 <= angle < 90 degrees");
-  if (!(m.cohesion >= 0)) t.fail("cohesion", "must be >= 0 Pa (a stress, times A_int)");
-  if (!(m.tensile_strength >= 0)) t.fail("tensile_strength", "must be >= 0 Pa");
-  for (const char* k : {"damping_normal", "damping_tangential"}) {
-    const double b = std::string(k) == "damping_normal" ? m.damping_normal : m.damping_tangential;
-    if (!(b >= 0 && b < 1)) t.fail(k, "fraction of critical damping; allowed: 0 <= beta < 1");
-  }
-  if (!(m.rolling_friction >= 0)) t.fail("rolling_friction", "must be >= 0");
-  if (!(m.stiffness_normal >= 0)) t.fail("stiffness_normal", "must be >= 0 N/m");
-  if (!(m.stiffness_ratio >= 0)) t.fail("stiffness_ratio", "must be >= 0");
+  if (const MaterialProblem p = check_material(m)) t.fail(p.key, p.what);
   return m;
 }
 
@@ -132,6 +115,13 @@ GeneratorSpec read_generator(StrictTable& t, const Scenario& s) {
   g.radius_max = positive(t, "radius_max", "m");
   if (g.radius_max < g.radius_min) t.fail("radius_max", "must be >= radius_min");
   g.region = read_region(t.table("region"));
+  // The lattice is walked site by site: a region millions of grains across
+  // would take hours to walk even for a small count.
+  const RegionSpec& r = g.region;
+  const Vec3 extent = r.type == "box" ? Vec3(r.max - r.min) : Vec3(2 * r.radius, 2 * r.radius, r.height);
+  if (!(extent.maxCoeff() / (2 * g.radius_max) < 1e6))
+    t.fail("region", "is " + fmt(extent.maxCoeff() / (2 * g.radius_max)) +
+                         " grains (2 radius_max) across; allowed: fewer than 1e6 per axis");
   t.finish();
   return g;
 }
@@ -165,16 +155,13 @@ WallSpec read_wall(StrictTable& t, const Scenario& s) {
 }
 
 // [[tools]] and stage tool motions. `waypoints` is an array of [t, x, y, z] arrays, which
-// StrictTable (flat values only) does not read: it is taken from the raw node here and the
-// other keys go through a StrictTable over a copy of the table without it, so that unknown
-// keys are still refused.
-struct ToolTable {
-  toml::table rest;  // the table without waypoints
-  const toml::node* waypoints = nullptr;
-  explicit ToolTable(const toml::table& raw) : rest(raw), waypoints(raw.get("waypoints")) {
-    rest.erase("waypoints");
-  }
-};
+// StrictTable (flat values only) does not read: it is taken from the raw node, and marked
+// read so that other unknown keys are still refused. (The table itself is not copied: a
+// copy would lose the source lines that messages name.)
+const toml::node* waypoints_of(const toml::table& raw, StrictTable& t) {
+  t.touch("waypoints");
+  return raw.get("waypoints");
+}
 
 std::vector<std::array<double, 4>> read_waypoints(const toml::node& n, const StrictTable& t) {
   const std::string where =
@@ -221,8 +208,8 @@ ToolMotionSpec read_motion(StrictTable& t, const toml::node* waypoints) {
 }
 
 ToolSpec read_tool(const toml::table& raw, const Scenario& s) {
-  const ToolTable tt(raw);
-  StrictTable t(tt.rest, s.path, "tools");
+  StrictTable t(raw, s.path, "tools");
+  const toml::node* waypoints = waypoints_of(raw, t);
   ToolSpec ts;
   ts.line = t.line();
   ts.name = t.string("name");
@@ -241,7 +228,7 @@ ToolSpec read_tool(const toml::table& raw, const Scenario& s) {
   ts.search = t.string("search", "grid");
   if (ts.search != "grid" && ts.search != "fcl")
     t.fail("search", "allowed: \"grid\" (default) or \"fcl\"");
-  ts.motion = read_motion(t, tt.waypoints);
+  ts.motion = read_motion(t, waypoints);
   if (!ts.motion.waypoints.empty() && ts.motion.waypoints[0][0] == 0.0) {
     const auto& w = ts.motion.waypoints[0];
     if ((Vec3(w[1], w[2], w[3]) - ts.reference_point).norm() > 1e-12)
@@ -263,9 +250,10 @@ void read_stage_tool_motion(StrictTable& t, const toml::table* raw_stage, const 
   for (const auto& tool : s.tools) {
     if (!tm.has(tool.name)) continue;
     tm.table(tool.name);  // marks the key as known and checks it is a table
-    const ToolTable tt(*raw->get_as<toml::table>(tool.name));
-    StrictTable mt(tt.rest, s.path, "stages.tool_motion." + tool.name);
-    st.tool_motion[tool.name] = read_motion(mt, tt.waypoints);
+    const toml::table& motion = *raw->get_as<toml::table>(tool.name);
+    StrictTable mt(motion, s.path, "stages.tool_motion." + tool.name);
+    const toml::node* waypoints = waypoints_of(motion, mt);
+    st.tool_motion[tool.name] = read_motion(mt, waypoints);
     mt.finish();
   }
   tm.finish();  // a motion for a tool that does not exist is an unknown key
@@ -340,6 +328,8 @@ Scenario parse_scenario(const std::string& text, const std::string& path) {
   h.bytes(text.data(), text.size());
   s.hash = h.h;
   StrictTable top(root, path, "");
+  top.refuse_unknown({"name", "seed", "simulation", "contact", "materials", "generate", "walls",
+                      "tools", "stages", "output"});
   s.name = top.string("name");
   s.seed = std::uint64_t(top.integer("seed", 1));
 
@@ -368,8 +358,11 @@ Scenario parse_scenario(const std::string& text, const std::string& path) {
     s.materials.push_back(m);
   }
   if (s.materials.empty()) top.fail("materials", "at least one [[materials]] entry is needed");
-  for (StrictTable& g : top.array_of_tables("generate"))
-    s.generators.push_back(read_generator(g, s));
+  {
+    std::vector<StrictTable> gens = top.array_of_tables("generate");
+    for (StrictTable& g : gens) s.generators.push_back(read_generator(g, s));
+    check_generators(top, gens, s.generators);
+  }
   for (StrictTable& w : top.array_of_tables("walls")) {
     WallSpec ws = read_wall(w, s);
     for (const auto& o : s.walls)
@@ -388,8 +381,15 @@ Scenario parse_scenario(const std::string& text, const std::string& path) {
   }
   {
     std::vector<StrictTable> stages = top.array_of_tables("stages");
-    for (std::size_t k = 0; k < stages.size(); ++k)
-      s.stages.push_back(read_stage(stages[k], s, root["stages"].as_array()->get(k)->as_table()));
+    for (std::size_t k = 0; k < stages.size(); ++k) {
+      StageSpec st = read_stage(stages[k], s, root["stages"].as_array()->get(k)->as_table());
+      // Results (summary, history) are reported by stage name.
+      for (const auto& o : s.stages)
+        if (o.name == st.name)
+          stages[k].fail("name", "another stage (line " + std::to_string(o.line) +
+                                     ") has this name");
+      s.stages.push_back(st);
+    }
   }
   if (s.stages.empty()) top.fail("stages", "at least one [[stages]] entry is needed");
   if (top.has("output")) {
@@ -397,8 +397,18 @@ Scenario parse_scenario(const std::string& text, const std::string& path) {
     s.output.vtk_interval = o.number("vtk_interval", 0.0);
     s.output.history_interval = o.number("history_interval", 0.0);
     s.output.checkpoint_interval = o.number("checkpoint_interval", 0.0);
-    for (const char* k : {"vtk_interval", "history_interval", "checkpoint_interval"})
-      if (o.has(k) && !(o.number(k) >= 0)) o.fail(k, "must be >= 0 s");
+    for (const char* k : {"vtk_interval", "history_interval", "checkpoint_interval"}) {
+      if (!o.has(k)) continue;
+      const double v = o.number(k);
+      if (!(v >= 0)) o.fail(k, "must be >= 0 s");
+      // Checked again against the time step the world derives (build_world).
+      if (v > 0 && v < kMinOutputInterval)
+        o.fail(k, "must be 0 (default) or at least " + fmt(kMinOutputInterval) +
+                      " s: a shorter interval writes a file at every time step");
+      if (v > 0 && !std::isnan(s.dt) && v < s.dt)
+        o.fail(k, "must be 0 (default) or at least [simulation] time_step = " + fmt(s.dt) +
+                      " s: a shorter interval writes a file at every time step");
+    }
     o.finish();
   }
   top.finish();

@@ -1,13 +1,41 @@
 #include "io/strict_toml.hpp"
 
+#include <algorithm>
 #include <charconv>
+#include <cmath>
 #include <sstream>
 
 #include "core/error.hpp"
 
 namespace terron {
 
+// Values are echoed in messages, but never whole: a 10-million-number array
+// would otherwise be 90 MB of stderr.
+static constexpr std::size_t kEchoLimit = 80;
+
+static std::string shortened(const std::string& text) {
+  if (text.size() <= kEchoLimit) return text;
+  return text.substr(0, kEchoLimit) + "... (" + std::to_string(text.size()) + " characters)";
+}
+
+static std::string full_node_text(const toml::node& n);
+
 static std::string node_text(const toml::node& n) {
+  if (const toml::array* a = n.as_array()) {
+    // Entry by entry, stopping at the limit: printing a huge array whole only
+    // to cut it would cost its whole size first.
+    std::string text = "[";
+    for (std::size_t k = 0; k < a->size(); ++k) {
+      if (text.size() > kEchoLimit)
+        return text + "... ] (" + std::to_string(a->size()) + " entries)";
+      text += (k ? ", " : " ") + node_text(*a->get(k));
+    }
+    return shortened(text + " ]");
+  }
+  return shortened(full_node_text(n));
+}
+
+static std::string full_node_text(const toml::node& n) {
   std::ostringstream os;
   if (n.is_string()) {
     os << '"' << *n.value<std::string>() << '"';
@@ -24,8 +52,9 @@ const toml::node& StrictTable::get(const std::string& key) const {
   const toml::node* n = t_.get(key);
   if (!n) {
     std::ostringstream os;
-    os << file_ << ":" << line() << ": [" << section_ << "] is missing the required key '" << key
-       << "'";
+    os << file_ << ":" << line() << ": "
+       << (section_.empty() ? std::string("the file") : "[" + section_ + "]")
+       << " is missing the required key '" << key << "'";
     throw Error(os.str());
   }
   return *n;
@@ -38,7 +67,9 @@ int StrictTable::line_of(const std::string& key) const {
 
 std::string StrictTable::where(const std::string& key) const {
   std::ostringstream os;
-  os << file_ << ":" << line_of(key) << ": [" << section_ << "] " << key;
+  os << file_ << ":" << line_of(key) << ": ";
+  if (!section_.empty()) os << "[" << section_ << "] ";
+  os << key;
   if (const toml::node* n = t_.get(key)) os << " = " << node_text(*n);
   return os.str();
 }
@@ -48,13 +79,27 @@ void StrictTable::fail(const std::string& key, const std::string& what) const {
 }
 
 double StrictTable::number(const std::string& key) {
-  const toml::node& n = get(key);
-  used_.insert(key);
-  if (auto v = n.value<double>(); v && (n.is_floating_point() || n.is_integer())) return *v;
-  fail(key, "expected a number");
+  const double v = number_allowing_inf(key);
+  // No key means infinity or not-a-number: `duration = inf` would run forever
+  // and a NaN stiffness poisons every force it touches.
+  if (!std::isfinite(v)) fail(key, "expected a finite number (inf and nan are not allowed here)");
+  return v;
 }
 double StrictTable::number(const std::string& key, double fallback) {
   return has(key) ? number(key) : (used_.insert(key), fallback);
+}
+
+double StrictTable::number_allowing_inf(const std::string& key) {
+  const toml::node& n = get(key);
+  used_.insert(key);
+  if (auto v = n.value<double>(); v && (n.is_floating_point() || n.is_integer())) {
+    if (std::isnan(*v)) fail(key, "expected a number (nan is not allowed)");
+    return *v;
+  }
+  fail(key, "expected a number");
+}
+double StrictTable::number_allowing_inf(const std::string& key, double fallback) {
+  return has(key) ? number_allowing_inf(key) : (used_.insert(key), fallback);
 }
 
 std::int64_t StrictTable::integer(const std::string& key, std::int64_t fallback) {
@@ -138,15 +183,64 @@ std::vector<StrictTable> StrictTable::array_of_tables(const std::string& key) {
   return out;
 }
 
-void StrictTable::finish() const {
+namespace {
+
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diag = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] != b[j - 1] ? 1 : 0)});
+      diag = up;
+    }
+  }
+  return row[b.size()];
+}
+
+}  // namespace
+
+std::string did_you_mean(const std::string& key, const std::vector<std::string>& known) {
+  std::string best;
+  std::size_t best_d = std::max<std::size_t>(2, key.size() / 3) + 1;
+  for (const auto& k : known) {
+    const std::size_t d = edit_distance(key, k);
+    if (d < best_d) best_d = d, best = k;
+  }
+  return best.empty() ? std::string() : " (did you mean '" + best + "'?)";
+}
+
+void StrictTable::unknown_key(const std::string& key, const toml::node& v,
+                              const std::vector<std::string>& known) const {
+  std::ostringstream os;
+  os << file_ << ":" << v.source().begin.line << ": unknown " << (v.is_table() ? "section" : "key")
+     << " '" << key << "'";
+  os << (section_.empty() ? std::string(" at the top level") : " in [" + section_ + "]");
+  const std::string hint = did_you_mean(key, known);
+  os << (hint.empty() ? " (a typo? see scenarios/README.md for the keys of each section)" : hint);
+  throw Error(os.str());
+}
+
+void StrictTable::refuse_unknown(const std::vector<std::string>& known) const {
+  // The first unknown key in the file, so that a misspelt section is reported
+  // as such before the section it was meant to be is reported missing.
+  const toml::node* first = nullptr;
+  std::string first_key;
   for (auto&& [k, v] : t_) {
     const std::string key(k.str());
-    if (used_.count(key)) continue;
-    std::ostringstream os;
-    os << file_ << ":" << v.source().begin.line << ": unknown key '" << key << "'";
-    os << (section_.empty() ? std::string(" at the top level") : " in [" + section_ + "]");
-    os << " (a typo? see scenarios/README.md for the keys of each section)";
-    throw Error(os.str());
+    if (std::find(known.begin(), known.end(), key) != known.end()) continue;
+    if (!first || v.source().begin.line < first->source().begin.line) first = &v, first_key = key;
+  }
+  if (first) unknown_key(first_key, *first, known);
+}
+
+void StrictTable::finish() const {
+  const std::vector<std::string> known(used_.begin(), used_.end());
+  for (auto&& [k, v] : t_) {
+    const std::string key(k.str());
+    if (!used_.count(key)) unknown_key(key, v, known);
   }
 }
 

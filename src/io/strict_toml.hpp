@@ -21,6 +21,9 @@ class StrictTable {
   void touch(const std::string& key) { used_.insert(key); }
   double number(const std::string& key, double fallback);
   double number(const std::string& key);  // required
+  // number() refuses inf and nan; these accept +-inf (for keys where it means "none").
+  double number_allowing_inf(const std::string& key, double fallback);
+  double number_allowing_inf(const std::string& key);
   std::int64_t integer(const std::string& key, std::int64_t fallback);
   bool boolean(const std::string& key, bool fallback);
   std::string string(const std::string& key, const std::string& fallback);
@@ -30,8 +33,12 @@ class StrictTable {
   std::vector<std::string> strings(const std::string& key);
   StrictTable table(const std::string& key);  // required sub-table
   std::vector<StrictTable> array_of_tables(const std::string& key);
-  // Throws for the first key that was never read.
+  // Throws for the first key that was never read (with the nearest read key).
   void finish() const;
+  // Throws for the first key (by line) not in `known`, before anything is
+  // read: a misspelt section is then reported as unknown, not as the section
+  // it was meant to be missing.
+  void refuse_unknown(const std::vector<std::string>& known) const;
 
   int line() const { return int(t_.source().begin.line); }
   int line_of(const std::string& key) const;
@@ -42,10 +49,15 @@ class StrictTable {
   const std::string& section() const { return section_; }
 
  private:
+  [[noreturn]] void unknown_key(const std::string& key, const toml::node& v,
+                                const std::vector<std::string>& known) const;
   const toml::node& get(const std::string& key) const;
   const toml::table& t_;
   std::string file_, section_;
   std::set<std::string> used_;
 };
+
+// " (did you mean 'x'?)" for the nearest of `known` within a few edits, else "".
+std::string did_you_mean(const std::string& key, const std::vector<std::string>& known);
 
 }  // namespace terron

@@ -35,6 +35,8 @@ struct LabFile {
 LabFile read_lab(const std::string& path, const std::string& text) {
   const toml::table root = parse_toml(text, path);
   StrictTable top(root, path, "");
+  top.refuse_unknown({"test", "name", "seed", "materials", "contact", "specimen", "direct_shear",
+                      "unconfined_compression"});
   LabFile f;
   f.test = top.string("test");
   if (f.test != "direct_shear" && f.test != "unconfined_compression")

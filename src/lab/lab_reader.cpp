@@ -1,12 +1,25 @@
 #include "lab/lab_reader.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <sstream>
 
 #include "core/error.hpp"
+#include "core/memory_guard.hpp"
 #include "io/scenario.hpp"
 
 namespace terron {
+
+namespace {
+
+std::string fmt(double v) {
+  std::ostringstream os;
+  os << v;
+  return os.str();
+}
+
+}  // namespace
 
 std::string slurp_file(const std::string& path, const char* what) {
   std::ifstream in(path, std::ios::binary);
@@ -41,8 +54,9 @@ std::vector<double> positive_numbers(StrictTable& t, const toml::node_view<const
   std::vector<double> out;
   for (const auto& e : *arr) {
     const auto v = e.value<double>();
-    if (!v || !(allow_zero ? *v >= 0 : *v > 0))
-      t.fail(key, "every entry must be a number " + bound + unit);
+    if (!v || !(e.is_floating_point() || e.is_integer()) || !std::isfinite(*v) ||
+        !(allow_zero ? *v >= 0 : *v > 0))
+      t.fail(key, "every entry must be a finite number " + bound + unit);
     out.push_back(*v);
   }
   return out;
@@ -76,6 +90,14 @@ SpecimenSpec read_specimen(StrictTable& sp, const std::vector<Material>& mats,
     sp.fail("diameter", "must be at least 4 radius_max (two grains across)");
   s.seeds = sp.integer("seeds", 0);
   if (s.seeds < 0) sp.fail("seeds", "must be >= 0 (0: as many as the height needs)");
+  const double volume = 0.25 * M_PI * s.diameter * s.diameter * s.height;
+  const double grains = std::max(double(s.seeds), particles_in_volume(volume, s.radius_min,
+                                                                      s.radius_max));
+  if (const std::string why = memory_refusal(grains); !why.empty())
+    sp.fail(s.seeds > 0 ? "seeds" : "radius_min",
+            "a specimen " + fmt(s.diameter) + " m across and " + fmt(s.height) +
+                " m high: " + why +
+                "; use larger grains or a smaller specimen");
   s.settle_kinetic_ratio = positive_number(sp, "settle_kinetic_ratio", s.settle_kinetic_ratio, "");
   s.settle_max_time = positive_number(sp, "settle_max_time", s.settle_max_time, "s");
   s.local_damping = sp.number("local_damping", s.local_damping);

@@ -7,10 +7,12 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "core/memory_guard.hpp"
 #include "io/scenario.hpp"
 #include "io/strict_toml.hpp"
 #include "lab/lab_reader.hpp"
 #include "tillage/soil_bin.hpp"
+#include "tillage/tillage_tool_check.hpp"
 
 namespace fs = std::filesystem;
 
@@ -18,12 +20,20 @@ namespace terron {
 
 namespace {
 
-// The calibrated soil written by terron calibrate.
+std::string fmt(double v) {
+  std::ostringstream os;
+  os << v;
+  return os.str();
+}
+
+// The calibrated soil written by terron calibrate, checked as a scenario's
+// material is (a soil file is input like any other).
 void read_calibration_soil(StrictTable& t, const std::string& key, const fs::path& file,
                            TillageSoil& s) {
   std::ifstream in(file);
   if (!in) t.fail(key, "cannot open " + file.string() + " (run terron calibrate first)");
   nlohmann::json j;
+  std::string status;
   try {
     in >> j;
     const nlohmann::json& c = j.at("soil");
@@ -41,14 +51,23 @@ void read_calibration_soil(StrictTable& t, const std::string& key, const fs::pat
     s.macro_cohesion = c.at("macro_cohesion_Pa");
     s.adhesion = c.at("adhesion");
     s.soil_metal_friction_deg = c.at("soil_metal_friction_deg");
-    if (c.at("bulk_density").get<double>() > 0) s.bulk_density = c.at("bulk_density");
-    if (j.at("status") != "verified")
-      std::fprintf(stderr,
-                   "terron: warning: %s: the calibration was not verified within tolerance\n",
-                   file.string().c_str());
+    const double bulk = c.at("bulk_density");
+    if (!std::isfinite(bulk)) throw Error("soil.bulk_density is not a finite number");
+    if (bulk > 0) s.bulk_density = bulk;
+    status = j.at("status");
   } catch (const std::exception& e) {
     t.fail(key, file.string() + " is not a calibration.json with a soil (" + e.what() + ")");
   }
+  if (const MaterialProblem p = check_material(s.particles))
+    t.fail(key, file.string() + ": soil." + p.key + ": " + p.what);
+  for (const auto& [k, v] : {std::pair{"macro_friction_angle_deg", s.macro_friction_angle_deg},
+                             std::pair{"macro_cohesion_Pa", s.macro_cohesion},
+                             std::pair{"adhesion", s.adhesion},
+                             std::pair{"soil_metal_friction_deg", s.soil_metal_friction_deg}})
+    if (!std::isfinite(v)) t.fail(key, file.string() + ": soil." + k + " is not a finite number");
+  if (status != "verified")
+    std::fprintf(stderr, "terron: warning: %s: the calibration was not verified within tolerance\n",
+                 file.string().c_str());
   s.source = file.string();
 }
 
@@ -62,6 +81,7 @@ TillageSpec read_tillage_file(const std::string& path) {
   const toml::table root = parse_toml(slurp_file(path, "tillage file"), path);
   const fs::path folder = fs::path(path).parent_path();
   StrictTable top(root, path, "");
+  top.refuse_unknown({"till", "seed", "contact", "soil", "bin", "tool", "output", "shortcuts"});
   TillageSpec t;
   t.path = path;
   t.name = top.string("till");
@@ -102,6 +122,7 @@ TillageSpec read_tillage_file(const std::string& path) {
   if (!(s.soil_metal_friction_deg >= 0 && s.soil_metal_friction_deg < 60))
     so.fail("soil_metal_friction_deg", "allowed: 0 <= delta < 60 deg");
   so.finish();
+
   if (s.particles.tensile_strength <= 0 && s.particles.cohesion > 0)
     s.particles.tensile_strength = s.particles.cohesion;
 
@@ -131,6 +152,14 @@ TillageSpec read_tillage_file(const std::string& path) {
     b.fail("width", "with sides = \"periodic\" the width must exceed twice the contact reach, " +
                         std::to_string(2.0 * reach) + " m (2 radius_max + the bond skin)");
   b.finish();
+  // Before anything is allocated: grains far too small for the bin.
+  if (const std::string why = memory_refusal(
+          particles_in_volume(t.bin_length * t.bin_width * t.soil_depth, s.radius_min,
+                              s.radius_max));
+      !why.empty())
+    so.fail("radius_min", "a bin of " + fmt(t.bin_length) + " x " + fmt(t.bin_width) + " x " +
+                              fmt(t.soil_depth) + " m: " + why +
+                              "; use larger grains or a smaller bin");
 
   StrictTable tl = top.table("tool");
   const std::string mesh = tl.string("mesh");
@@ -158,6 +187,14 @@ TillageSpec read_tillage_file(const std::string& path) {
   t.ramp_time = tl.number("ramp_time", t.ramp_time);
   if (!(t.ramp_time >= 0)) tl.fail("ramp_time", "must be >= 0 s");
   tl.finish();
+  try {
+    const TillageToolCheck check = check_tillage_tool(t);
+    t.tool_mesh_check = check.summary;
+    t.tool_triangles = check.triangles;
+    t.tool_mesh_width = check.width;
+  } catch (const Error& e) {
+    tl.fail("mesh", e.what());
+  }
 
   if (top.has("output")) {
     StrictTable o = top.table("output");
@@ -208,8 +245,12 @@ std::string describe_tillage(const TillageSpec& t) {
                                 : "rough")
      << " sides\n"
      << "  tool                 " << t.tool_kind << " " << t.mesh_path << ", rake "
-     << t.rake_angle_deg << " deg, width " << t.tool_width << " m, depth " << t.working_depth
-     << " m, " << t.speed << " m/s over " << t.distance << " m\n"
+     << t.rake_angle_deg << " deg, width "
+     << (t.tool_width > 0 ? t.tool_width : t.tool_mesh_width)
+     << (t.tool_width > 0 ? " m" : " m (the mesh's, within the bin)") << ", depth "
+     << t.working_depth << " m, " << t.speed << " m/s over " << t.distance << " m\n"
+     << "    mesh               " << t.tool_triangles << " triangles; " << t.tool_mesh_check
+     << "\n"
      << "tillage file is valid\n";
   return os.str();
 }

@@ -8,6 +8,7 @@
 #include "contact/registry.hpp"
 #include "core/error.hpp"
 #include "geometry/mesh_load.hpp"
+#include "io/scenario_checks.hpp"
 
 namespace terron {
 
@@ -88,9 +89,13 @@ void build_tools(const Scenario& s, World& w) {
     try {
       mesh =
           load_mesh(ts.path, MeshTransform::from_euler_deg(ts.scale, ts.rotation_deg, ts.position));
-      report = check_and_repair(mesh);
     } catch (const Error& e) {
       throw Error(where + ": " + e.what());
+    }
+    try {
+      report = check_and_repair(mesh);
+    } catch (const Error& e) {
+      throw Error(where + ": " + ts.path + ": " + e.what());
     }
     const double diag = (report.bbox_max - report.bbox_min).norm();
     if (rmin > 0 && (diag < 2 * rmin || diag > 1e4 * rmin))
@@ -160,6 +165,7 @@ void build_world(const Scenario& s, World& w) {
   } else {
     w.dt = std::isfinite(crit) ? s.safety_factor * crit : 1e-6;
   }
+  check_output_intervals(s, w.dt);
   // Every motion the run will use, at full speed, before the run starts. (A stage's path
   // from wherever the tool is at the stage start is checked again at the stage start.)
   for (std::size_t k = 0; k < w.tools.size(); ++k) {

@@ -260,7 +260,9 @@ void World::check_stability() const {
       else
         os << "speed " << speed << " m/s, more than a quarter of the smallest radius per step ("
            << limit << " m/s at dt = " << dt << " s)";
-      os << ". Reduce the time step (time.safety_factor) or the loading speed.";
+      os << ". Reduce the time step (safety_factor: in [simulation] of a scenario, [bin] of a "
+            "tillage file, the specimen's table of a lab or calibration file) or the loading "
+            "speed.";
       throw InstabilityError(os.str());
     }
   }
