@@ -401,12 +401,10 @@ Scenario parse_scenario(const std::string& text, const std::string& path) {
       if (!o.has(k)) continue;
       const double v = o.number(k);
       if (!(v >= 0)) o.fail(k, "must be >= 0 s");
-      // Checked again against the time step the world derives (build_world).
+      // Checked against the time step in build_world, once it is known (and
+      // checked against the stability limit first).
       if (v > 0 && v < kMinOutputInterval)
         o.fail(k, "must be 0 (default) or at least " + fmt(kMinOutputInterval) +
-                      " s: a shorter interval writes a file at every time step");
-      if (v > 0 && !std::isnan(s.dt) && v < s.dt)
-        o.fail(k, "must be 0 (default) or at least [simulation] time_step = " + fmt(s.dt) +
                       " s: a shorter interval writes a file at every time step");
     }
     o.finish();

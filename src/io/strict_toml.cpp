@@ -215,7 +215,8 @@ std::string did_you_mean(const std::string& key, const std::vector<std::string>&
 void StrictTable::unknown_key(const std::string& key, const toml::node& v,
                               const std::vector<std::string>& known) const {
   std::ostringstream os;
-  os << file_ << ":" << v.source().begin.line << ": unknown " << (v.is_table() ? "section" : "key")
+  const bool section = v.is_table() && section_.empty();  // a nested table is a key's value
+  os << file_ << ":" << v.source().begin.line << ": unknown " << (section ? "section" : "key")
      << " '" << key << "'";
   os << (section_.empty() ? std::string(" at the top level") : " in [" + section_ + "]");
   const std::string hint = did_you_mean(key, known);
