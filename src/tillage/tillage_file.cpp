@@ -71,31 +71,8 @@ void read_calibration_soil(StrictTable& t, const std::string& key, const fs::pat
   s.source = file.string();
 }
 
-}  // namespace
-
-bool is_tillage_file(const std::string& path) {
-  return parse_toml(slurp_file(path, "file"), path).contains("till");
-}
-
-TillageSpec read_tillage_file(const std::string& path) {
-  const toml::table root = parse_toml(slurp_file(path, "tillage file"), path);
-  const fs::path folder = fs::path(path).parent_path();
-  StrictTable top(root, path, "");
-  top.refuse_unknown({"till", "seed", "contact", "soil", "bin", "tool", "output", "shortcuts"});
-  TillageSpec t;
-  t.path = path;
-  t.name = top.string("till");
-  if (t.name.empty() || t.name.find('/') != std::string::npos)
-    top.fail("till", "expected the run's name (no '/')");
-  t.seed = std::uint64_t(top.integer("seed", 1));
-  t.model.cohesion = CohesionModel::bond;
-  if (top.has("contact")) {
-    StrictTable c = top.table("contact");
-    read_contact_model(c, t.model);
-  }
-
-  StrictTable so = top.table("soil");
-  TillageSoil& s = t.soil;
+// [soil]: a calibration.json or explicit micro parameters, and this scene's grain sizes.
+void read_soil(StrictTable& so, const fs::path& folder, TillageSoil& s) {
   if (so.has("calibration")) {
     read_calibration_soil(so, "calibration", folder / so.string("calibration"), s);
   } else {
@@ -125,8 +102,10 @@ TillageSpec read_tillage_file(const std::string& path) {
 
   if (s.particles.tensile_strength <= 0 && s.particles.cohesion > 0)
     s.particles.tensile_strength = s.particles.cohesion;
+}
 
-  StrictTable b = top.table("bin");
+void read_bin(StrictTable& b, TillageSpec& t) {
+  const TillageSoil& s = t.soil;
   t.bin_length = positive_number(b, "length", 0, "m");
   t.bin_width = positive_number(b, "width", 0, "m");
   t.soil_depth = positive_number(b, "soil_depth", 0, "m");
@@ -152,16 +131,11 @@ TillageSpec read_tillage_file(const std::string& path) {
     b.fail("width", "with sides = \"periodic\" the width must exceed twice the contact reach, " +
                         std::to_string(2.0 * reach) + " m (2 radius_max + the bond skin)");
   b.finish();
-  // Before anything is allocated: grains far too small for the bin.
-  if (const std::string why = memory_refusal(
-          particles_in_volume(t.bin_length * t.bin_width * t.soil_depth, s.radius_min,
-                              s.radius_max));
-      !why.empty())
-    so.fail("radius_min", "a bin of " + fmt(t.bin_length) + " x " + fmt(t.bin_width) + " x " +
-                              fmt(t.soil_depth) + " m: " + why +
-                              "; use larger grains or a smaller bin");
+}
 
-  StrictTable tl = top.table("tool");
+// [tool], with its mesh loaded and checked as the pass will use it.
+void read_tool(StrictTable& tl, const fs::path& folder, TillageSpec& t) {
+  const TillageSoil& s = t.soil;
   const std::string mesh = tl.string("mesh");
   t.mesh_path = (folder / mesh).lexically_normal().string();
   if (!fs::exists(t.mesh_path)) tl.fail("mesh", "no such file: " + t.mesh_path);
@@ -195,26 +169,72 @@ TillageSpec read_tillage_file(const std::string& path) {
   } catch (const Error& e) {
     tl.fail("mesh", e.what());
   }
+}
+
+void read_output(StrictTable& o, const toml::table& root, TillageSpec& t) {
+  t.steady_from = o.number("steady_from", t.steady_from);
+  if (!(t.steady_from >= 0 && t.steady_from < 0.95))
+    o.fail("steady_from", "allowed: 0 <= fraction of the distance < 0.95");
+  t.vtk_every = o.number("vtk_every", t.vtk_every);
+  if (!(t.vtk_every >= 0)) o.fail("vtk_every", "must be >= 0 m (0: no VTK)");
+  if (o.has("reference_speeds"))
+    t.reference_speeds = positive_numbers(o, root["output"], "reference_speeds", "m/s");
+  if (o.has("speed_study")) {
+    t.speed_study = positive_numbers(o, root["output"], "speed_study", "m/s");
+    for (std::size_t k = 0; k < t.speed_study.size(); ++k) {
+      if (t.speed_study[k] > 10) o.fail("speed_study", "allowed: speeds up to 10 m/s");
+      for (std::size_t m = 0; m < k; ++m)
+        if (t.speed_study[m] == t.speed_study[k])
+          o.fail("speed_study", "a speed is given twice; each speed is one pass");
+    }
+  }
+  o.finish();
+}
+
+}  // namespace
+
+bool is_tillage_file(const std::string& path) {
+  return parse_toml(slurp_file(path, "file"), path).contains("till");
+}
+
+TillageSpec read_tillage_file(const std::string& path) {
+  const toml::table root = parse_toml(slurp_file(path, "tillage file"), path);
+  const fs::path folder = fs::path(path).parent_path();
+  StrictTable top(root, path, "");
+  top.refuse_unknown({"till", "seed", "contact", "soil", "bin", "tool", "output", "shortcuts"});
+  TillageSpec t;
+  t.path = path;
+  t.name = top.string("till");
+  if (t.name.empty() || t.name.find('/') != std::string::npos)
+    top.fail("till", "expected the run's name (no '/')");
+  t.seed = std::uint64_t(top.integer("seed", 1));
+  t.model.cohesion = CohesionModel::bond;
+  if (top.has("contact")) {
+    StrictTable c = top.table("contact");
+    read_contact_model(c, t.model);
+  }
+
+  StrictTable so = top.table("soil");
+  read_soil(so, folder, t.soil);
+  const TillageSoil& s = t.soil;
+
+  StrictTable b = top.table("bin");
+  read_bin(b, t);
+  // Before anything is allocated: grains far too small for the bin.
+  if (const std::string why = memory_refusal(
+          particles_in_volume(t.bin_length * t.bin_width * t.soil_depth, s.radius_min,
+                              s.radius_max));
+      !why.empty())
+    so.fail("radius_min", "a bin of " + fmt(t.bin_length) + " x " + fmt(t.bin_width) + " x " +
+                              fmt(t.soil_depth) + " m: " + why +
+                              "; use larger grains or a smaller bin");
+
+  StrictTable tl = top.table("tool");
+  read_tool(tl, folder, t);
 
   if (top.has("output")) {
     StrictTable o = top.table("output");
-    t.steady_from = o.number("steady_from", t.steady_from);
-    if (!(t.steady_from >= 0 && t.steady_from < 0.95))
-      o.fail("steady_from", "allowed: 0 <= fraction of the distance < 0.95");
-    t.vtk_every = o.number("vtk_every", t.vtk_every);
-    if (!(t.vtk_every >= 0)) o.fail("vtk_every", "must be >= 0 m (0: no VTK)");
-    if (o.has("reference_speeds"))
-      t.reference_speeds = positive_numbers(o, root["output"], "reference_speeds", "m/s");
-    if (o.has("speed_study")) {
-      t.speed_study = positive_numbers(o, root["output"], "speed_study", "m/s");
-      for (std::size_t k = 0; k < t.speed_study.size(); ++k) {
-        if (t.speed_study[k] > 10) o.fail("speed_study", "allowed: speeds up to 10 m/s");
-        for (std::size_t m = 0; m < k; ++m)
-          if (t.speed_study[m] == t.speed_study[k])
-            o.fail("speed_study", "a speed is given twice; each speed is one pass");
-      }
-    }
-    o.finish();
+    read_output(o, root, t);
   }
   if (t.reference_speeds.empty()) t.reference_speeds = {0.5, 1.0, 2.0, 3.0};
   if (top.has("shortcuts")) {
