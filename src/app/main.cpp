@@ -136,12 +136,13 @@ const CLI::Validator kSimulatedTime(
     },
     "SECONDS");
 
-// A count of threads or jobs: a whole number >= 1 (0 and below mean nothing).
+// A count of threads or jobs: a whole number from 1 (0 and below mean
+// nothing) to 1024 (beyond, each thread's stack alone would fill memory).
 const CLI::Validator kPositiveCount(
     [](std::string& text) {
       long v = 0;
-      if (!CLI::detail::lexical_cast(text, v) || v < 1)
-        return std::string("expected a whole number >= 1, got " + text);
+      if (!CLI::detail::lexical_cast(text, v) || v < 1 || v > 1024)
+        return std::string("expected a whole number from 1 to 1024, got " + text);
       return std::string();
     },
     "N");

@@ -8,8 +8,9 @@
 #include "core/error.hpp"
 #include "core/hash.hpp"
 #include "io/scenario.hpp"
-#include "io/strict_toml.hpp"
 #include "io/scenario_checks.hpp"
+#include "io/strict_toml.hpp"
+#include "lab/lab_reader.hpp"
 
 namespace terron {
 
@@ -414,11 +415,7 @@ Scenario parse_scenario(const std::string& text, const std::string& path) {
 }
 
 Scenario read_scenario(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(path + ": cannot open the scenario file (missing or unreadable)");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return parse_scenario(ss.str(), path);
+  return parse_scenario(slurp_file(path, "scenario file"), path);
 }
 
 }  // namespace terron

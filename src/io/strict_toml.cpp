@@ -217,7 +217,7 @@ void StrictTable::unknown_key(const std::string& key, const toml::node& v,
   std::ostringstream os;
   const bool section = v.is_table() && section_.empty();  // a nested table is a key's value
   os << file_ << ":" << v.source().begin.line << ": unknown " << (section ? "section" : "key")
-     << " '" << key << "'";
+     << " '" << shortened(key) << "'";
   os << (section_.empty() ? std::string(" at the top level") : " in [" + section_ + "]");
   const std::string hint = did_you_mean(key, known);
   os << (hint.empty() ? " (a typo? see scenarios/README.md for the keys of each section)" : hint);

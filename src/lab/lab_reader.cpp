@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -22,6 +23,11 @@ std::string fmt(double v) {
 }  // namespace
 
 std::string slurp_file(const std::string& path, const char* what) {
+  // A folder opens as a stream of nothing, and would then be reported as a
+  // file without its keys.
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec))
+    throw Error(path + ": is a folder, not the " + what + " (a TOML file) it should be");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(path + ": cannot open the " + what + " (missing or unreadable)");
   std::ostringstream ss;
