@@ -255,6 +255,8 @@ std::vector<Case> cases() {
       // Non-finite numbers.
       {"ScenarioDurationInf", [] { return S(mat("duration = 0.004", "duration = inf")); }, run_s,
        {"duration = inf", "finite"}},
+      {"ScenarioDurationEndless", [] { return S(mat("duration = 0.004", "duration = 1e300")); },
+       run_s, {"[[stages]] durations", "1e+300 s", "at most"}},
       {"ScenarioYoungsModulusInf",
        [] { return S(mat("youngs_modulus = 53.9e6", "youngs_modulus = inf")); }, chk_s,
        {"youngs_modulus = inf", "finite"}},

@@ -70,6 +70,13 @@ void check_generators(StrictTable& top, std::vector<StrictTable>& tables,
 }
 
 void check_output_intervals(const Scenario& s, double dt) {
+  if (!(s.total_duration() / dt <= kMaxSteps)) {
+    std::ostringstream os;
+    os << s.path << ": [[stages]] durations add up to " << s.total_duration() << " s, "
+       << s.total_duration() / dt << " time steps of " << dt << " s; allowed: at most "
+       << kMaxSteps << " steps";
+    throw Error(os.str());
+  }
   const std::pair<const char*, double> intervals[] = {
       {"vtk_interval", s.output.vtk_interval},
       {"history_interval", s.output.history_interval},

@@ -18,7 +18,10 @@ constexpr double kMinOutputInterval = 1e-9;
 void check_generators(StrictTable& top, std::vector<StrictTable>& tables,
                       const std::vector<GeneratorSpec>& generators);
 
-// Refuses an [output] interval > 0 shorter than the run's time step dt.
+// Refuses an [output] interval > 0 shorter than the run's time step dt, and
+// stages that would take more than kMaxSteps steps of dt (a run that cannot
+// end, whose step count does not even fit the progress display).
+constexpr double kMaxSteps = 1e12;
 void check_output_intervals(const Scenario& s, double dt);
 
 }  // namespace terron
