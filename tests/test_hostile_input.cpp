@@ -402,6 +402,9 @@ std::vector<Case> cases() {
        chk_l, {"radius_min", "memory"}},
       {"LabSeedsHuge", [] { return L(replaced(lab(), "seeds = 0", "seeds = 100000000000")); },
        chk_l, {"seeds", "memory"}},
+      {"LabShearEndless",
+       [] { return L(replaced(lab(), "shear_velocity = 0.02", "shear_velocity = 1e-300")); },
+       chk_l, {"shear_velocity = 1e-300", "at most 1000 s"}},
       {"LabWrongType",
        [] { return L(replaced(lab(), "shear_velocity = 0.02", "shear_velocity = \"fast\"")); },
        chk_l, {"shear_velocity", "expected a number"}},
@@ -438,6 +441,8 @@ std::vector<Case> cases() {
        chk_t, {"unknown section 'tooll'", "did you mean 'tool'"}},
       {"TillageSpeedNan", [] { return T(replaced(tillage(), "speed = 1.0", "speed = nan")); },
        chk_t, {"speed = nan"}},
+      {"TillageSpeedTiny", [] { return T(replaced(tillage(), "speed = 1.0", "speed = 1e-300")); },
+       chk_t, {"speed = 1e-300", "0.01 to 10 m/s"}},
       {"TillageSyntaxError", [] { return T(replaced(tillage(), "seed = 1", "seed = [1")); },
        chk_t, {"t.toml", "not valid TOML"}},
       // Calibration files.

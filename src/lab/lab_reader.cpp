@@ -20,6 +20,9 @@ std::string fmt(double v) {
   return os.str();
 }
 
+constexpr double kMaxLabSeconds = 1000.0;     // simulated time of one shear test
+constexpr double kMinPlatenVelocity = 1e-5;  // m/s
+
 }  // namespace
 
 std::string slurp_file(const std::string& path, const char* what) {
@@ -127,6 +130,12 @@ void read_direct_shear(StrictTable& d, DirectShearSpec& f) {
   f.servo_integral_gain = d.number("servo_integral_gain", f.servo_integral_gain);
   if (!(f.servo_integral_gain >= 0 && f.servo_integral_gain < 0.01))
     d.fail("servo_integral_gain", "allowed: 0 <= integral gain < 0.01 (per step)");
+  // A test that cannot end in any sensible time (the paper's 1.3 mm/s over
+  // 20 mm is 15 s simulated, ~1e7 steps).
+  if (!(f.shear_distance / f.shear_velocity <= kMaxLabSeconds))
+    d.fail("shear_velocity", "shears " + fmt(f.shear_distance) + " m in " +
+                                 fmt(f.shear_distance / f.shear_velocity) +
+                                 " s simulated; allowed: at most " + fmt(kMaxLabSeconds) + " s");
   f.record_every = positive_number(d, "record_every", f.record_every, "m");
   f.peak_window = d.number("peak_window", f.peak_window);
   if (!(f.peak_window >= 0 && f.peak_window < f.shear_distance))
@@ -137,6 +146,10 @@ void read_compression(StrictTable& c, CompressionSpec& f) {
   f.platen_velocity = positive_number(c, "platen_velocity", f.platen_velocity, "m/s");
   f.final_strain = positive_number(c, "final_strain", f.final_strain, "");
   if (f.final_strain >= 1) c.fail("final_strain", "allowed: 0 < strain < 1");
+  // The strain rate is what bounds the test's length (the height is the specimen's).
+  if (!(f.platen_velocity >= kMinPlatenVelocity))
+    c.fail("platen_velocity", "allowed: at least " + fmt(kMinPlatenVelocity) +
+                                  " m/s (slower tests would not end in any sensible time)");
 }
 
 }  // namespace terron

@@ -153,7 +153,8 @@ void read_tool(StrictTable& tl, const fs::path& folder, TillageSpec& t) {
   if (t.working_depth >= t.soil_depth - 2 * s.radius_max)
     tl.fail("working_depth", "must leave at least one particle diameter of soil below the tool");
   t.speed = positive_number(tl, "speed", 1.0, "m/s");
-  if (t.speed > 10) tl.fail("speed", "allowed: up to 10 m/s");
+  if (!(t.speed >= 0.01 && t.speed <= 10))
+    tl.fail("speed", "allowed: 0.01 to 10 m/s (slower passes would not end in any sensible time)");
   t.distance = positive_number(tl, "distance", 0, "m");
   t.start_x = positive_number(tl, "start_x", 0, "m");
   if (t.start_x + t.distance > t.bin_length - 0.05 * t.bin_length)
