@@ -9,9 +9,9 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -63,7 +63,9 @@ name = "fall")");
 }
 
 std::string good_mesh() { return read_text(kSource / "meshes" / "blade_45.stl"); }
-std::string good_soil() { return read_text(kSource / "scenarios" / "table1_soil_calibration.json"); }
+std::string good_soil() {
+  return read_text(kSource / "scenarios" / "table1_soil_calibration.json");
+}
 
 std::string lab() { return read_text(kSource / "scenarios" / "direct_shear.toml"); }
 
@@ -112,9 +114,8 @@ struct Outcome {
 };
 
 Outcome run_terron(const fs::path& dir, const std::string& args, int limit_s = 20) {
-  const std::string cmd = "cd '" + dir.string() + "' && timeout " + std::to_string(limit_s) +
-                          " '" + std::string(TERRON_BINARY) + "' " + args +
-                          " > stdout.txt 2> stderr.txt";
+  const std::string cmd = "cd '" + dir.string() + "' && timeout " + std::to_string(limit_s) + " '" +
+                          std::string(TERRON_BINARY) + "' " + args + " > stdout.txt 2> stderr.txt";
   const auto t0 = std::chrono::steady_clock::now();
   const int rc = std::system(cmd.c_str());
   Outcome o;
@@ -209,7 +210,9 @@ Files T_with(const std::string& name, const std::string& bytes) {
   f[name] = bytes;
   return f;
 }
-Files tools_with(const std::string& mesh) { return {{"s.toml", tool_scenario()}, {"tool.stl", mesh}}; }
+Files tools_with(const std::string& mesh) {
+  return {{"s.toml", tool_scenario()}, {"tool.stl", mesh}};
+}
 Files with_checkpoint(const std::string& scenario_text, const std::string& bytes) {
   return {{"s.toml", scenario_text}, {"ck.h5", bytes}};
 }
@@ -232,16 +235,25 @@ std::vector<Case> cases() {
   const std::string chk_l = "check l.toml", chk_t = "check t.toml", chk_c = "check c.toml";
   return {
       // Scenario files: syntax, types, keys.
-      {"ScenarioSyntaxError", [] { return S(mat("seed = 7", "seed = = 7")); }, chk_s,
+      {"ScenarioSyntaxError",
+       [] { return S(mat("seed = 7", "seed = = 7")); },
+       chk_s,
        {"s.toml:2", "not valid TOML"}},
-      {"ScenarioWrongType", [] { return S(mat("count = 300", "count = \"many\"")); }, chk_s,
+      {"ScenarioWrongType",
+       [] { return S(mat("count = 300", "count = \"many\"")); },
+       chk_s,
        {"count", "\"many\"", "integer"}},
-      {"ScenarioUnknownKey", [] { return S(mat("density = 2650.0", "densty = 2650.0")); }, chk_s,
+      {"ScenarioUnknownKey",
+       [] { return S(mat("density = 2650.0", "densty = 2650.0")); },
+       chk_s,
        {"densty", "did you mean 'density'"}},
       {"ScenarioUnknownSection",
-       [] { return S(mat("[simulation]", "[simulaton]")); }, chk_s,
+       [] { return S(mat("[simulation]", "[simulaton]")); },
+       chk_s,
        {"unknown section 'simulaton'", "did you mean 'simulation'"}},
-      {"ScenarioMissingName", [] { return S(mat("name = \"small\"\n", "")); }, chk_s,
+      {"ScenarioMissingName",
+       [] { return S(mat("name = \"small\"\n", "")); },
+       chk_s,
        {"missing the required key 'name'"}},
       {"ScenarioNoGenerator",
        [] {
@@ -249,43 +261,65 @@ std::vector<Case> cases() {
          const auto a = s.find("[[generate]]"), b = s.find("[[walls]]");
          return S(s.erase(a, b - a));
        },
-       run_s, {"[[generate]]", "at least one"}},
-      {"ScenarioDuplicateStage", [] { return S(mat("name = \"bond\"", "name = \"fall\"")); },
-       chk_s, {"name = \"fall\"", "another stage"}},
+       run_s,
+       {"[[generate]]", "at least one"}},
+      {"ScenarioDuplicateStage",
+       [] { return S(mat("name = \"bond\"", "name = \"fall\"")); },
+       chk_s,
+       {"name = \"fall\"", "another stage"}},
       // Non-finite numbers.
-      {"ScenarioDurationInf", [] { return S(mat("duration = 0.004", "duration = inf")); }, run_s,
+      {"ScenarioDurationInf",
+       [] { return S(mat("duration = 0.004", "duration = inf")); },
+       run_s,
        {"duration = inf", "finite"}},
-      {"ScenarioDurationEndless", [] { return S(mat("duration = 0.004", "duration = 1e300")); },
-       run_s, {"[[stages]] durations", "1e+300 s", "at most"}},
+      {"ScenarioDurationEndless",
+       [] { return S(mat("duration = 0.004", "duration = 1e300")); },
+       run_s,
+       {"[[stages]] durations", "1e+300 s", "at most"}},
       {"ScenarioYoungsModulusInf",
-       [] { return S(mat("youngs_modulus = 53.9e6", "youngs_modulus = inf")); }, chk_s,
+       [] { return S(mat("youngs_modulus = 53.9e6", "youngs_modulus = inf")); },
+       chk_s,
        {"youngs_modulus = inf", "finite"}},
-      {"ScenarioDensityInf", [] { return S(mat("density = 2650.0", "density = +inf")); }, chk_s,
+      {"ScenarioDensityInf",
+       [] { return S(mat("density = 2650.0", "density = +inf")); },
+       chk_s,
        {"density = inf", "finite"}},
-      {"ScenarioDensityNan", [] { return S(mat("density = 2650.0", "density = nan")); }, chk_s,
+      {"ScenarioDensityNan",
+       [] { return S(mat("density = 2650.0", "density = nan")); },
+       chk_s,
        {"density = nan"}},
       {"ScenarioTensileInf",
-       [] { return S(mat("tensile_strength = 50e3", "tensile_strength = inf")); }, chk_s,
+       [] { return S(mat("tensile_strength = 50e3", "tensile_strength = inf")); },
+       chk_s,
        {"tensile_strength = inf"}},
       {"ScenarioTrimAboveNan",
-       [] { return S(mat("form_bonds = true", "form_bonds = true\ntrim_above = nan")); }, chk_s,
+       [] { return S(mat("form_bonds = true", "form_bonds = true\ntrim_above = nan")); },
+       chk_s,
        {"trim_above = nan"}},
       {"ScenarioGravityNan",
        [] { return S(mat("gravity = [0.0, 0.0, -9.81]", "gravity = [0.0, nan, -9.81]")); },
-       chk_s, {"gravity", "finite"}},
+       chk_s,
+       {"gravity", "finite"}},
       // Absurd sizes and counts.
-      {"ScenarioCountBillion", [] { return S(mat("count = 300", "count = 1000000000")); }, chk_s,
+      {"ScenarioCountBillion",
+       [] { return S(mat("count = 300", "count = 1000000000")); },
+       chk_s,
        {"count = 1000000000", "memory", "GB"}},
       {"ScenarioCount1e18",
-       [] { return S(mat("count = 300", "count = 1000000000000000000")); }, run_s,
+       [] { return S(mat("count = 300", "count = 1000000000000000000")); },
+       run_s,
        {"count", "memory"}},
-      {"ScenarioCountFloat", [] { return S(mat("count = 300", "count = 1e18")); }, chk_s,
+      {"ScenarioCountFloat",
+       [] { return S(mat("count = 300", "count = 1e18")); },
+       chk_s,
        {"count = 1e+18", "integer"}},
       {"ScenarioVtkEveryStep",
-       [] { return S(mat("vtk_interval = 0.002", "vtk_interval = 1e-12")); }, chk_s,
+       [] { return S(mat("vtk_interval = 0.002", "vtk_interval = 1e-12")); },
+       chk_s,
        {"vtk_interval = 1e-12"}},
       {"ScenarioHistoryBelowTimeStep",
-       [] { return S(mat("history_interval = 0.0005", "history_interval = 2e-9")); }, run_s,
+       [] { return S(mat("history_interval = 0.0005", "history_interval = 2e-9")); },
+       run_s,
        {"history_interval", "time step"}},
       {"ScenarioOverlappingGenerators",
        [] {
@@ -293,39 +327,59 @@ std::vector<Case> cases() {
          const auto a = s.find("[[generate]]"), b = s.find("[[walls]]");
          return S(s.insert(b, s.substr(a, b - a)));
        },
-       chk_s, {"region", "overlaps"}},
+       chk_s,
+       {"region", "overlaps"}},
       {"ScenarioHugeArrayNotEchoed",
-       [] { return S(mat("density = 2650.0", "density = " + big_array(1000000))); }, chk_s,
+       [] { return S(mat("density = 2650.0", "density = " + big_array(1000000))); },
+       chk_s,
        {"density = [ 1.5, 1.5", "1000000 entries", "expected a number"}},
       {"ScenarioToolErrorHasLine",
-       [] { return Files{{"s.toml", bad_tool_scenario()}, {"tool.stl", good_mesh()}}; }, chk_s,
+       [] {
+         return Files{{"s.toml", bad_tool_scenario()}, {"tool.stl", good_mesh()}};
+       },
+       chk_s,
        {"s.toml:" + std::to_string(line_of(bad_tool_scenario(), "search")) + ":",
         "search = \"bvh\""}},
       // Broken meshes in a scenario.
       {"ScenarioMeshEmpty", [] { return tools_with(""); }, chk_s, {"tool.stl", "empty"}},
       {"ScenarioMeshGarbage", [] { return tools_with(kGarbage); }, chk_s, {"tool.stl"}},
-      {"ScenarioMeshDegenerate", [] { return tools_with(kDegenerateStl); }, chk_s,
+      {"ScenarioMeshDegenerate",
+       [] { return tools_with(kDegenerateStl); },
+       chk_s,
        {"tool.stl", "triangle"}},
       {"ScenarioMeshMissing", [] { return S(tool_scenario()); }, chk_s, {"tool.stl"}},
       // Checkpoints given by --restart.
       {"RestartTruncatedCheckpoint",
        [] { return with_checkpoint(scenario(), good_checkpoint().substr(0, 3000)); },
-       run_s + " --restart ck.h5", {"ck.h5"}},
+       run_s + " --restart ck.h5",
+       {"ck.h5"}},
       {"RestartTextFileAsCheckpoint",
-       [] { return with_checkpoint(scenario(), "not a checkpoint\n"); }, run_s + " --restart ck.h5",
+       [] { return with_checkpoint(scenario(), "not a checkpoint\n"); },
+       run_s + " --restart ck.h5",
        {"ck.h5", "not an HDF5 file"}},
-      {"RestartForeignHdf5", [] { return with_checkpoint(scenario(), foreign_hdf5()); },
-       run_s + " --restart ck.h5", {"ck.h5", "not a terron checkpoint"}},
+      {"RestartForeignHdf5",
+       [] { return with_checkpoint(scenario(), foreign_hdf5()); },
+       run_s + " --restart ck.h5",
+       {"ck.h5", "not a terron checkpoint"}},
       {"RestartOtherScenario",
        [] { return with_checkpoint(terron::testing::small_scenario(301), good_checkpoint()); },
-       run_s + " --restart ck.h5", {"ck.h5", "different scenario"}},
-      {"RestartNanInCheckpoint", [] { return with_checkpoint(scenario(), nan_checkpoint()); },
-       run_s + " --restart ck.h5", {"ck.h5", "/particles/x", "not a finite number"}},
-      {"CheckRestartNanInCheckpoint", [] { return with_checkpoint(scenario(), nan_checkpoint()); },
-       chk_s + " --restart ck.h5", {"ck.h5", "/particles/x", "not a finite number"}},
-      {"CheckRestartOnTillageFile", [] { return tillage_files(); }, chk_t + " --restart x.h5",
+       run_s + " --restart ck.h5",
+       {"ck.h5", "different scenario"}},
+      {"RestartNanInCheckpoint",
+       [] { return with_checkpoint(scenario(), nan_checkpoint()); },
+       run_s + " --restart ck.h5",
+       {"ck.h5", "/particles/x", "not a finite number"}},
+      {"CheckRestartNanInCheckpoint",
+       [] { return with_checkpoint(scenario(), nan_checkpoint()); },
+       chk_s + " --restart ck.h5",
+       {"ck.h5", "/particles/x", "not a finite number"}},
+      {"CheckRestartOnTillageFile",
+       [] { return tillage_files(); },
+       chk_t + " --restart x.h5",
        {"--restart", "tillage file"}},
-      {"RestartMissingCheckpoint", [] { return S(scenario()); }, run_s + " --restart nothere.h5",
+      {"RestartMissingCheckpoint",
+       [] { return S(scenario()); },
+       run_s + " --restart nothere.h5",
        {"nothere.h5", "does not exist"}},
       // Output paths and command lines.
       {"OutputPathIsAFile",
@@ -334,40 +388,63 @@ std::vector<Case> cases() {
          f["taken"] = "a file\n";
          return f;
        },
-       "run -q s.toml -o taken", {"taken", "not a folder"}},
+       "run -q s.toml -o taken",
+       {"taken", "not a folder"}},
       {"OutputParentIsAFile",
        [] {
          Files f = S(scenario());
          f["taken"] = "a file\n";
          return f;
        },
-       "run -q s.toml -o taken/out", {"taken", "not a folder"}},
+       "run -q s.toml -o taken/out",
+       {"taken", "not a folder"}},
       {"ThreadsZero", [] { return S(scenario()); }, run_s + " --threads 0", {"--threads"}},
       {"ThreadsNegative", [] { return S(scenario()); }, run_s + " --threads -1", {"--threads"}},
-      {"StopAfterNan", [] { return S(scenario()); }, run_s + " --stop-after nan",
+      {"StopAfterNan",
+       [] { return S(scenario()); },
+       run_s + " --stop-after nan",
        {"--stop-after", "nan"}},
-      {"JobsZero", [] { return C(calibration()); }, "calibrate c.toml -o out --jobs 0",
+      {"JobsZero", [] { return C(calibration()); }, "calibrate c.toml -o out --jobs 0", {"--jobs"}},
+      {"JobsNegative",
+       [] { return C(calibration()); },
+       "calibrate c.toml -o out --jobs -3",
        {"--jobs"}},
-      {"JobsNegative", [] { return C(calibration()); }, "calibrate c.toml -o out --jobs -3",
-       {"--jobs"}},
-      {"CheckOnAFolder", [] { return Files{{"adir/keep", ""}}; }, "check adir",
+      {"CheckOnAFolder",
+       [] {
+         return Files{{"adir/keep", ""}};
+       },
+       "check adir",
        {"adir", "is a folder"}},
       {"ScenarioBinaryGarbage", [] { return S(kGarbage); }, chk_s, {"s.toml:1", "not valid TOML"}},
       {"ScenarioDeepNesting",
-       [] { return S(mat("seed = 7", "seed = " + std::string(5000, '[') + std::string(5000, ']'))); },
-       chk_s, {"s.toml:2", "nested"}},
+       [] {
+         return S(mat("seed = 7", "seed = " + std::string(5000, '[') + std::string(5000, ']')));
+       },
+       chk_s,
+       {"s.toml:2", "nested"}},
       {"ScenarioHugeKeyNotEchoed",
-       [] { return S(mat("seed = 7", std::string(100000, 'k') + " = 7")); }, chk_s,
+       [] { return S(mat("seed = 7", std::string(100000, 'k') + " = 7")); },
+       chk_s,
        {"unknown key 'kkkk", "(100000 characters)"}},
       {"ScenarioRegionTooManyGrainsAcross",
-       [] { return S(mat("radius = 0.02, height = 0.6", "radius = 1e9, height = 0.6")); }, chk_s,
+       [] { return S(mat("radius = 0.02, height = 0.6", "radius = 1e9, height = 0.6")); },
+       chk_s,
        {"region", "grains (2 radius_max) across"}},
-      {"ThreadsAbsurd", [] { return S(scenario()); }, run_s + " --threads 100000",
+      {"ThreadsAbsurd",
+       [] { return S(scenario()); },
+       run_s + " --threads 100000",
        {"--threads", "1 to 1024"}},
-      {"MissingFile", [] { return Files{}; }, "check nothere.toml", {"nothere.toml", "cannot open"}},
-      {"RunOnCalibrationFile", [] { return C(calibration()); }, "run -q c.toml -o out",
+      {"MissingFile",
+       [] { return Files{}; },
+       "check nothere.toml",
+       {"nothere.toml", "cannot open"}},
+      {"RunOnCalibrationFile",
+       [] { return C(calibration()); },
+       "run -q c.toml -o out",
        {"calibration file", "terron calibrate c.toml"}},
-      {"CalibrateOnScenarioFile", [] { return S(scenario()); }, "calibrate s.toml -o out",
+      {"CalibrateOnScenarioFile",
+       [] { return S(scenario()); },
+       "calibrate s.toml -o out",
        {"s.toml", "not a calibration file"}},
       {"RestartOnLabFile",
        [] {
@@ -375,44 +452,65 @@ std::vector<Case> cases() {
          f["ck.h5"] = "x";
          return f;
        },
-       "run -q l.toml -o out --restart ck.h5", {"--restart", "lab file"}},
-      {"StopAfterOnLabFile", [] { return L(lab()); }, "run -q l.toml -o out --stop-after 0.1",
+       "run -q l.toml -o out --restart ck.h5",
+       {"--restart", "lab file"}},
+      {"StopAfterOnLabFile",
+       [] { return L(lab()); },
+       "run -q l.toml -o out --stop-after 0.1",
        {"--stop-after", "lab file"}},
-      {"RestartOnTillageFile", [] { return tillage_files(); }, "run -q t.toml -o out --restart x.h5",
+      {"RestartOnTillageFile",
+       [] { return tillage_files(); },
+       "run -q t.toml -o out --restart x.h5",
        {"--restart", "tillage file"}},
-      {"StopAfterOnTillageFile", [] { return tillage_files(); },
-       "run -q t.toml -o out --stop-after 0.1", {"--stop-after", "tillage file"}},
+      {"StopAfterOnTillageFile",
+       [] { return tillage_files(); },
+       "run -q t.toml -o out --stop-after 0.1",
+       {"--stop-after", "tillage file"}},
       // Lab files.
-      {"LabMisspeltSection", [] { return L(replaced(lab(), "[direct_shear]", "[direct_sheer]")); },
-       chk_l, {"unknown section 'direct_sheer'", "did you mean 'direct_shear'"}},
+      {"LabMisspeltSection",
+       [] { return L(replaced(lab(), "[direct_shear]", "[direct_sheer]")); },
+       chk_l,
+       {"unknown section 'direct_sheer'", "did you mean 'direct_shear'"}},
       {"LabUnknownTest",
-       [] { return L(replaced(lab(), "test = \"direct_shear\"", "test = \"triaxial\"")); }, chk_l,
+       [] { return L(replaced(lab(), "test = \"direct_shear\"", "test = \"triaxial\"")); },
+       chk_l,
        {"test = \"triaxial\""}},
       {"LabPressureInf",
-       [] { return L(replaced(lab(), "[30e3, 50e3, 70e3, 90e3]", "[30e3, inf]")); }, chk_l,
+       [] { return L(replaced(lab(), "[30e3, 50e3, 70e3, 90e3]", "[30e3, inf]")); },
+       chk_l,
        {"normal_pressures", "finite"}},
       {"LabPoissonRatio",
-       [] { return L(replaced(lab(), "poisson_ratio = 0.28", "poisson_ratio = 0.45")); }, chk_l,
+       [] { return L(replaced(lab(), "poisson_ratio = 0.28", "poisson_ratio = 0.45")); },
+       chk_l,
        {"poisson_ratio = 0.45"}},
       {"LabTinyGrains",
        [] {
          std::string l = replaced(lab(), "radius_min = 1.0e-3", "radius_min = 1.0e-6");
          return L(replaced(l, "radius_max = 1.5e-3", "radius_max = 1.0e-6"));
        },
-       chk_l, {"radius_min", "memory"}},
-      {"LabSeedsHuge", [] { return L(replaced(lab(), "seeds = 0", "seeds = 100000000000")); },
-       chk_l, {"seeds", "memory"}},
+       chk_l,
+       {"radius_min", "memory"}},
+      {"LabSeedsHuge",
+       [] { return L(replaced(lab(), "seeds = 0", "seeds = 100000000000")); },
+       chk_l,
+       {"seeds", "memory"}},
       {"LabShearEndless",
        [] { return L(replaced(lab(), "shear_velocity = 0.02", "shear_velocity = 1e-300")); },
-       chk_l, {"shear_velocity = 1e-300", "at most 1000 s"}},
+       chk_l,
+       {"shear_velocity = 1e-300", "at most 1000 s"}},
       {"LabWrongType",
        [] { return L(replaced(lab(), "shear_velocity = 0.02", "shear_velocity = \"fast\"")); },
-       chk_l, {"shear_velocity", "expected a number"}},
+       chk_l,
+       {"shear_velocity", "expected a number"}},
       // Tillage files.
       {"TillageMeshEmpty", [] { return T_with("blade.stl", ""); }, chk_t, {"blade.stl", "empty"}},
-      {"TillageMeshGarbage", [] { return T_with("blade.stl", kGarbage); }, chk_t,
+      {"TillageMeshGarbage",
+       [] { return T_with("blade.stl", kGarbage); },
+       chk_t,
        {"[tool] mesh", "blade.stl"}},
-      {"TillageMeshDegenerate", [] { return T_with("blade.stl", kDegenerateStl); }, chk_t,
+      {"TillageMeshDegenerate",
+       [] { return T_with("blade.stl", kDegenerateStl); },
+       chk_t,
        {"blade.stl", "triangle"}},
       {"TillageMeshMissing",
        [] {
@@ -420,50 +518,70 @@ std::vector<Case> cases() {
          f.erase("blade.stl");
          return f;
        },
-       chk_t, {"blade.stl", "no such file"}},
-      {"TillageSoilGarbage", [] { return T_with("soil.json", "{ not json"); }, chk_t,
+       chk_t,
+       {"blade.stl", "no such file"}},
+      {"TillageSoilGarbage",
+       [] { return T_with("soil.json", "{ not json"); },
+       chk_t,
        {"soil.json", "not a calibration.json"}},
-      {"TillageSoilPoissonRatio", [] { return T_with("soil.json", soil_with("poisson_ratio", "0.45")); },
-       chk_t, {"soil.json", "poisson_ratio"}},
+      {"TillageSoilPoissonRatio",
+       [] { return T_with("soil.json", soil_with("poisson_ratio", "0.45")); },
+       chk_t,
+       {"soil.json", "poisson_ratio"}},
       {"TillageSoilMissingKey",
        [] {
          std::string s = good_soil();
          return T_with("soil.json", replaced(s, "\"youngs_modulus\"", "\"youngs_modulos\""));
        },
-       chk_t, {"soil.json", "youngs_modulus"}},
+       chk_t,
+       {"soil.json", "youngs_modulus"}},
       {"TillageTinyGrains",
        [] {
          std::string t = replaced(tillage(), "radius_min = 4.0e-3", "radius_min = 1.0e-5");
          return T(replaced(t, "radius_max = 5.0e-3", "radius_max = 1.0e-5"));
        },
-       chk_t, {"radius_min", "memory"}},
-      {"TillageMisspeltSection", [] { return T(replaced(tillage(), "[tool]", "[tooll]")); },
-       chk_t, {"unknown section 'tooll'", "did you mean 'tool'"}},
-      {"TillageSpeedNan", [] { return T(replaced(tillage(), "speed = 1.0", "speed = nan")); },
-       chk_t, {"speed = nan"}},
-      {"TillageSpeedTiny", [] { return T(replaced(tillage(), "speed = 1.0", "speed = 1e-300")); },
-       chk_t, {"speed = 1e-300", "0.01 to 10 m/s"}},
-      {"TillageSyntaxError", [] { return T(replaced(tillage(), "seed = 1", "seed = [1")); },
-       chk_t, {"t.toml", "not valid TOML"}},
+       chk_t,
+       {"radius_min", "memory"}},
+      {"TillageMisspeltSection",
+       [] { return T(replaced(tillage(), "[tool]", "[tooll]")); },
+       chk_t,
+       {"unknown section 'tooll'", "did you mean 'tool'"}},
+      {"TillageSpeedNan",
+       [] { return T(replaced(tillage(), "speed = 1.0", "speed = nan")); },
+       chk_t,
+       {"speed = nan"}},
+      {"TillageSpeedTiny",
+       [] { return T(replaced(tillage(), "speed = 1.0", "speed = 1e-300")); },
+       chk_t,
+       {"speed = 1e-300", "0.01 to 10 m/s"}},
+      {"TillageSyntaxError",
+       [] { return T(replaced(tillage(), "seed = 1", "seed = [1")); },
+       chk_t,
+       {"t.toml", "not valid TOML"}},
       // Calibration files.
       {"CalibrationSyntaxError",
-       [] { return C(replaced(calibration(), "seed = 1", "seed = 1 1")); }, chk_c,
+       [] { return C(replaced(calibration(), "seed = 1", "seed = 1 1")); },
+       chk_c,
        {"c.toml", "not valid TOML"}},
       {"CalibrationMissingSweep",
-       [] { return C(replaced(calibration(), "[sweep]", "[swept]")); }, chk_c,
+       [] { return C(replaced(calibration(), "[sweep]", "[swept]")); },
+       chk_c,
        {"unknown section 'swept'", "did you mean 'sweep'"}},
       {"CalibrationCohesionInf",
        [] { return C(replaced(calibration(), "[0.25e6, 0.5e6, 1.0e6]", "[0.25e6, inf]")); },
-       chk_c, {"micro_cohesion", "finite"}},
+       chk_c,
+       {"micro_cohesion", "finite"}},
       {"CalibrationUnknownTargetKey",
        [] { return C(replaced(calibration(), "adhesion = 5.42e3", "adhesoin = 5.42e3")); },
-       chk_c, {"adhesoin", "did you mean 'adhesion'"}},
+       chk_c,
+       {"adhesoin", "did you mean 'adhesion'"}},
       {"CalibrationTinyGrains",
        [] {
          std::string c = replaced(calibration(), "radius_min = 1.0e-3", "radius_min = 1.0e-6");
          return C(replaced(c, "radius_max = 1.5e-3", "radius_max = 1.0e-6"));
        },
-       chk_c, {"radius_min", "memory"}},
+       chk_c,
+       {"radius_min", "memory"}},
   };
 }
 
@@ -534,8 +652,7 @@ TEST(HostileBase, BrokenMeshAndSoilRefusedWithinASecond) {
       {"tillage_garbage_mesh", "t.toml", T_with("blade.stl", kGarbage), "blade.stl"},
       {"tillage_degenerate_mesh", "t.toml", T_with("blade.stl", kDegenerateStl), "blade.stl"},
       {"tillage_garbage_soil", "t.toml", T_with("soil.json", "[1, 2"), "soil.json"},
-      {"tillage_bad_soil", "t.toml", T_with("soil.json", soil_with("density", "-1")),
-       "soil.json"}};
+      {"tillage_bad_soil", "t.toml", T_with("soil.json", soil_with("density", "-1")), "soil.json"}};
   for (const Broken& b : broken)
     for (const std::string& cmd : {"check " + b.file, "run -q " + b.file + " -o out"}) {
       const fs::path d = fresh_dir("_broken_" + b.name);

@@ -37,10 +37,14 @@ Kind kind_of(const std::string& path) {
 
 const char* kind_name(Kind k) {
   switch (k) {
-    case Kind::calibration: return "a calibration file (top-level `calibrate = ...`)";
-    case Kind::tillage: return "a tillage file (top-level `till = ...`)";
-    case Kind::lab: return "a lab file (top-level `test = ...`)";
-    default: return "a scenario file";
+    case Kind::calibration:
+      return "a calibration file (top-level `calibrate = ...`)";
+    case Kind::tillage:
+      return "a tillage file (top-level `till = ...`)";
+    case Kind::lab:
+      return "a lab file (top-level `test = ...`)";
+    default:
+      return "a scenario file";
   }
 }
 
@@ -88,8 +92,11 @@ int check_file(const std::string& path, const std::string& restart) {
     case Kind::tillage:
       std::cout << terron::describe_tillage(terron::read_tillage_file(path));
       return 0;
-    case Kind::lab: std::cout << terron::check_lab_file(path); return 0;
-    case Kind::scenario: break;
+    case Kind::lab:
+      std::cout << terron::check_lab_file(path);
+      return 0;
+    case Kind::scenario:
+      break;
   }
   const terron::Scenario s = terron::read_scenario(path);
   terron::World w;

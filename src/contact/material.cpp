@@ -15,18 +15,17 @@ double hentz_shear_ratio(double nu, const HentzConstants& h) {
 }
 
 MaterialProblem check_material(const Material& m) {
-  const std::pair<const char*, double> values[] = {
-      {"density", m.density},
-      {"youngs_modulus", m.youngs_modulus},
-      {"poisson_ratio", m.poisson_ratio},
-      {"friction_angle_deg", m.friction_angle_deg},
-      {"cohesion", m.cohesion},
-      {"tensile_strength", m.tensile_strength},
-      {"damping_normal", m.damping_normal},
-      {"damping_tangential", m.damping_tangential},
-      {"rolling_friction", m.rolling_friction},
-      {"stiffness_normal", m.stiffness_normal},
-      {"stiffness_ratio", m.stiffness_ratio}};
+  const std::pair<const char*, double> values[] = {{"density", m.density},
+                                                   {"youngs_modulus", m.youngs_modulus},
+                                                   {"poisson_ratio", m.poisson_ratio},
+                                                   {"friction_angle_deg", m.friction_angle_deg},
+                                                   {"cohesion", m.cohesion},
+                                                   {"tensile_strength", m.tensile_strength},
+                                                   {"damping_normal", m.damping_normal},
+                                                   {"damping_tangential", m.damping_tangential},
+                                                   {"rolling_friction", m.rolling_friction},
+                                                   {"stiffness_normal", m.stiffness_normal},
+                                                   {"stiffness_ratio", m.stiffness_ratio}};
   for (const auto& [key, v] : values)
     if (!std::isfinite(v)) return {key, "must be a finite number"};
   if (!(m.density > 0)) return {"density", "must be > 0 kg/m^3"};

@@ -10,7 +10,8 @@ namespace terron {
 // Per particle ~12 arrays (~220 B), per listed pair ~45 B, ~7 pairs each.
 constexpr double kBytesPerParticle = 220.0 + 7 * 45.0;
 
-// The machine's memory: MemTotal in /proc/meminfo, else sysconf; 0 if unknown.
+// The machine's memory: MemTotal in /proc/meminfo (else sysconf), or the
+// container's memory limit where that is lower; 0 if unknown.
 double machine_memory_bytes();
 
 // How many grains of radii r_min..r_max fill `volume` at a dense random

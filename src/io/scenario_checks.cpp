@@ -73,8 +73,8 @@ void check_output_intervals(const Scenario& s, double dt) {
   if (!(s.total_duration() / dt <= kMaxSteps)) {
     std::ostringstream os;
     os << s.path << ": [[stages]] durations add up to " << s.total_duration() << " s, "
-       << s.total_duration() / dt << " time steps of " << dt << " s; allowed: at most "
-       << kMaxSteps << " steps";
+       << s.total_duration() / dt << " time steps of " << dt << " s; allowed: at most " << kMaxSteps
+       << " steps";
     throw Error(os.str());
   }
   const std::pair<const char*, double> intervals[] = {
@@ -85,8 +85,8 @@ void check_output_intervals(const Scenario& s, double dt) {
     if (v > 0 && v < dt) {
       std::ostringstream os;
       os << s.path << ": [output] " << key << " = " << v << " s is shorter than the time step, "
-         << dt << " s: it would write a file at every step; allowed: 0 (default) or at least "
-         << dt << " s";
+         << dt << " s: it would write a file at every step; allowed: 0 (default) or at least " << dt
+         << " s";
       throw Error(os.str());
     }
 }

@@ -119,7 +119,8 @@ GeneratorSpec read_generator(StrictTable& t, const Scenario& s) {
   // The lattice is walked site by site: a region millions of grains across
   // would take hours to walk even for a small count.
   const RegionSpec& r = g.region;
-  const Vec3 extent = r.type == "box" ? Vec3(r.max - r.min) : Vec3(2 * r.radius, 2 * r.radius, r.height);
+  const Vec3 extent =
+      r.type == "box" ? Vec3(r.max - r.min) : Vec3(2 * r.radius, 2 * r.radius, r.height);
   if (!(extent.maxCoeff() / (2 * g.radius_max) < 1e6))
     t.fail("region", "is " + fmt(extent.maxCoeff() / (2 * g.radius_max)) +
                          " grains (2 radius_max) across; allowed: fewer than 1e6 per axis");
@@ -387,8 +388,8 @@ Scenario parse_scenario(const std::string& text, const std::string& path) {
       // Results (summary, history) are reported by stage name.
       for (const auto& o : s.stages)
         if (o.name == st.name)
-          stages[k].fail("name", "another stage (line " + std::to_string(o.line) +
-                                     ") has this name");
+          stages[k].fail("name",
+                         "another stage (line " + std::to_string(o.line) + ") has this name");
       s.stages.push_back(st);
     }
   }

@@ -20,7 +20,7 @@ std::string fmt(double v) {
   return os.str();
 }
 
-constexpr double kMaxLabSeconds = 1000.0;     // simulated time of one shear test
+constexpr double kMaxLabSeconds = 1000.0;    // simulated time of one shear test
 constexpr double kMinPlatenVelocity = 1e-5;  // m/s
 
 }  // namespace
@@ -100,12 +100,11 @@ SpecimenSpec read_specimen(StrictTable& sp, const std::vector<Material>& mats,
   s.seeds = sp.integer("seeds", 0);
   if (s.seeds < 0) sp.fail("seeds", "must be >= 0 (0: as many as the height needs)");
   const double volume = 0.25 * M_PI * s.diameter * s.diameter * s.height;
-  const double grains = std::max(double(s.seeds), particles_in_volume(volume, s.radius_min,
-                                                                      s.radius_max));
+  const double grains =
+      std::max(double(s.seeds), particles_in_volume(volume, s.radius_min, s.radius_max));
   if (const std::string why = memory_refusal(grains); !why.empty())
     sp.fail(s.seeds > 0 ? "seeds" : "radius_min",
-            "a specimen " + fmt(s.diameter) + " m across and " + fmt(s.height) +
-                " m high: " + why +
+            "a specimen " + fmt(s.diameter) + " m across and " + fmt(s.height) + " m high: " + why +
                 "; use larger grains or a smaller specimen");
   s.settle_kinetic_ratio = positive_number(sp, "settle_kinetic_ratio", s.settle_kinetic_ratio, "");
   s.settle_max_time = positive_number(sp, "settle_max_time", s.settle_max_time, "s");

@@ -60,10 +60,10 @@ void read_calibration_soil(StrictTable& t, const std::string& key, const fs::pat
   }
   if (const MaterialProblem p = check_material(s.particles))
     t.fail(key, file.string() + ": soil." + p.key + ": " + p.what);
-  for (const auto& [k, v] : {std::pair{"macro_friction_angle_deg", s.macro_friction_angle_deg},
-                             std::pair{"macro_cohesion_Pa", s.macro_cohesion},
-                             std::pair{"adhesion", s.adhesion},
-                             std::pair{"soil_metal_friction_deg", s.soil_metal_friction_deg}})
+  for (const auto& [k, v] :
+       {std::pair{"macro_friction_angle_deg", s.macro_friction_angle_deg},
+        std::pair{"macro_cohesion_Pa", s.macro_cohesion}, std::pair{"adhesion", s.adhesion},
+        std::pair{"soil_metal_friction_deg", s.soil_metal_friction_deg}})
     if (!std::isfinite(v)) t.fail(key, file.string() + ": soil." + k + " is not a finite number");
   if (status != "verified")
     std::fprintf(stderr, "terron: warning: %s: the calibration was not verified within tolerance\n",
@@ -222,9 +222,8 @@ TillageSpec read_tillage_file(const std::string& path) {
   StrictTable b = top.table("bin");
   read_bin(b, t);
   // Before anything is allocated: grains far too small for the bin.
-  if (const std::string why = memory_refusal(
-          particles_in_volume(t.bin_length * t.bin_width * t.soil_depth, s.radius_min,
-                              s.radius_max));
+  if (const std::string why = memory_refusal(particles_in_volume(
+          t.bin_length * t.bin_width * t.soil_depth, s.radius_min, s.radius_max));
       !why.empty())
     so.fail("radius_min", "a bin of " + fmt(t.bin_length) + " x " + fmt(t.bin_width) + " x " +
                               fmt(t.soil_depth) + " m: " + why +
@@ -266,12 +265,10 @@ std::string describe_tillage(const TillageSpec& t) {
                                 : "rough")
      << " sides\n"
      << "  tool                 " << t.tool_kind << " " << t.mesh_path << ", rake "
-     << t.rake_angle_deg << " deg, width "
-     << (t.tool_width > 0 ? t.tool_width : t.tool_mesh_width)
+     << t.rake_angle_deg << " deg, width " << (t.tool_width > 0 ? t.tool_width : t.tool_mesh_width)
      << (t.tool_width > 0 ? " m" : " m (the mesh's, within the bin)") << ", depth "
      << t.working_depth << " m, " << t.speed << " m/s over " << t.distance << " m\n"
-     << "    mesh               " << t.tool_triangles << " triangles; " << t.tool_mesh_check
-     << "\n"
+     << "    mesh               " << t.tool_triangles << " triangles; " << t.tool_mesh_check << "\n"
      << "tillage file is valid\n";
   return os.str();
 }

@@ -52,9 +52,9 @@ struct TillageSpec {
   double start_x = 0;               // m, where the cutting edge starts
   double ramp_time = 0.02;          // s to full speed
   // The mesh as checked when the file was read (tillage_tool_check.hpp).
-  std::string tool_mesh_check;      // the repairs and measures, for terron check
+  std::string tool_mesh_check;  // the repairs and measures, for terron check
   std::size_t tool_triangles = 0;
-  double tool_mesh_width = 0;       // m across the bin; the reference's width when width = 0
+  double tool_mesh_width = 0;  // m across the bin; the reference's width when width = 0
   // Results
   double steady_from = 0.4;              // fraction of the distance after which the mean is taken
   double vtk_every = 0.02;               // m of travel between VTK frames; 0: none

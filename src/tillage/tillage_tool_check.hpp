@@ -16,8 +16,8 @@ struct TillageToolCheck {
   double width = 0;           // m across y: what the reference uses when [tool] width = 0
 };
 
-// Throws terron::Error naming the mesh file and its problem (missing, empty, not a mesh, no triangle left after repairs, or,
-// with periodic sides, straddling the bin's edges).
+// Throws terron::Error naming the mesh file and its problem (missing, empty, not a mesh, no
+// triangle left after repairs, or, with periodic sides, straddling the bin's edges).
 TillageToolCheck check_tillage_tool(const TillageSpec& spec);
 
 }  // namespace terron

@@ -7,6 +7,7 @@
 
 #include "contact/registry.hpp"
 #include "core/error.hpp"
+#include "core/memory_guard.hpp"
 #include "geometry/mesh_load.hpp"
 #include "io/scenario_checks.hpp"
 
@@ -212,8 +213,7 @@ DerivedQuantities derive(const Scenario& s, const World& w) {
     d.eta_n = 2 * pc.beta_n * std::sqrt(d.kn_min_pair * m / 2);
     d.eta_s = 2 * pc.beta_s * std::sqrt(d.ks_ratio * d.kn_min_pair * m / 2);
   }
-  // Per particle ~12 arrays (~220 B), per listed pair ~45 B, ~7 pairs each.
-  d.memory_bytes = double(w.p.size()) * (220 + 7 * 45);
+  d.memory_bytes = double(w.p.size()) * kBytesPerParticle;  // as the reader's guard
   return d;
 }
 
