@@ -559,6 +559,22 @@ std::vector<Case> cases() {
        chk_t,
        {"t.toml", "not valid TOML"}},
       // Calibration files.
+      {"CalibrateGarbageReference",
+       [] {
+         Files f = C(calibration());
+         f["ref.json"] = "{ \"calibration\": ";
+         return f;
+       },
+       "calibrate c.toml -o out --reference ref.json",
+       {"ref.json", "not JSON"}},
+      {"CheckReferenceWithoutKeys",
+       [] {
+         Files f = C(calibration());
+         f["ref.json"] = "{ \"calibration\": \"x\" }";
+         return f;
+       },
+       chk_c + " --reference ref.json",
+       {"ref.json"}},
       {"CalibrationSyntaxError",
        [] { return C(replaced(calibration(), "seed = 1", "seed = 1 1")); },
        chk_c,
@@ -636,25 +652,34 @@ TEST(HostileBase, TillageCheckPrintsTheMeshCheck) {
   EXPECT_EQ(out.find("width 0 m"), std::string::npos) << out;
 }
 
-// A broken mesh or soil file is refused by `terron check` and by `terron run`
-// before any expensive work: within a second.
+// A broken mesh, soil file or reference calibration is refused by `terron
+// check` and by `terron run` (`terron calibrate`) before any expensive work:
+// within a second, and with no output folder made.
 TEST(HostileBase, BrokenMeshAndSoilRefusedWithinASecond) {
   struct Broken {
-    std::string name, file;
+    std::string name;
     Files files;
+    std::vector<std::string> commands;
     std::string word;
   };
+  const std::vector<std::string> s = {"check s.toml", "run -q s.toml -o out"};
+  const std::vector<std::string> t = {"check t.toml", "run -q t.toml -o out"};
+  const std::vector<std::string> c = {"check c.toml --reference ref.json",
+                                      "calibrate c.toml -o out --reference ref.json"};
+  Files bad_reference = C(calibration());
+  bad_reference["ref.json"] = "[1, 2";
   const std::vector<Broken> broken = {
-      {"scenario_empty_mesh", "s.toml", tools_with(""), "tool.stl"},
-      {"scenario_garbage_mesh", "s.toml", tools_with(kGarbage), "tool.stl"},
-      {"scenario_degenerate_mesh", "s.toml", tools_with(kDegenerateStl), "tool.stl"},
-      {"tillage_empty_mesh", "t.toml", T_with("blade.stl", ""), "blade.stl"},
-      {"tillage_garbage_mesh", "t.toml", T_with("blade.stl", kGarbage), "blade.stl"},
-      {"tillage_degenerate_mesh", "t.toml", T_with("blade.stl", kDegenerateStl), "blade.stl"},
-      {"tillage_garbage_soil", "t.toml", T_with("soil.json", "[1, 2"), "soil.json"},
-      {"tillage_bad_soil", "t.toml", T_with("soil.json", soil_with("density", "-1")), "soil.json"}};
+      {"scenario_empty_mesh", tools_with(""), s, "tool.stl"},
+      {"scenario_garbage_mesh", tools_with(kGarbage), s, "tool.stl"},
+      {"scenario_degenerate_mesh", tools_with(kDegenerateStl), s, "tool.stl"},
+      {"tillage_empty_mesh", T_with("blade.stl", ""), t, "blade.stl"},
+      {"tillage_garbage_mesh", T_with("blade.stl", kGarbage), t, "blade.stl"},
+      {"tillage_degenerate_mesh", T_with("blade.stl", kDegenerateStl), t, "blade.stl"},
+      {"tillage_garbage_soil", T_with("soil.json", "[1, 2"), t, "soil.json"},
+      {"tillage_bad_soil", T_with("soil.json", soil_with("density", "-1")), t, "soil.json"},
+      {"calibration_garbage_reference", bad_reference, c, "ref.json"}};
   for (const Broken& b : broken)
-    for (const std::string& cmd : {"check " + b.file, "run -q " + b.file + " -o out"}) {
+    for (const std::string& cmd : b.commands) {
       const fs::path d = fresh_dir("_broken_" + b.name);
       write_files(d, b.files);
       const Outcome o = run_terron(d, cmd);
@@ -662,6 +687,7 @@ TEST(HostileBase, BrokenMeshAndSoilRefusedWithinASecond) {
       EXPECT_LT(o.seconds, 1.0) << b.name << ": " << cmd;
       EXPECT_NE(o.err.find(b.word), std::string::npos) << b.name << ": " << o.err;
       EXPECT_FALSE(fs::exists(d / "out")) << b.name;
+      EXPECT_FALSE(fs::exists(d / "out.incomplete")) << b.name;
     }
 }
 

@@ -11,6 +11,7 @@
 
 #include "calibrate/calibrate.hpp"
 #include "calibrate/calibration_file.hpp"
+#include "calibrate/calibration_report.hpp"
 #include "contact/registry.hpp"
 #include "core/error.hpp"
 #include "io/checkpoint.hpp"
@@ -80,14 +81,21 @@ void refuse_for_kind(Kind kind, const std::string& path, const terron::RunOption
                         ", which cannot be stopped with a checkpoint (only scenario files can)");
 }
 
-int check_file(const std::string& path, const std::string& restart) {
+int check_file(const std::string& path, const std::string& restart, const std::string& reference) {
   const Kind kind = kind_of(path);
   terron::RunOptions opts;
   opts.restart = restart;
   refuse_for_kind(kind, path, opts);
+  if (!reference.empty() && kind != Kind::calibration)
+    throw terron::Error("--reference: " + path + " is " + kind_name(kind) +
+                        "; a reference calibration is compared only by calibration files");
   switch (kind) {
     case Kind::calibration:
       std::cout << terron::describe_calibration(terron::read_calibration_file(path));
+      if (!reference.empty()) {
+        terron::read_reference_calibration(reference);
+        std::cout << "  reference            " << reference << " is a calibration.json\n";
+      }
       return 0;
     case Kind::tillage:
       std::cout << terron::describe_tillage(terron::read_tillage_file(path));
@@ -196,9 +204,11 @@ int main(int argc, char** argv) {
   std::string check_path;
   check->add_option("scenario", check_path, "scenario, lab, tillage or calibration file (TOML)")
       ->required();
-  std::string check_restart;
+  std::string check_restart, check_reference;
   check->add_option("--restart", check_restart,
                     "also check that this checkpoint (.h5) can continue the scenario");
+  check->add_option("--reference", check_reference,
+                    "also check this reference calibration.json (calibration files)");
 
   CLI11_PARSE(app, argc, argv);
   try {
@@ -207,7 +217,7 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (threads > 0) omp_set_num_threads(threads);
-    if (*check) return check_file(check_path, check_restart);
+    if (*check) return check_file(check_path, check_restart, check_reference);
     if (*calibrate) return calibrate_file(calibration_path, cal);
     if (*run) return run_file(scenario_path, opts);
     std::cout << app.help();
