@@ -33,6 +33,7 @@ CalibrationSpec read_calibration_file(const std::string& path) {
   const std::string text = slurp_file(path, "calibration file");
   const toml::table root = parse_toml(text, path);
   StrictTable top(root, path, "");
+  // Every top-level key read below (top.finish() then catches any missed here).
   top.refuse_unknown({"calibrate", "seed", "target", "materials", "contact", "sweep",
                       "shear_specimen", "compression_specimen", "direct_shear",
                       "unconfined_compression", "verification"});

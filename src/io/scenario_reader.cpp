@@ -330,6 +330,7 @@ Scenario parse_scenario(const std::string& text, const std::string& path) {
   h.bytes(text.data(), text.size());
   s.hash = h.h;
   StrictTable top(root, path, "");
+  // Every top-level key read below (top.finish() then catches any missed here).
   top.refuse_unknown({"name", "seed", "simulation", "contact", "materials", "generate", "walls",
                       "tools", "stages", "output"});
   s.name = top.string("name");

@@ -35,6 +35,7 @@ struct LabFile {
 LabFile read_lab(const std::string& path, const std::string& text) {
   const toml::table root = parse_toml(text, path);
   StrictTable top(root, path, "");
+  // Every top-level key read below (top.finish() then catches any missed here).
   top.refuse_unknown({"test", "name", "seed", "materials", "contact", "specimen", "direct_shear",
                       "unconfined_compression"});
   LabFile f;

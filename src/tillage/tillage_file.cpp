@@ -202,6 +202,7 @@ TillageSpec read_tillage_file(const std::string& path) {
   const toml::table root = parse_toml(slurp_file(path, "tillage file"), path);
   const fs::path folder = fs::path(path).parent_path();
   StrictTable top(root, path, "");
+  // Every top-level key read below (top.finish() then catches any missed here).
   top.refuse_unknown({"till", "seed", "contact", "soil", "bin", "tool", "output", "shortcuts"});
   TillageSpec t;
   t.path = path;
