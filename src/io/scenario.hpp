@@ -1,5 +1,5 @@
 // Everything one run needs, as read from a scenario file (TOML). Plain data:
-// reading (scenario_reader.cpp) and building the World (world/setup.cpp) are
+// reading (scenario_reader.cpp) and building the World (run/setup.cpp) are
 // separate so each can be tested alone. SI units; keys name any other unit.
 #pragma once
 #include <array>

@@ -8,7 +8,9 @@
 
 #include "contact/registry.hpp"
 #include "core/error.hpp"
+#include "core/memory_guard.hpp"
 #include "geometry/mesh_load.hpp"
+#include "io/scenario_checks.hpp"
 
 namespace terron {
 
@@ -89,9 +91,13 @@ void build_tools(const Scenario& s, World& w) {
     try {
       mesh =
           load_mesh(ts.path, MeshTransform::from_euler_deg(ts.scale, ts.rotation_deg, ts.position));
-      report = check_and_repair(mesh);
     } catch (const Error& e) {
       throw Error(where + ": " + e.what());
+    }
+    try {
+      report = check_and_repair(mesh);
+    } catch (const Error& e) {
+      throw Error(where + ": " + ts.path + ": " + e.what());
     }
     const double diag = (report.bbox_max - report.bbox_min).norm();
     if (rmin > 0 && (diag < 2 * rmin || diag > 1e4 * rmin))
@@ -161,6 +167,7 @@ void build_world(const Scenario& s, World& w) {
   } else {
     w.dt = std::isfinite(crit) ? s.safety_factor * crit : 1e-6;
   }
+  check_output_intervals(s, w.dt);
   // Every motion the run will use, at full speed, before the run starts. (A stage's path
   // from wherever the tool is at the stage start is checked again at the stage start.)
   for (std::size_t k = 0; k < w.tools.size(); ++k) {
@@ -203,8 +210,7 @@ DerivedQuantities derive(const Scenario& s, const World& w) {
     d.eta_n = 2 * pc.beta_n * std::sqrt(d.kn_min_pair * m / 2);
     d.eta_s = 2 * pc.beta_s * std::sqrt(d.ks_ratio * d.kn_min_pair * m / 2);
   }
-  // Per particle ~12 arrays (~220 B), per listed pair ~45 B, ~7 pairs each.
-  d.memory_bytes = double(w.p.size()) * (220 + 7 * 45);
+  d.memory_bytes = double(w.p.size()) * kBytesPerParticle;  // as the reader's guard
   return d;
 }
 

@@ -7,10 +7,12 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "core/memory_guard.hpp"
 #include "io/scenario.hpp"
 #include "io/strict_toml.hpp"
 #include "lab/lab_reader.hpp"
 #include "tillage/soil_bin.hpp"
+#include "tillage/tillage_tool_check.hpp"
 
 namespace fs = std::filesystem;
 
@@ -18,12 +20,20 @@ namespace terron {
 
 namespace {
 
-// The calibrated soil written by terron calibrate.
+std::string fmt(double v) {
+  std::ostringstream os;
+  os << v;
+  return os.str();
+}
+
+// The calibrated soil written by terron calibrate, checked as a scenario's
+// material is (a soil file is input like any other).
 void read_calibration_soil(StrictTable& t, const std::string& key, const fs::path& file,
                            TillageSoil& s) {
   std::ifstream in(file);
   if (!in) t.fail(key, "cannot open " + file.string() + " (run terron calibrate first)");
   nlohmann::json j;
+  std::string status;
   try {
     in >> j;
     const nlohmann::json& c = j.at("soil");
@@ -41,41 +51,28 @@ void read_calibration_soil(StrictTable& t, const std::string& key, const fs::pat
     s.macro_cohesion = c.at("macro_cohesion_Pa");
     s.adhesion = c.at("adhesion");
     s.soil_metal_friction_deg = c.at("soil_metal_friction_deg");
-    if (c.at("bulk_density").get<double>() > 0) s.bulk_density = c.at("bulk_density");
-    if (j.at("status") != "verified")
-      std::fprintf(stderr,
-                   "terron: warning: %s: the calibration was not verified within tolerance\n",
-                   file.string().c_str());
+    const double bulk = c.at("bulk_density");
+    if (!std::isfinite(bulk)) throw Error("soil.bulk_density is not a finite number");
+    if (bulk > 0) s.bulk_density = bulk;
+    status = j.at("status");
   } catch (const std::exception& e) {
     t.fail(key, file.string() + " is not a calibration.json with a soil (" + e.what() + ")");
   }
+  if (const MaterialProblem p = check_material(s.particles))
+    t.fail(key, file.string() + ": soil." + p.key + ": " + p.what);
+  for (const auto& [k, v] :
+       {std::pair{"macro_friction_angle_deg", s.macro_friction_angle_deg},
+        std::pair{"macro_cohesion_Pa", s.macro_cohesion}, std::pair{"adhesion", s.adhesion},
+        std::pair{"soil_metal_friction_deg", s.soil_metal_friction_deg}})
+    if (!std::isfinite(v)) t.fail(key, file.string() + ": soil." + k + " is not a finite number");
+  if (status != "verified")
+    std::fprintf(stderr, "terron: warning: %s: the calibration was not verified within tolerance\n",
+                 file.string().c_str());
   s.source = file.string();
 }
 
-}  // namespace
-
-bool is_tillage_file(const std::string& path) {
-  return parse_toml(slurp_file(path, "file"), path).contains("till");
-}
-
-TillageSpec read_tillage_file(const std::string& path) {
-  const toml::table root = parse_toml(slurp_file(path, "tillage file"), path);
-  const fs::path folder = fs::path(path).parent_path();
-  StrictTable top(root, path, "");
-  TillageSpec t;
-  t.path = path;
-  t.name = top.string("till");
-  if (t.name.empty() || t.name.find('/') != std::string::npos)
-    top.fail("till", "expected the run's name (no '/')");
-  t.seed = std::uint64_t(top.integer("seed", 1));
-  t.model.cohesion = CohesionModel::bond;
-  if (top.has("contact")) {
-    StrictTable c = top.table("contact");
-    read_contact_model(c, t.model);
-  }
-
-  StrictTable so = top.table("soil");
-  TillageSoil& s = t.soil;
+// [soil]: a calibration.json or explicit micro parameters, and this scene's grain sizes.
+void read_soil(StrictTable& so, const fs::path& folder, TillageSoil& s) {
   if (so.has("calibration")) {
     read_calibration_soil(so, "calibration", folder / so.string("calibration"), s);
   } else {
@@ -102,10 +99,13 @@ TillageSpec read_tillage_file(const std::string& path) {
   if (!(s.soil_metal_friction_deg >= 0 && s.soil_metal_friction_deg < 60))
     so.fail("soil_metal_friction_deg", "allowed: 0 <= delta < 60 deg");
   so.finish();
+
   if (s.particles.tensile_strength <= 0 && s.particles.cohesion > 0)
     s.particles.tensile_strength = s.particles.cohesion;
+}
 
-  StrictTable b = top.table("bin");
+void read_bin(StrictTable& b, TillageSpec& t) {
+  const TillageSoil& s = t.soil;
   t.bin_length = positive_number(b, "length", 0, "m");
   t.bin_width = positive_number(b, "width", 0, "m");
   t.soil_depth = positive_number(b, "soil_depth", 0, "m");
@@ -131,8 +131,11 @@ TillageSpec read_tillage_file(const std::string& path) {
     b.fail("width", "with sides = \"periodic\" the width must exceed twice the contact reach, " +
                         std::to_string(2.0 * reach) + " m (2 radius_max + the bond skin)");
   b.finish();
+}
 
-  StrictTable tl = top.table("tool");
+// [tool], with its mesh loaded and checked as the pass will use it.
+void read_tool(StrictTable& tl, const fs::path& folder, TillageSpec& t) {
+  const TillageSoil& s = t.soil;
   const std::string mesh = tl.string("mesh");
   t.mesh_path = (folder / mesh).lexically_normal().string();
   if (!fs::exists(t.mesh_path)) tl.fail("mesh", "no such file: " + t.mesh_path);
@@ -150,7 +153,8 @@ TillageSpec read_tillage_file(const std::string& path) {
   if (t.working_depth >= t.soil_depth - 2 * s.radius_max)
     tl.fail("working_depth", "must leave at least one particle diameter of soil below the tool");
   t.speed = positive_number(tl, "speed", 1.0, "m/s");
-  if (t.speed > 10) tl.fail("speed", "allowed: up to 10 m/s");
+  if (!(t.speed >= 0.01 && t.speed <= 10))
+    tl.fail("speed", "allowed: 0.01 to 10 m/s (slower passes would not end in any sensible time)");
   t.distance = positive_number(tl, "distance", 0, "m");
   t.start_x = positive_number(tl, "start_x", 0, "m");
   if (t.start_x + t.distance > t.bin_length - 0.05 * t.bin_length)
@@ -158,26 +162,80 @@ TillageSpec read_tillage_file(const std::string& path) {
   t.ramp_time = tl.number("ramp_time", t.ramp_time);
   if (!(t.ramp_time >= 0)) tl.fail("ramp_time", "must be >= 0 s");
   tl.finish();
+  try {
+    const TillageToolCheck check = check_tillage_tool(t);
+    t.tool_mesh_check = check.summary;
+    t.tool_triangles = check.triangles;
+    t.tool_mesh_width = check.width;
+  } catch (const Error& e) {
+    tl.fail("mesh", e.what());
+  }
+}
+
+void read_output(StrictTable& o, const toml::table& root, TillageSpec& t) {
+  t.steady_from = o.number("steady_from", t.steady_from);
+  if (!(t.steady_from >= 0 && t.steady_from < 0.95))
+    o.fail("steady_from", "allowed: 0 <= fraction of the distance < 0.95");
+  t.vtk_every = o.number("vtk_every", t.vtk_every);
+  if (!(t.vtk_every >= 0)) o.fail("vtk_every", "must be >= 0 m (0: no VTK)");
+  if (o.has("reference_speeds"))
+    t.reference_speeds = positive_numbers(o, root["output"], "reference_speeds", "m/s");
+  if (o.has("speed_study")) {
+    t.speed_study = positive_numbers(o, root["output"], "speed_study", "m/s");
+    for (std::size_t k = 0; k < t.speed_study.size(); ++k) {
+      if (t.speed_study[k] > 10) o.fail("speed_study", "allowed: speeds up to 10 m/s");
+      for (std::size_t m = 0; m < k; ++m)
+        if (t.speed_study[m] == t.speed_study[k])
+          o.fail("speed_study", "a speed is given twice; each speed is one pass");
+    }
+  }
+  o.finish();
+}
+
+}  // namespace
+
+bool is_tillage_file(const std::string& path) {
+  return parse_toml(slurp_file(path, "file"), path).contains("till");
+}
+
+TillageSpec read_tillage_file(const std::string& path) {
+  const toml::table root = parse_toml(slurp_file(path, "tillage file"), path);
+  const fs::path folder = fs::path(path).parent_path();
+  StrictTable top(root, path, "");
+  // Every top-level key read below (top.finish() then catches any missed here).
+  top.refuse_unknown({"till", "seed", "contact", "soil", "bin", "tool", "output", "shortcuts"});
+  TillageSpec t;
+  t.path = path;
+  t.name = top.string("till");
+  if (t.name.empty() || t.name.find('/') != std::string::npos)
+    top.fail("till", "expected the run's name (no '/')");
+  t.seed = std::uint64_t(top.integer("seed", 1));
+  t.model.cohesion = CohesionModel::bond;
+  if (top.has("contact")) {
+    StrictTable c = top.table("contact");
+    read_contact_model(c, t.model);
+  }
+
+  StrictTable so = top.table("soil");
+  read_soil(so, folder, t.soil);
+  const TillageSoil& s = t.soil;
+
+  StrictTable b = top.table("bin");
+  read_bin(b, t);
+  // Before anything is allocated: grains far too small for the bin.
+  if (const std::string why = memory_refusal(particles_in_volume(
+          t.bin_length * t.bin_width * t.soil_depth, s.radius_min, s.radius_max));
+      !why.empty())
+    so.fail("radius_min", "a bin of " + fmt(t.bin_length) + " x " + fmt(t.bin_width) + " x " +
+                              fmt(t.soil_depth) + " m: " + why +
+                              "; use larger grains or a smaller bin");
+
+  StrictTable tl = top.table("tool");
+  read_tool(tl, folder, t);
 
   if (top.has("output")) {
     StrictTable o = top.table("output");
-    t.steady_from = o.number("steady_from", t.steady_from);
-    if (!(t.steady_from >= 0 && t.steady_from < 0.95))
-      o.fail("steady_from", "allowed: 0 <= fraction of the distance < 0.95");
-    t.vtk_every = o.number("vtk_every", t.vtk_every);
-    if (!(t.vtk_every >= 0)) o.fail("vtk_every", "must be >= 0 m (0: no VTK)");
-    if (o.has("reference_speeds"))
-      t.reference_speeds = positive_numbers(o, root["output"], "reference_speeds", "m/s");
-    if (o.has("speed_study")) {
-      t.speed_study = positive_numbers(o, root["output"], "speed_study", "m/s");
-      for (std::size_t k = 0; k < t.speed_study.size(); ++k) {
-        if (t.speed_study[k] > 10) o.fail("speed_study", "allowed: speeds up to 10 m/s");
-        for (std::size_t m = 0; m < k; ++m)
-          if (t.speed_study[m] == t.speed_study[k])
-            o.fail("speed_study", "a speed is given twice; each speed is one pass");
-      }
-    }
-    o.finish();
+    read_output(o, root, t);
   }
   if (t.reference_speeds.empty()) t.reference_speeds = {0.5, 1.0, 2.0, 3.0};
   if (top.has("shortcuts")) {
@@ -208,8 +266,10 @@ std::string describe_tillage(const TillageSpec& t) {
                                 : "rough")
      << " sides\n"
      << "  tool                 " << t.tool_kind << " " << t.mesh_path << ", rake "
-     << t.rake_angle_deg << " deg, width " << t.tool_width << " m, depth " << t.working_depth
-     << " m, " << t.speed << " m/s over " << t.distance << " m\n"
+     << t.rake_angle_deg << " deg, width " << (t.tool_width > 0 ? t.tool_width : t.tool_mesh_width)
+     << (t.tool_width > 0 ? " m" : " m (the mesh's, within the bin)") << ", depth "
+     << t.working_depth << " m, " << t.speed << " m/s over " << t.distance << " m\n"
+     << "    mesh               " << t.tool_triangles << " triangles; " << t.tool_mesh_check << "\n"
      << "tillage file is valid\n";
   return os.str();
 }
