@@ -276,3 +276,21 @@ TEST(TillageFile, BadValuesAreRefusedNamingKeyAndRange) {
   EXPECT_EQ(refusal(tillage_text("working_depth = 0.015\n[output]\nspeed_study = [1.0, 2.0]\n")),
             "");
 }
+
+// A steady window with no force sample in it gave "draft 0 N, ratio 0.00"
+// under status "finished": it is an error naming the key that emptied it.
+TEST(TillagePass, EmptySteadyWindowIsAnErrorNamingTheKey) {
+  TillageSpec t = ci_pass();
+  t.path = "ci.toml";
+  t.distance = 0.01;     // samples every 1.5 mm of travel (half the smallest radius) ...
+  t.steady_from = 0.94;  // ... and none between 9.4 and 10 mm
+  try {
+    pass(t);
+    FAIL() << "an empty steady window was accepted";
+  } catch (const Error& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("ci.toml: [output] steady_from = 0.94"), std::string::npos) << m;
+    EXPECT_NE(m.find("holding 0 force samples"), std::string::npos) << m;
+    EXPECT_NE(m.find("expected at least 2"), std::string::npos) << m;
+  }
+}

@@ -16,6 +16,8 @@
 #include "calibrate/fits.hpp"
 #include "calibrate/lab_cases.hpp"
 #include "core/error.hpp"
+#include "io/checked_file.hpp"
+#include "io/result_json.hpp"
 #include "lab/specimen_cache.hpp"
 
 namespace fs = std::filesystem;
@@ -35,14 +37,6 @@ json line_json(const LinearFit& f) {
           {"n", f.n}};
 }
 
-// NaN (a fit through two points has no standard error) is not valid JSON: null.
-json clean(json j) {
-  if (j.is_number_float() && !std::isfinite(j.get<double>())) return nullptr;
-  if (j.is_structured())
-    for (auto& v : j) v = clean(v);
-  return j;
-}
-
 LabCase shear_case(double phi_mu, double c_mu, double pressure, double E, double ratio,
                    const std::string& stage) {
   return make_lab_case(LabCase::Kind::shear, phi_mu, c_mu, pressure, E, ratio, stage);
@@ -54,7 +48,7 @@ LabCase compression_case(double phi_mu, double c_mu, double E, double ratio,
 }
 
 void write_curve(const fs::path& file, const LabCase& c, const LabCaseResult& r) {
-  std::ofstream o(file);
+  std::ostringstream o;
   if (c.kind == LabCase::Kind::shear) {
     o << "displacement_m,shear_stress_Pa,platen_rise_m\n";
     for (const auto& p : r.curve) o << p[0] << "," << p[1] << "," << p[2] << "\n";
@@ -62,6 +56,7 @@ void write_curve(const fs::path& file, const LabCase& c, const LabCaseResult& r)
     o << "strain,axial_stress_Pa\n";
     for (const auto& p : r.curve) o << p[0] << "," << p[1] << "\n";
   }
+  write_file_atomically(file, o.str());
 }
 
 struct Achieved {
@@ -223,9 +218,16 @@ int run_calibration_file(const std::string& path, const CalibrateOptions& opt) {
                     {"error", e.what()},
                     {"sweep", {{"shear", j_shear}, {"compression", j_comp}}},
                     {"fits", fits}};
-    std::ofstream(tmp / "calibration.json") << clean(partial).dump(2) << "\n";
+    // The refusal is the error to report; a failure to keep what it had
+    // (a full disk) is said beside it.
+    std::string kept = (tmp / "calibration.json").string();
+    try {
+      write_result_json(tmp / "calibration.json", partial);
+    } catch (const Error& w) {
+      kept = std::string("not kept: ") + w.what();
+    }
     throw Error(path + ": " + e.what() + "\n  fitted: " + rel.to_string() +
-                "\n  the sweep and its fits: " + (tmp / "calibration.json").string());
+                "\n  the sweep and its fits: " + kept);
   }
   // The c(c_mu) lines do not pass through the origin (measured intercepts
   // -10 to -23 kPa: bonds of a low strength break before they carry), so
@@ -491,10 +493,10 @@ int run_calibration_file(const std::string& path, const CalibrateOptions& opt) {
   j["cases_reused"] = cases_reused;
   j["wall_seconds"] =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
-  j = clean(j);
-  if (!opt.reference.empty())
-    j["reference"] = clean(compare_calibrations(j, reference, opt.reference));
-  std::ofstream(tmp / "calibration.json") << j.dump(2) << "\n";
+  const fs::path result_file = tmp / "calibration.json";
+  j = checked_result_json(j, result_file.string());
+  if (!opt.reference.empty()) j["reference"] = compare_calibrations(j, reference, opt.reference);
+  write_result_json(result_file, j);
   write_soil_toml(tmp / "soil.toml", j);
   write_calibration_report(tmp, j);
   publish_output(folders);

@@ -2,12 +2,13 @@
 
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <fstream>
 #include <sstream>
 #include <vector>
 
 #include "core/error.hpp"
+#include "io/checked_file.hpp"
+#include "io/figures.hpp"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -105,7 +106,7 @@ json compare_calibrations(const json& mine, const json& ref, const std::string& 
 
 void write_soil_toml(const fs::path& file, const json& j) {
   const json& s = j.at("soil");
-  std::ofstream o(file);
+  std::ostringstream o;
   o << "# Calibrated by terron calibrate (" << j.at("file").get<std::string>()
     << "), status: " << j.at("status").get<std::string>() << ".\n"
     << "# Macro target: phi " << num(s["macro_friction_angle_deg"]) << " deg, c "
@@ -122,6 +123,7 @@ void write_soil_toml(const fs::path& file, const json& j) {
     v << s[k].get<double>();
     o << k << " = " << v.str() << "\n";
   }
+  write_file_atomically(file, o.str());
 }
 
 // The comparison with a higher-fidelity run, when one was given (--reference).
@@ -145,7 +147,7 @@ std::string reference_section(const json& j) {
 }
 
 void write_calibration_report(const fs::path& dir, const json& j) {
-  std::ofstream o(dir / "report.md");
+  std::ostringstream o;
   const json& t = j["target"];
   o << "# Calibration `" << j["calibration"].get<std::string>() << "`\n\n"
     << "Status: **" << j["status"].get<std::string>() << "**. File `"
@@ -214,14 +216,8 @@ void write_calibration_report(const fs::path& dir, const json& j) {
     << reference_section(j) << "## Settings\n\n```\n"
     << j["settings"].dump(2) << "\n"
     << j["specimens"].dump(2) << "\n```\n";
-  o.close();
-  const std::string python = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
-  const std::string cmd =
-      python + " \"" + (fs::path(TERRON_SOURCE_ROOT) / "tools" / "plot_calibration.py").string() +
-      "\" \"" + dir.string() + "\"";
-  if (std::system(cmd.c_str()) != 0)
-    std::fprintf(stderr, "terron: warning: the calibration figures could not be made (%s)\n",
-                 cmd.c_str());
+  write_file_atomically(dir / "report.md", o.str());
+  make_figures("plot_calibration.py", dir, "the calibration figures");
 }
 
 }  // namespace terron

@@ -14,6 +14,8 @@
 
 #include "core/error.hpp"
 #include "core/hash.hpp"
+#include "io/checked_file.hpp"
+#include "io/result_json.hpp"
 #include "lab/specimen_cache.hpp"
 #include "world/runner.hpp"
 
@@ -301,9 +303,7 @@ std::vector<LabCaseResult> run_lab_cases(const std::vector<LabCase>& cases, cons
         // not escape the thread (that would terminate the program).
         try {
           const fs::path f = fs::path(s.cache_dir) / (r.hash + ".json");
-          const fs::path tmp = f.string() + ".tmp" + std::to_string(k);
-          std::ofstream(tmp) << to_json(r).dump() << "\n";
-          fs::rename(tmp, f);
+          write_file_atomically(f, checked_result_json(to_json(r), f.string()).dump() + "\n");
         } catch (const std::exception& e) {
           std::lock_guard<std::mutex> lock(mu);
           if (first_error.empty())

@@ -64,11 +64,23 @@ class Hid {
   Closer closer_ = nullptr;
 };
 
+// HDF5's exit handler closes whatever is still open, and crashes (SIGSEGV in
+// H5F__close_cb) on a file whose close has already failed: HDF5 1.10 frees
+// such a file but keeps its ID (CVE-2020-10812, HDFFV-11052). A checkpoint
+// that hits a full disk is such a file. Every handle of ours is closed by
+// Hid before the program exits, so the handler has nothing to do and is not
+// installed; this must come before HDF5's first call, which initialises it.
+void without_hdf5_exit_handler() {
+  static const bool once = (H5dont_atexit(), true);
+  (void)once;
+}
+
 // Turns HDF5's automatic error printing off for the duration of one call (our
 // messages replace it) and restores whatever the host program had set.
 class QuietHdf5 {
  public:
   QuietHdf5() {
+    without_hdf5_exit_handler();
     H5Eget_auto2(H5E_DEFAULT, &func_, &data_);
     H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   }
@@ -96,7 +108,17 @@ std::string hdf5_reason() {
       },
       &reason);
   H5Eclear2(H5E_DEFAULT);
-  return reason.empty() ? std::string("unknown HDF5 error") : reason;
+  if (reason.empty()) return "unknown HDF5 error";
+  // A failed write's description carries the OS reason among a dump of the
+  // call ("time = ..., errno = 27, error message = 'File too large', buf = ..."):
+  // keep what it was doing and why.
+  const std::string key = "error message = '";
+  const std::size_t at = reason.find(key);
+  if (at == std::string::npos) return reason;
+  const std::size_t from = at + key.size();
+  const std::string os = reason.substr(from, reason.find('\'', from) - from);
+  const std::size_t colon = reason.find(':');
+  return (colon < at ? reason.substr(0, colon) : std::string("write failed")) + " (" + os + ")";
 }
 
 [[noreturn]] void fail(const std::string& path, const std::string& reason) {
@@ -121,10 +143,13 @@ hid_t native_type() {
 }
 
 // A fixed-length string type of `length` bytes (at least one: HDF5 has no empty type).
+// Invalid if HDF5 could not make it (a type left 1 byte long would cut the
+// string without a word), so that the write or read using it fails, checked.
 Hid string_type(std::size_t length) {
   Hid t(H5Tcopy(H5T_C_S1), H5Tclose);
-  H5Tset_size(t.get(), length > 0 ? length : 1);
-  H5Tset_strpad(t.get(), H5T_STR_NULLPAD);
+  if (!t.valid() || H5Tset_size(t.get(), length > 0 ? length : 1) < 0 ||
+      H5Tset_strpad(t.get(), H5T_STR_NULLPAD) < 0)
+    return Hid();
   return t;
 }
 
@@ -153,7 +178,7 @@ class Writer {
 
   void group(const std::string& name) {
     Hid g(H5Gcreate2(file_.get(), name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
-    if (!g.valid())
+    if (!g.valid() || g.close() < 0)
       fail(path_, "cannot create group " + name + " in " + tmp_ + ": " + hdf5_reason());
   }
 
@@ -219,7 +244,7 @@ class Writer {
   }
   void attribute(const char* name, hid_t type, const Hid& space, const void* data) {
     Hid a(H5Acreate2(file_.get(), name, type, space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
-    if (!a.valid() || H5Awrite(a.get(), type, data) < 0)
+    if (!a.valid() || H5Awrite(a.get(), type, data) < 0 || a.close() < 0)
       fail(path_,
            std::string("cannot write attribute ") + name + " to " + tmp_ + ": " + hdf5_reason());
   }

@@ -1,7 +1,10 @@
 #include "io/history.hpp"
 
+#include <unistd.h>
+
 #include <cerrno>
 #include <cstring>
+#include <utility>
 
 #include "core/error.hpp"
 
@@ -24,15 +27,27 @@ HistoryWriter::HistoryWriter(const std::string& path, const World& w) : path_(pa
   std::fprintf(f_, "\n");
 }
 
-HistoryWriter::~HistoryWriter() { close(); }
+// Reached without close() only while another error unwinds the run: its
+// folder is not published, so a failure here has nothing left to stop.
+HistoryWriter::~HistoryWriter() {
+  if (f_) std::fclose(f_);
+}
 
 void HistoryWriter::close() {
-  if (f_) std::fclose(f_);
-  f_ = nullptr;
+  if (!f_) return;
+  std::FILE* f = std::exchange(f_, nullptr);
+  // The last rows sit in stdio's buffer: a full disk is often only reported
+  // by the flush, the sync or the close.
+  errno = 0;
+  int err = std::fflush(f) != 0 || std::ferror(f) ? (errno ? errno : EIO) : 0;
+  if (err == 0 && ::fsync(fileno(f)) != 0 && errno != EINVAL && errno != ENOTSUP) err = errno;
+  if (std::fclose(f) != 0 && err == 0) err = errno;
+  if (err != 0) throw Error(path_ + ": cannot write the history (" + std::strerror(err) + ")");
 }
 
 void HistoryWriter::write(const World& w, int stage) {
   if (!f_) return;
+  errno = 0;  // so that a failed write below leaves its own reason
   const EnergyBreakdown e = w.energy();
   std::fprintf(f_, "%.17g,%lld,%d,%zu,%zu,%zu,%.17g,%.17g,%.17g", w.time, (long long)w.step_count,
                stage, w.p.size(), w.contact_count(), w.bond_count(), e.kinetic_translation,
@@ -45,7 +60,9 @@ void HistoryWriter::write(const World& w, int stage) {
                  t.reference.y(), t.reference.z(), t.force.x(), t.force.y(), t.force.z(),
                  t.torque.x(), t.torque.y(), t.torque.z());
   std::fprintf(f_, "\n");
-  if (std::ferror(f_)) throw Error(path_ + ": write failed (disk full?)");
+  if (std::ferror(f_))
+    throw Error(path_ + ": cannot write the history (" +
+                std::strerror(errno ? errno : EIO) + ")");
 }
 
 }  // namespace terron

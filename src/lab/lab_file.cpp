@@ -2,13 +2,15 @@
 
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "contact/registry.hpp"
 #include "core/error.hpp"
 #include "core/hash.hpp"
+#include "io/checked_file.hpp"
+#include "io/figures.hpp"
+#include "io/result_json.hpp"
 #include "io/scenario.hpp"
 #include "io/strict_toml.hpp"
 #include "lab/compression.hpp"
@@ -163,11 +165,12 @@ int run_lab_file(const std::string& path, const RunOptions& o) {
       const DirectShearResult r =
           run_direct_shear(specimen, f.specimen.diameter, f.specimen.height, ds);
       const std::string csv = "shear_" + std::to_string(int(std::lround(p))) + "Pa.csv";
-      std::ofstream c(tmp / csv);
+      std::ostringstream c;
       c << "displacement_m,shear_force_N,area_m2,shear_stress_Pa,normal_stress_Pa,platen_rise_m\n";
       for (const auto& q : r.curve)
         c << q.displacement << "," << q.shear_force << "," << q.area << "," << q.shear_stress << ","
           << q.normal_stress << "," << q.platen_rise << "\n";
+      write_file_atomically(tmp / csv, c.str());
       tests.push_back({{"normal_pressure_Pa", p},
                        {"curve", csv},
                        {"peak_shear_stress_Pa", r.peak_shear_stress},
@@ -198,9 +201,10 @@ int run_lab_file(const std::string& path, const RunOptions& o) {
     CompressionSpec cs = f.compression;
     cs.progress = !o.quiet;
     const CompressionResult r = run_unconfined_compression(specimen, f.specimen.diameter, cs);
-    std::ofstream c(tmp / "compression.csv");
+    std::ostringstream c;
     c << "strain,axial_stress_Pa\n";
     for (const auto& q : r.curve) c << q.strain << "," << q.stress << "\n";
+    write_file_atomically(tmp / "compression.csv", c.str());
     j["platen_velocity_m_s"] = f.compression.platen_velocity;
     j["ucs_Pa"] = r.ucs;
     j["strain_at_peak"] = r.strain_at_peak;
@@ -212,16 +216,10 @@ int run_lab_file(const std::string& path, const RunOptions& o) {
     j["steps"] = r.steps;
     j["curve"] = "compression.csv";
   }
-  std::ofstream(tmp / "summary.json") << j.dump(2) << "\n";
-  // Plots are a convenience: a missing matplotlib warns, it does not fail the run.
-  // Debian's python3-matplotlib belongs to /usr/bin/python3, which may not be
-  // the python3 first on PATH.
-  const std::string python = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
-  const std::string plot = python + " \"" +
-                           (fs::path(TERRON_SOURCE_ROOT) / "tools" / "plot_lab.py").string() +
-                           "\" \"" + tmp.string() + "\"";
-  if (std::system(plot.c_str()) != 0)
-    std::fprintf(stderr, "terron: warning: the PNG plots could not be made (%s)\n", plot.c_str());
+  // Every number is checked (a NaN peak, UCS or modulus is an error naming
+  // its key), so a published summary has no silent nulls.
+  write_result_json(tmp / "summary.json", j);
+  make_figures("plot_lab.py", tmp, "the PNG plots");
   publish_output(folders);
   if (!o.quiet) std::fprintf(stderr, "terron: results in %s\n", out.string().c_str());
   return 0;

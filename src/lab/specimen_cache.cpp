@@ -8,6 +8,7 @@
 
 #include "core/error.hpp"
 #include "core/hash.hpp"
+#include "io/checked_file.hpp"
 #include "io/checkpoint.hpp"
 #include "world/run_state.hpp"
 #include "world/runner.hpp"
@@ -104,9 +105,7 @@ World load_or_make_specimen(const SpecimenSpec& spec, const std::string& cache_d
   World w = make_specimen(spec, report);
   fs::create_directories(cache_dir);
   save_checkpoint(h5.string(), w, RunState{}, hash);
-  const fs::path tmp = js.string() + ".tmp";
-  std::ofstream(tmp) << report_json(report).dump(2) << "\n";
-  fs::rename(tmp, js);
+  write_file_atomically(js, report_json(report).dump(2) + "\n");
   return w;
 }
 

@@ -8,6 +8,7 @@
 
 #include "core/error.hpp"
 #include "core/hash.hpp"
+#include "io/checked_file.hpp"
 #include "io/checkpoint.hpp"
 #include "io/scenario.hpp"
 #include "lab/specimen.hpp"
@@ -206,9 +207,7 @@ World load_or_make_soil_bin(const TillageSpec& t, const std::string& cache_dir,
                       {"particle_density", rep.particle_density},
                       {"bulk_density", rep.bulk_density},
                       {"settle_time_s", rep.settle_time}};
-  const fs::path tmp = js.string() + ".tmp";
-  std::ofstream(tmp) << j.dump(2) << "\n";
-  fs::rename(tmp, js);
+  write_file_atomically(js, j.dump(2) + "\n");
   return w;
 }
 

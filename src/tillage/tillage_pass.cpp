@@ -64,14 +64,32 @@ std::vector<double> surface_by_strip(const World& w, double x0, double x1, doubl
   return top;
 }
 
+// Over the samples in [from, to], of which there are at least 2 (see steady_samples).
 void mean_std(const std::vector<ForceSample>& f, double from, double to, double ForceSample::*field,
               double& mean, double& sd) {
   double s = 0, s2 = 0;
   std::size_t n = 0;
   for (const auto& x : f)
     if (x.distance >= from && x.distance <= to) s += x.*field, s2 += x.*field * x.*field, ++n;
-  mean = n ? s / double(n) : 0.0;
-  sd = n > 1 ? std::sqrt(std::max(0.0, (s2 - n * mean * mean) / double(n - 1))) : 0.0;
+  mean = s / double(n);
+  sd = std::sqrt(std::max(0.0, (s2 - n * mean * mean) / double(n - 1)));
+}
+
+// A mean and spread need 2 samples at least: a window with fewer would give a
+// draft of 0 N (or a spread of 0) that looks like a result. The window is
+// the file's choice, so the refusal names its keys.
+void check_steady_window(const TillageSpec& t, const std::vector<ForceSample>& f, double from,
+                         double to, double record_every) {
+  std::size_t n = 0;
+  for (const auto& x : f) n += x.distance >= from && x.distance <= to;
+  if (n >= 2) return;
+  std::ostringstream os;
+  os << t.path << ": [output] steady_from = " << t.steady_from << " with [tool] distance = "
+     << t.distance << " m leaves a steady window of " << from << " to " << to
+     << " m of travel holding " << n << " force sample" << (n == 1 ? "" : "s") << " (one every "
+     << record_every << " m); expected at least 2 for the mean and spread: lower [output] "
+     << "steady_from or lengthen [tool] distance";
+  throw Error(os.str());
 }
 
 }  // namespace
@@ -228,6 +246,7 @@ TillageResult run_tillage_pass(const TillageSpec& spec, World w, const SoilBinRe
   if (vtk && t.vtk_every > 0) write_vtk_frame(*vtk, w);
   res.window_from = t.steady_from * t.distance;
   res.window_to = t.distance;
+  check_steady_window(t, res.forces, res.window_from, res.window_to, record_every);
   mean_std(res.forces, res.window_from, res.window_to, &ForceSample::draft, res.draft_mean,
            res.draft_std);
   mean_std(res.forces, res.window_from, res.window_to, &ForceSample::vertical, res.vertical_mean,

@@ -3,10 +3,13 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "core/error.hpp"
+#include "io/checked_file.hpp"
+#include "io/figures.hpp"
+#include "io/result_json.hpp"
 #include "io/vtk_writer.hpp"
 #include "tillage/tillage_pass.hpp"
 
@@ -30,11 +33,19 @@ json wedge_json(const WedgeResult& r) {
 }
 
 void write_forces(const fs::path& file, const TillageResult& r) {
-  std::ofstream o(file);
+  std::ostringstream o;
   o << "time_s,distance_m,draft_N,vertical_N,side_N,torque_x_Nm,torque_y_Nm,torque_z_Nm,contacts\n";
   for (const auto& f : r.forces)
     o << f.time << "," << f.distance << "," << f.draft << "," << f.vertical << "," << f.side << ","
       << f.torque.x() << "," << f.torque.y() << "," << f.torque.z() << "," << f.contacts << "\n";
+  write_file_atomically(file, o.str());
+}
+
+void write_furrow(const fs::path& file, const TillageResult& r) {
+  std::ostringstream f;
+  f << "y_m,surface_before_m,surface_after_m\n";
+  for (const auto& q : r.furrow) f << q[0] << "," << q[1] << "," << q[2] << "\n";
+  write_file_atomically(file, f.str());
 }
 
 }  // namespace
@@ -86,7 +97,7 @@ int run_tillage_file(const std::string& path, const RunOptions& o) {
   } catch (const InstabilityError& e) {
     j["status"] = "unstable";
     j["error"] = e.what();
-    std::ofstream(tmp / "summary.json") << j.dump(2) << "\n";
+    write_result_json(tmp / "summary.json", j);
     std::fprintf(stderr,
                  "terron: error: the pass went unstable: %s\n  (partial output in %s; the bin "
                  "checkpoint in %s is untouched)\n",
@@ -94,11 +105,7 @@ int run_tillage_file(const std::string& path, const RunOptions& o) {
     return 3;
   }
   write_forces(tmp / "forces.csv", r);
-  {
-    std::ofstream f(tmp / "furrow.csv");
-    f << "y_m,surface_before_m,surface_after_m\n";
-    for (const auto& q : r.furrow) f << q[0] << "," << q[1] << "," << q[2] << "\n";
-  }
+  write_furrow(tmp / "furrow.csv", r);
   j["status"] = "finished";
   j["soil"] = {{"source", spec.soil.source},
                {"micro_friction_deg", spec.soil.particles.friction_angle_deg},
@@ -150,7 +157,13 @@ int run_tillage_file(const std::string& path, const RunOptions& o) {
   j["reference"]["model"] = spec.tool_kind == "tine"
                                 ? "McKyes and Ali (1977) narrow tool, side crescents"
                                 : "Reece's universal earthmoving equation, McKyes' planar wedge";
-  j["dem_over_reference"] = r.reference.draft > 0 ? r.draft_mean / r.reference.draft : 0.0;
+  // A ratio to a zero reference is undefined, not 0: null, and why.
+  if (r.reference.draft > 0) {
+    j["dem_over_reference"] = r.draft_mean / r.reference.draft;
+  } else {
+    j["dem_over_reference"] = nullptr;
+    j["dem_over_reference_undefined"] = "the reference draft is 0 N";
+  }
   json ref_by_speed = json::array();
   for (const auto& [v, ref] : r.reference_by_speed)
     ref_by_speed.push_back({{"speed_m_s", v}, {"draft_N", ref.draft}});
@@ -173,20 +186,17 @@ int run_tillage_file(const std::string& path, const RunOptions& o) {
   j["steps"] = r.steps;
   j["wall_seconds"] = r.wall_seconds;
   j["vtk"] = spec.vtk_every > 0 ? "vtk/" + spec.name + ".pvd" : "";
-  std::ofstream(tmp / "summary.json") << j.dump(2) << "\n";
-  const std::string python = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
-  const std::string plot = python + " \"" +
-                           (fs::path(TERRON_SOURCE_ROOT) / "tools" / "plot_tillage.py").string() +
-                           "\" \"" + tmp.string() + "\"";
-  if (std::system(plot.c_str()) != 0)
-    std::fprintf(stderr, "terron: warning: the PNG plots could not be made (%s)\n", plot.c_str());
+  write_result_json(tmp / "summary.json", j);
+  make_figures("plot_tillage.py", tmp, "the PNG plots");
   publish_output(folders);
+  char ratio[32] = "-";
+  if (r.reference.draft > 0)
+    std::snprintf(ratio, sizeof ratio, "%.2f", r.draft_mean / r.reference.draft);
   std::printf(
       "%s: draft %.1f N +- %.1f (DEM, mean over %.3f-%.3f m of travel) | %.1f N "
-      "(%s) | ratio %.2f\n",
+      "(%s) | ratio %s\n",
       spec.name.c_str(), r.draft_mean, r.draft_std, r.window_from, r.window_to, r.reference.draft,
-      spec.tool_kind == "tine" ? "McKyes-Ali" : "McKyes wedge",
-      r.reference.draft > 0 ? r.draft_mean / r.reference.draft : 0.0);
+      spec.tool_kind == "tine" ? "McKyes-Ali" : "McKyes wedge", ratio);
   if (by_speed.size() > 1)
     for (const auto& [v, q] : by_speed)
       std::printf("  at %4.2f m/s: draft %.1f N +- %.1f (DEM) | %.1f N (reference)\n", v,

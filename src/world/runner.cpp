@@ -13,6 +13,7 @@
 
 #include "contact/registry.hpp"
 #include "core/error.hpp"
+#include "io/checked_file.hpp"
 #include "io/checkpoint.hpp"
 #include "io/history.hpp"
 #include "io/vtk_surfaces.hpp"
@@ -244,14 +245,9 @@ nlohmann::json summary_json(const Scenario& s, const World& w, const RunState& r
   return j;
 }
 
+// Checked through the flush, the close and the rename (io/checked_file.hpp).
 void write_text_atomically(const fs::path& path, const std::string& text) {
-  const fs::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp);
-    out << text;
-    if (!out) throw Error(tmp.string() + ": cannot write");
-  }
-  fs::rename(tmp, path);
+  write_file_atomically(path, text);
 }
 
 }  // namespace

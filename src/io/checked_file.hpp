@@ -1,0 +1,19 @@
+// Writing a result file so that a failed write is never mistaken for a
+// finished one: every step (write, flush to disk, close, rename) is checked,
+// and a failure throws terron::Error naming the file and the system's reason
+// ("File too large", "No space left on device"), so the run stops before
+// anything is published.
+#pragma once
+#include <filesystem>
+#include <string>
+
+namespace terron {
+
+// Writes `text` to a temporary file beside `path`, forces it to the disk and
+// renames it over `path`: `path` then holds either all of `text` or whatever
+// it held before (a failure removes the temporary file). Concurrent writers
+// (threads, processes) never share a temporary file. Throws terron::Error
+// "<path>: cannot write ... (<strerror>)".
+void write_file_atomically(const std::filesystem::path& path, const std::string& text);
+
+}  // namespace terron
