@@ -141,10 +141,13 @@ height = 0.014
 radius_min = 1.0e-3
 radius_max = 1.5e-3
 local_damping = 0.4
+settle_kinetic_ratio = 1e-2
+settle_max_time = 0.05
 )" + test_table;
 }
 
-// A bin of a few hundred 3-4 mm grains and a short pass.
+// A bin of a few hundred 3-4 mm grains and a short pass; no VTK frames, so
+// that a result file (forces.csv, summary.json) is the largest.
 std::string tillage_text() {
   return std::string(R"(till = "tiny"
 seed = 1
@@ -161,7 +164,7 @@ cohesion = 40e3
 length = 0.12
 width = 0.03
 soil_depth = 0.03
-settle_kinetic_ratio = 1e-3
+settle_kinetic_ratio = 1e-2
 [tool]
 mesh = ")") +
          TERRON_SOURCE_DIR + R"(/meshes/flat_blade.stl"
@@ -169,11 +172,15 @@ rake_angle_deg = 45
 working_depth = 0.012
 distance = 0.03
 start_x = 0.04
+[output]
+vtk_every = 0.0
 )";
 }
 
 // test_calibrate.cpp's tiny calibration (2 x 2 shear and 2 x 2 compression
-// cases on a few hundred grains), verified once.
+// cases) on still fewer and larger grains, loaded faster, verified once; its
+// target may lie off the sweep (allow_extrapolation): the test needs results,
+// not a good calibration.
 std::string calibration_text() {
   return R"(calibrate = "tiny"
 seed = 2
@@ -181,6 +188,7 @@ seed = 2
 friction_angle_deg = 37.0
 cohesion = 45e3
 youngs_modulus = 53.9e6
+allow_extrapolation = true
 [contact]
 cohesion = "bond"
 [[materials]]
@@ -206,22 +214,26 @@ soil = "soil"
 wall = "steel"
 diameter = 0.020
 height = 0.014
-radius_min = 1.0e-3
-radius_max = 1.5e-3
+radius_min = 1.5e-3
+radius_max = 2.0e-3
 local_damping = 0.4
+settle_kinetic_ratio = 1e-2
+settle_max_time = 0.05
 [compression_specimen]
 soil = "soil"
 wall = "steel"
 diameter = 0.016
 height = 0.024
-radius_min = 1.0e-3
-radius_max = 1.5e-3
+radius_min = 1.5e-3
+radius_max = 2.0e-3
 local_damping = 0.4
+settle_kinetic_ratio = 1e-3
 [direct_shear]
-shear_velocity = 0.02
-shear_distance = 0.002
+shear_velocity = 0.1
+shear_distance = 0.001
+consolidation_max_time = 0.005
 [unconfined_compression]
-platen_velocity = 0.02
+platen_velocity = 0.05
 final_strain = 0.03
 [verification]
 friction_tolerance_deg = 5.0
@@ -233,13 +245,13 @@ max_iterations = 1
 }  // namespace
 
 TEST_F(DiskFull, ScenarioRun) {
-  check_command("run -q " + write("s.toml", testing::small_scenario(300)).string());
+  check_command("run -q " + write("s.toml", terron::testing::small_scenario(300)).string());
 }
 
 // final.h5 is the file that fails (no checkpoints before it): HDF5's close of
 // a file it could not write must not crash the program at exit (it did: 139).
 TEST_F(DiskFull, ScenarioRunFailingInTheFinalCheckpoint) {
-  std::string text = testing::small_scenario(300);
+  std::string text = terron::testing::small_scenario(300);
   const std::string from = "checkpoint_interval = 0.002";
   text.replace(text.find(from), from.size(), "checkpoint_interval = 0.0");
   const fs::path s = write("s.toml", text);
@@ -259,18 +271,32 @@ TEST_F(DiskFull, ScenarioRunFailingInTheFinalCheckpoint) {
   EXPECT_FALSE(fs::exists(dir_ / "fresh"));
 }
 
+// The history is the largest file (a row every 10 us, 50 grains, no
+// checkpoints before final.h5): its rows' writes fail during the run.
+TEST_F(DiskFull, ScenarioRunFailingInTheHistory) {
+  std::string text = terron::testing::small_scenario(50);
+  for (const auto& [from, to] : {std::pair<std::string, std::string>{"history_interval = 0.0005",
+                                                                     "history_interval = 0.00001"},
+                                 {"checkpoint_interval = 0.002", "checkpoint_interval = 0.0"}})
+    text.replace(text.find(from), from.size(), to);
+  check_command("run -q " + write("s.toml", text).string());
+  EXPECT_NE(err_.find("history.csv: cannot write the history (File too large)"), std::string::npos)
+      << err_;
+}
+
 TEST_F(DiskFull, DirectShear) {
   check_command("run -q " + write("shear.toml", lab_text("direct_shear", R"([direct_shear]
-normal_pressures = [30e3, 90e3]
-shear_velocity = 0.02
-shear_distance = 0.002
+normal_pressures = [30e3]
+consolidation_max_time = 0.005
+shear_velocity = 0.1
+shear_distance = 0.001
 )")).string());
 }
 
 TEST_F(DiskFull, UnconfinedCompression) {
   check_command("run -q " +
                 write("ucs.toml", lab_text("unconfined_compression", R"([unconfined_compression]
-platen_velocity = 0.02
+platen_velocity = 0.05
 final_strain = 0.03
 )")).string());
 }
