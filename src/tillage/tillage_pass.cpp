@@ -64,7 +64,7 @@ std::vector<double> surface_by_strip(const World& w, double x0, double x1, doubl
   return top;
 }
 
-// Over the samples in [from, to], of which there are at least 2 (see steady_samples).
+// Over the samples in [from, to], of which there are at least 2 (check_steady_window).
 void mean_std(const std::vector<ForceSample>& f, double from, double to, double ForceSample::*field,
               double& mean, double& sd) {
   double s = 0, s2 = 0;
