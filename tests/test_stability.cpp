@@ -2,6 +2,9 @@
 // the particle and the step; none produces NaN silently.
 #include <gtest/gtest.h>
 
+#include <sstream>
+#include <string>
+
 #include "core/error.hpp"
 #include "world_fixtures.hpp"
 
@@ -84,18 +87,77 @@ TEST(Stability, FastParticleOntoBedStaysAboveTheFloor) {
   for (std::size_t i = 0; i < w.p.size(); ++i) EXPECT_GT(w.p.x[i].z(), 0.0) << w.p.id[i];
 }
 
-TEST(Stability, TimeStepAtNineTenthsOfCriticalRunsOrStopsWithDiagnostic) {
+// What a run of the 256-grain bed at `fraction` of the critical time step did:
+// stopped by the instability check, or how far it strayed from what a stable,
+// damped run does (finite state, small overlaps, energy that only goes down).
+struct RunOutcome {
+  std::string stopped;       // the InstabilityError's message, "" when it ran to the end
+  bool finite = true;        // every position and velocity finite at the end
+  double worst_overlap = 0;  // largest relative overlap seen (sampled every 10 steps)
+  double energy_gain = 0;    // largest rise of the total energy over its start, J
+  double energy_scale = 0;   // the start's total energy, J
+  int steps = 0;
+};
+
+static RunOutcome run_bed_at(double fraction, int steps) {
   World w = box_bed(1.0e-3, 1.5e-3, 256);
-  w.dt = 0.9 * w.critical_time_step();
+  w.dt = fraction * w.critical_time_step();
+  RunOutcome o;
+  const double e0 = w.energy().total();
+  o.energy_scale = e0;
   try {
-    w.run_steps(20000);
-    ASSERT_TRUE(all_finite(w));
-    EXPECT_LT(max_relative_overlap(w), 0.5);
+    for (; o.steps < steps; ++o.steps) {
+      w.step();
+      if (o.steps % 10 == 0) {
+        o.worst_overlap = std::max(o.worst_overlap, max_relative_overlap(w));
+        o.energy_gain = std::max(o.energy_gain, w.energy().total() - e0);
+      }
+    }
   } catch (const InstabilityError& e) {
-    const std::string msg = e.what();
-    EXPECT_NE(msg.find("step"), std::string::npos) << msg;
-    EXPECT_NE(msg.find("particle"), std::string::npos) << msg;
+    o.stopped = e.what();
   }
+  o.finite = all_finite(w);
+  return o;
+}
+
+// A damped bed settling between fixed walls has no energy source: its total
+// energy (kinetic + elastic + gravity) can only fall. Measured at 0.9 of the
+// critical step: rises of 1e-8 of it (round-off), overlaps of 0.15 %.
+static constexpr double kEnergyRiseTolerance = 1e-4;  // of the starting energy
+static constexpr double kOverlapTolerance = 0.05;     // of the smaller radius
+
+static std::string describe(const RunOutcome& o) {
+  std::ostringstream os;
+  os << o.steps << " steps; stopped: '" << o.stopped << "'; finite: " << o.finite
+     << "; worst overlap " << o.worst_overlap << "; energy rise " << o.energy_gain << " J of "
+     << o.energy_scale << " J";
+  return os.str();
+}
+
+static bool ran_stably(const RunOutcome& o) {
+  return o.stopped.empty() && o.finite && o.worst_overlap < kOverlapTolerance &&
+         o.energy_gain < kEnergyRiseTolerance * o.energy_scale;
+}
+
+// Below the critical step velocity Verlet is stable: the run must go to the
+// end with no stop, finite, barely overlapping, and never gaining energy.
+TEST(Stability, TimeStepAtNineTenthsOfCriticalRunsStably) {
+  const RunOutcome o = run_bed_at(0.9, 20000);
+  EXPECT_EQ(o.stopped, "");
+  EXPECT_TRUE(o.finite);
+  EXPECT_LT(o.worst_overlap, kOverlapTolerance);
+  EXPECT_LT(o.energy_gain, kEnergyRiseTolerance * o.energy_scale);
+  EXPECT_TRUE(ran_stably(o)) << describe(o);
+}
+
+// The control for the test above: the same bed and checks at three times the
+// critical step must be judged unstable, so those checks can fail. Both the
+// run's own stop and, independently, the energy bound catch it.
+TEST(Stability, ThreeTimesCriticalIsNotMistakenForStable) {
+  const RunOutcome o = run_bed_at(3.0, 20000);
+  EXPECT_FALSE(ran_stably(o)) << describe(o);
+  EXPECT_NE(o.stopped, "") << describe(o);
+  EXPECT_GT(o.energy_gain, kEnergyRiseTolerance * o.energy_scale) << describe(o);
 }
 
 TEST(Stability, TimeStepAboveTheLimitStopsNamingParticleAndStep) {
