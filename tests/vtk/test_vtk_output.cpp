@@ -18,8 +18,10 @@
 #include <vtkXMLPolyDataReader.h>
 
 #include <Eigen/Geometry>
+#include <cerrno>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -426,16 +428,45 @@ TEST(VtkOutput, UnwritableDirectoryThrowsErrorNamingPath) {
   EXPECT_EQ(writer.frames_written(), 0u);
 }
 
+// A directory without write permission refuses the frame, and the error names
+// the file and the reason. Root ignores permission bits (CI runs as root), so
+// the write is made in a child process that, as root, first becomes nobody:
+// for that user the permission check is real. The child exits 0 only if the
+// Error named the path and EACCES; it prints what it saw either way.
 TEST(VtkOutput, ReadOnlyDirectoryThrowsErrorNamingPath) {
-  if (::geteuid() == 0) GTEST_SKIP() << "root ignores directory permissions";
   TempDir dir;
   const fs::path out = dir.path() / "ro";
   fs::create_directories(out);
+  const uid_t nobody = 65534;
+  if (::geteuid() == 0) {
+    // nobody owns the folder (so only the missing write bit stops it) and can reach it.
+    ASSERT_EQ(::chown(out.c_str(), nobody, nobody), 0) << std::strerror(errno);
+    fs::permissions(dir.path(), fs::perms::others_exec, fs::perm_options::add);
+  }
   fs::permissions(out, fs::perms::owner_read | fs::perms::owner_exec);
-  VtkSeriesWriter writer(out, "s");
-  const Particles particles(3, 1);
-  expect_error_naming([&] { writer.write_frame(0.0, particles.view(), {}); },
-                      (out / "s_particles_000000.vtp").string(), std::strerror(EACCES));
+  const std::string file = (out / "s_particles_000000.vtp").string();
+  EXPECT_EXIT(
+      {
+        if (::geteuid() == 0 && (::setgid(nobody) != 0 || ::setuid(nobody) != 0)) {
+          std::fprintf(stderr, "cannot drop root to test permissions: %s\n", std::strerror(errno));
+          std::exit(2);
+        }
+        VtkSeriesWriter writer(out, "s");
+        const Particles particles(3, 1);
+        try {
+          writer.write_frame(0.0, particles.view(), {});
+          std::fprintf(stderr, "no Error thrown: the frame was written into a read-only folder\n");
+          std::exit(1);
+        } catch (const Error& e) {
+          const std::string m = e.what();
+          std::fprintf(stderr, "Error: %s\n", e.what());
+          const bool named = m.find(file) != std::string::npos &&
+                             m.find(std::strerror(EACCES)) != std::string::npos;
+          std::exit(named ? 0 : 1);
+        }
+      },
+      ::testing::ExitedWithCode(0), "");
+  EXPECT_FALSE(fs::exists(file));
 }
 
 }  // namespace
