@@ -7,6 +7,9 @@ include(GoogleTest)
 # (measured: a 2,500-grain tillage pass took 70 s beside another test, against
 # 12 s on one thread).
 set(TERRON_TEST_ENV "OMP_NUM_THREADS=1")
+# A test that calls GTEST_SKIP() << "why" exits 0: without this ctest would
+# count it as passed. (GoogleTest.cmake sets the same in recent CMake.)
+set(TERRON_SKIPPED_REGEX "\\[  SKIPPED \\]")
 file(GLOB TERRON_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 foreach(src ${TERRON_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
@@ -16,18 +19,31 @@ foreach(src ${TERRON_TEST_SOURCES})
                                              TERRON_BINARY="$<TARGET_FILE:terron>")
   add_dependencies(${name} terron)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 ENVIRONMENT
-                       ${TERRON_TEST_ENV})
+                       ${TERRON_TEST_ENV} SKIP_REGULAR_EXPRESSION ${TERRON_SKIPPED_REGEX})
 endforeach()
 
 # Tests that read our VTK XML back with VTK's own reader (an independent parser).
+# Without VTK they are not built, and one placeholder test says so: ctest lists
+# it as skipped (with the reason in its name and output) rather than the tests
+# vanishing from the count.
+set(TERRON_VTK_MISSING "")
 if(TERRON_WITH_VTK)
   find_package(VTK QUIET COMPONENTS CommonCore CommonDataModel IOXML)
   if(NOT VTK_FOUND)
-    message(STATUS "VTK not found: the VTK read-back tests are skipped (is paraview installed?)")
-    set(TERRON_WITH_VTK OFF)
+    set(TERRON_VTK_MISSING "VtkNotFound")
+    set(TERRON_VTK_WHY "VTK 9 (CommonCore, CommonDataModel, IOXML) was not found: install libvtk9-dev (Debian's paraview package conflicts with it)")
   endif()
+else()
+  set(TERRON_VTK_MISSING "TerronWithVtkOff")
+  set(TERRON_VTK_WHY "configured with -DTERRON_WITH_VTK=OFF")
 endif()
-if(TERRON_WITH_VTK)
+if(TERRON_VTK_MISSING)
+  message(STATUS "The VTK read-back tests are skipped: ${TERRON_VTK_WHY}")
+  set(placeholder VtkReadBack.NotBuilt_${TERRON_VTK_MISSING})
+  add_test(NAME ${placeholder} COMMAND ${CMAKE_COMMAND} -E echo
+                                      "[  SKIPPED ] the VTK read-back tests: ${TERRON_VTK_WHY}")
+  set_tests_properties(${placeholder} PROPERTIES SKIP_REGULAR_EXPRESSION ${TERRON_SKIPPED_REGEX})
+else()
   file(GLOB TERRON_VTK_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/vtk/test_*.cpp)
   foreach(src ${TERRON_VTK_TEST_SOURCES})
     get_filename_component(name ${src} NAME_WE)
@@ -37,6 +53,6 @@ if(TERRON_WITH_VTK)
     target_compile_definitions(${name} PRIVATE TERRON_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                                                TERRON_BINARY="$<TARGET_FILE:terron>")
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 ENVIRONMENT
-                       ${TERRON_TEST_ENV})
+                         ${TERRON_TEST_ENV} SKIP_REGULAR_EXPRESSION ${TERRON_SKIPPED_REGEX})
   endforeach()
 endif()
