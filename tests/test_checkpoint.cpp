@@ -485,19 +485,20 @@ TEST_F(Checkpoint, NamesAMissingDataset) {
 TEST_F(Checkpoint, SavesAtomically) {
   const World w = settled_box_world();
   const std::string path = file("run.h5");
+  const std::string suffix = ".tmp" + std::to_string(::getpid()), tmp = path + suffix;
   save_checkpoint(path, w, RunState{}, 1);
   save_checkpoint(path, w, some_run_state(), kScenarioHash);  // over the old one
-  EXPECT_FALSE(fs::exists(path + ".tmp"));
+  EXPECT_FALSE(fs::exists(tmp));
   World loaded = box_world();
   EXPECT_EQ(load_error(path, loaded), "") << "the second save did not replace the first";
   const std::string good_bytes = read_bytes(path);
 
   // The temporary cannot be created (its name is taken by a directory): the
   // save fails and the last good checkpoint is untouched.
-  fs::create_directory(path + ".tmp");
+  fs::create_directory(tmp);
   EXPECT_THROW(save_checkpoint(path, w, RunState{}, 99), Error);
-  EXPECT_TRUE(fs::is_directory(path + ".tmp")) << "removed a .tmp the save did not create";
-  fs::remove(path + ".tmp");
+  EXPECT_TRUE(fs::is_directory(tmp)) << "removed a .tmp the save did not create";
+  fs::remove(tmp);
   EXPECT_EQ(read_bytes(path), good_bytes);
   World again = box_world();
   EXPECT_EQ(load_error(path, again), "");
@@ -515,7 +516,7 @@ TEST_F(Checkpoint, SavesAtomically) {
   }
   EXPECT_TRUE(fs::is_directory(as_dir));
   EXPECT_EQ(read_bytes(fs::path(as_dir) / "keep.txt"), "keep");
-  EXPECT_FALSE(fs::exists(as_dir + ".tmp"));
+  EXPECT_FALSE(fs::exists(as_dir + suffix));
 
   // The directory cannot be written (it is a regular file, so nothing can be
   // created under it, even by root): Error, and the file is unchanged.

@@ -175,18 +175,15 @@ struct Attempt {
   double seconds = 0;
 };
 
-// Runs terron with `args` in its own process group (its plotting child dies
-// with it), output to `log`, and kills the group with SIGKILL as soon as
-// `kill_now(elapsed seconds)` holds. Checked every half millisecond.
-Attempt run_terron(const std::vector<std::string>& args, const fs::path& log,
-                   const std::function<bool(double)>& kill_now) {
+// Starts terron with `args` in its own process group (its plotting child dies
+// with it), output appended to `log`.
+pid_t spawn_terron(const std::vector<std::string>& args, const fs::path& log) {
   std::vector<std::string> all = {TERRON_BINARY};
   all.insert(all.end(), args.begin(), args.end());
   std::vector<char*> argv;
   for (auto& a : all) argv.push_back(a.data());
   argv.push_back(nullptr);
   const std::string log_path = log.string();
-  const auto t0 = Clock::now();
   const pid_t pid = ::fork();
   if (pid == 0) {
     ::setpgid(0, 0);
@@ -196,9 +193,20 @@ Attempt run_terron(const std::vector<std::string>& args, const fs::path& log,
     ::execv(argv[0], argv.data());
     ::_exit(127);
   }
+  if (pid > 0) ::setpgid(pid, pid);  // also here: a kill must not race the child's own call
+  return pid;
+}
+
+int exit_code(int status) { return WIFEXITED(status) ? WEXITSTATUS(status) : -1; }
+
+// Runs terron and kills its group with SIGKILL as soon as
+// `kill_now(elapsed seconds)` holds, checked every half millisecond.
+Attempt run_terron(const std::vector<std::string>& args, const fs::path& log,
+                   const std::function<bool(double)>& kill_now) {
+  const auto t0 = Clock::now();
+  const pid_t pid = spawn_terron(args, log);
   Attempt a;
   if (pid < 0) return a;
-  ::setpgid(pid, pid);  // also here: the kill must not race the child's own call
   int status = 0;
   for (;;) {
     const double el = std::chrono::duration<double>(Clock::now() - t0).count();
@@ -212,7 +220,7 @@ Attempt run_terron(const std::vector<std::string>& args, const fs::path& log,
     std::this_thread::sleep_for(std::chrono::microseconds(500));
   }
   a.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
-  a.rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  a.rc = exit_code(status);
   return a;
 }
 
@@ -392,13 +400,19 @@ class KillResume : public ::testing::Test {
     const Attempt b = run_terron(args("B"), dir_ / "B.log", never);
     ASSERT_EQ(b.rc, 0) << "the rerun after the kills failed:\n" << slurp(dir_ / "B.log");
     EXPECT_FALSE(fs::exists(out_b.string() + ".incomplete"));
-    const fs::path out_a = dir_ / "A" / name;
+    expect_same_results(dir_ / "A" / name, out_b, result, dir_ / "A", dir_ / "B");
+  }
+
+  // `result` (JSON) and the curves in `out_b` are those in `out_a`, paths in
+  // `out_b`'s under `root_b` read as under `root_a`.
+  void expect_same_results(const fs::path& out_a, const fs::path& out_b, const std::string& result,
+                           const fs::path& root_a, const fs::path& root_b) {
     const json ja = json::parse(slurp(out_a / result)), jb = json::parse(slurp(out_b / result));
     std::vector<std::string> diffs;
-    diff_json(ja, jb, result, (dir_ / "A").string(), (dir_ / "B").string(), diffs);
+    diff_json(ja, jb, result, root_a.string(), root_b.string(), diffs);
     std::string all;
     for (std::size_t i = 0; i < diffs.size() && i < 20; ++i) all += "\n  " + diffs[i];
-    EXPECT_TRUE(diffs.empty()) << diffs.size() << " differences from the uninterrupted run:" << all;
+    EXPECT_TRUE(diffs.empty()) << diffs.size() << " differences from " << out_a << ":" << all;
     const std::vector<std::string> curves = csv_files(out_a);
     EXPECT_FALSE(curves.empty());
     EXPECT_EQ(curves, csv_files(out_b));
@@ -442,4 +456,28 @@ TEST_F(KillResume, CalibrationSpecimenAndCaseCaches) {
                                                              new_files(cases, 1, "case"),
                                                              new_files(cases, 4, "case")};
                              });
+}
+
+// Not a kill, but the same invariant: runs that make the same cache entry at
+// the same moment (a sweep started twice, ctest -j) must each publish it whole
+// and finish, with equal results. (Before the temporary files were named by
+// process, one of two such runs failed about one time in three: the HDF5
+// temporary was locked by the other.)
+TEST_F(KillResume, ThreeLabRunsAtOnceShareOneSpecimenCache) {
+  const fs::path input = dir_ / "input.toml";
+  std::ofstream(input) << kDirectShear;
+  const std::vector<std::string> names = {"a", "b", "c"};
+  std::vector<pid_t> pids;
+  for (const auto& n : names)
+    pids.push_back(spawn_terron({"run", "-q", input.string(), "-o", (dir_ / n).string()},
+                                dir_ / (n + ".log")));
+  for (std::size_t k = 0; k < pids.size(); ++k) {
+    int status = 0;
+    ASSERT_GT(pids[k], 0);
+    ::waitpid(pids[k], &status, 0);
+    EXPECT_EQ(exit_code(status), 0) << names[k] << ":\n" << slurp(dir_ / (names[k] + ".log"));
+  }
+  if (HasFailure()) return;
+  for (const char* n : {"b", "c"})
+    expect_same_results(dir_ / "a", dir_ / n, "summary.json", dir_ / "a", dir_ / n);
 }

@@ -612,7 +612,9 @@ std::vector<Tool> read_tools(const Reader& in, const std::string& path, std::int
 void save_checkpoint(const std::string& path, const World& w, const RunState& rs,
                      std::uint64_t scenario_hash) {
   QuietHdf5 quiet;
-  const std::string tmp = path + ".tmp";
+  // Named by the process: two runs that publish the same cache entry at once
+  // must not write (or HDF5-lock) one temporary file.
+  const std::string tmp = path + ".tmp" + std::to_string(::getpid());
   bool created = false;  // remove only a .tmp this call made
   auto discard_tmp = [&] {
     std::error_code ec;

@@ -38,7 +38,7 @@ namespace terron {
 // Version of the layout above; files with a newer version are refused.
 constexpr std::int32_t kCheckpointFormatVersion = 2;
 
-// Writes atomically: to path + ".tmp", then rename over path, so an interrupted
+// Writes atomically: to path + ".tmp<pid>", then rename over path, so an interrupted
 // write never replaces the last good checkpoint. Throws terron::Error (naming
 // the file) when the file cannot be written; the old checkpoint is then untouched.
 void save_checkpoint(const std::string& path, const World& w, const RunState& rs,

@@ -5,6 +5,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <unistd.h>
 
 #include "core/error.hpp"
 #include "core/hash.hpp"
@@ -104,7 +105,7 @@ World load_or_make_specimen(const SpecimenSpec& spec, const std::string& cache_d
   World w = make_specimen(spec, report);
   fs::create_directories(cache_dir);
   save_checkpoint(h5.string(), w, RunState{}, hash);
-  const fs::path tmp = js.string() + ".tmp";
+  const fs::path tmp = js.string() + ".tmp" + std::to_string(::getpid());  // see save_checkpoint
   std::ofstream(tmp) << report_json(report).dump(2) << "\n";
   fs::rename(tmp, js);
   return w;

@@ -5,6 +5,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <unistd.h>
 
 #include "core/error.hpp"
 #include "core/hash.hpp"
@@ -206,7 +207,7 @@ World load_or_make_soil_bin(const TillageSpec& t, const std::string& cache_dir,
                       {"particle_density", rep.particle_density},
                       {"bulk_density", rep.bulk_density},
                       {"settle_time_s", rep.settle_time}};
-  const fs::path tmp = js.string() + ".tmp";
+  const fs::path tmp = js.string() + ".tmp" + std::to_string(::getpid());  // see save_checkpoint
   std::ofstream(tmp) << j.dump(2) << "\n";
   fs::rename(tmp, js);
   return w;
