@@ -255,6 +255,8 @@ TEST_F(CalibrationFile, EndToEndOnTinySpecimensAndResumeRerunsNothing) {
   // Monotone relations: macro friction grows with micro-friction, macro
   // cohesion with micro-cohesion at every micro-friction.
   EXPECT_GT(j["fits"]["friction_line"]["slope"].get<double>(), 0.0);
+  // One cohesion line per swept micro-friction (else the loop below checks nothing).
+  ASSERT_EQ(j["fits"]["cohesion_lines"].size(), 2u);
   for (const auto& l : j["fits"]["cohesion_lines"]) EXPECT_GT(l["slope"].get<double>(), 0.0);
   const auto& v = j["result"];
   std::printf("tiny calibration: rc %d, %zu verification runs, phi %.2f c %.0f, friction line %s\n",

@@ -151,6 +151,7 @@ TEST(MohrCoulomb, RecoversCohesionAndFrictionFromFourPressures) {
   EXPECT_NEAR(m.phi_deg, 30.0, 1e-12 * 30.0);
   EXPECT_NEAR(m.r2, 1.0, 1e-12);
   EXPECT_EQ(m.n, 4u);
+  ASSERT_EQ(m.residuals.size(), sigma.size());
   for (double r : m.residuals) EXPECT_NEAR(r, 0.0, 1e-12 * 10e3);
 }
 
@@ -245,6 +246,7 @@ TEST(Eq8, RecoversPaperCoefficientsFromFourMicroFrictions) {
   EXPECT_NEAR(q.b, 0.18, 1e-12);
   EXPECT_NEAR(q.r2, 1.0, 1e-12);
   EXPECT_NEAR(q.eval(5.0), 0.15 * 25.0 + 0.18, 1e-12);
+  ASSERT_EQ(q.residuals.size(), pm.size());
   for (double r : q.residuals) EXPECT_NEAR(r, 0.0, 1e-12);
 }
 

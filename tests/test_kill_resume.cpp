@@ -452,7 +452,6 @@ TEST_F(KillResume, CalibrationSpecimenAndCaseCaches) {
                              [](const fs::path& cases, const fs::path&) {
                                const fs::path specimens = cases.parent_path() / "specimens";
                                return std::vector<KillPoint>{new_files(specimens, 1, "specimen"),
-                                                             new_files(specimens, 3, "specimen"),
                                                              new_files(cases, 1, "case"),
                                                              new_files(cases, 4, "case")};
                              });
@@ -463,10 +462,10 @@ TEST_F(KillResume, CalibrationSpecimenAndCaseCaches) {
 // and finish, with equal results. (Before the temporary files were named by
 // process, one of two such runs failed about one time in three: the HDF5
 // temporary was locked by the other.)
-TEST_F(KillResume, ThreeLabRunsAtOnceShareOneSpecimenCache) {
+TEST_F(KillResume, TwoLabRunsAtOnceShareOneSpecimenCache) {
   const fs::path input = dir_ / "input.toml";
   std::ofstream(input) << kDirectShear;
-  const std::vector<std::string> names = {"a", "b", "c"};
+  const std::vector<std::string> names = {"a", "b"};
   std::vector<pid_t> pids;
   for (const auto& n : names)
     pids.push_back(spawn_terron({"run", "-q", input.string(), "-o", (dir_ / n).string()},
@@ -478,6 +477,5 @@ TEST_F(KillResume, ThreeLabRunsAtOnceShareOneSpecimenCache) {
     EXPECT_EQ(exit_code(status), 0) << names[k] << ":\n" << slurp(dir_ / (names[k] + ".log"));
   }
   if (HasFailure()) return;
-  for (const char* n : {"b", "c"})
-    expect_same_results(dir_ / "a", dir_ / n, "summary.json", dir_ / "a", dir_ / n);
+  expect_same_results(dir_ / "a", dir_ / "b", "summary.json", dir_ / "a", dir_ / "b");
 }

@@ -3,7 +3,9 @@
 // the wedge model predicts (depth, cohesion, rake angle).
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <map>
+#include <string>
 
 #include "tillage/soil_bin.hpp"
 #include "tillage/tillage_pass.hpp"
@@ -50,12 +52,21 @@ TillageSpec ci_pass() {
   return t;
 }
 
+// Where the bins are kept on disk for the other tests of this file (ctest runs
+// each in its own process): a folder of this build of the test. The cache key
+// is the bin's inputs, not the code, so a bin kept by an earlier build would
+// stand in for what the code makes now and hide any change to it.
+std::string bin_cache() {
+  std::error_code ec;
+  const auto built = std::filesystem::last_write_time("/proc/self/exe", ec);
+  return ::testing::TempDir() + "terron_ci_bins_" +
+         std::to_string(ec ? 0 : built.time_since_epoch().count());
+}
+
 // One bin for every pass of this file, as a study reuses one.
 const World& bin(SoilBinReport* out = nullptr) {
   static SoilBinReport rep;
-  // Kept on disk too: ctest runs each test in its own process.
-  static const World w =
-      load_or_make_soil_bin(ci_pass(), ::testing::TempDir() + "terron_ci_bins", rep);
+  static const World w = load_or_make_soil_bin(ci_pass(), bin_cache(), rep);
   if (out) *out = rep;
   return w;
 }
@@ -126,7 +137,7 @@ TEST(TillagePass, PeriodicBedBalancesEveryStepAndKeepsGrainsInThePeriod) {
   t.periodic_sides = true;
   t.frictionless_sides = false;
   SoilBinReport rep;
-  const World b = load_or_make_soil_bin(t, ::testing::TempDir() + "terron_ci_bins", rep);
+  const World b = load_or_make_soil_bin(t, bin_cache(), rep);
   ASSERT_EQ(b.walls.size(), 3u);  // base and the two ends
   ASSERT_EQ(b.periodic.axis, 1);
   t.distance = 0.03;

@@ -38,8 +38,6 @@ World sphere_world(std::shared_ptr<const ToolShape> tool, const Vec3& x, double 
   return w;
 }
 
-Vec3 surface_force(const World& w) { return w.tools.empty() ? w.walls[0].force : w.tools[0].force; }
-
 double kn_wall(const World& w) { return w.wall_constants(0, 0).k_coef * M_PI * kR; }
 
 }  // namespace

@@ -1,6 +1,7 @@
 #include "calibrate/lab_cases.hpp"
 
 #include <omp.h>
+#include <unistd.h>
 
 #include <atomic>
 #include <chrono>
@@ -301,7 +302,8 @@ std::vector<LabCaseResult> run_lab_cases(const std::vector<LabCase>& cases, cons
         // not escape the thread (that would terminate the program).
         try {
           const fs::path f = fs::path(s.cache_dir) / (r.hash + ".json");
-          const fs::path tmp = f.string() + ".tmp" + std::to_string(k);
+          const fs::path tmp =
+              f.string() + ".tmp" + std::to_string(::getpid()) + "_" + std::to_string(k);
           std::ofstream(tmp) << to_json(r).dump() << "\n";
           fs::rename(tmp, f);
         } catch (const std::exception& e) {
