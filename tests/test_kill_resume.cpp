@@ -13,10 +13,11 @@
 // Each command is killed several times in one cache root, each time at a
 // later point: after 0.3 s; when that attempt has written its 1st, 2nd and 3rd
 // file into the cache (a temporary file, its rename, the next file: a
-// half-published entry); when its results sit in OUT.incomplete. Then it is
-// run to the end. (Checked by hand: publishing the .json before the .h5 makes
-// the rerun fail on the half-written .h5.) Inputs are the smallest the readers
-// accept, so that the file runs in about a minute on one core.
+// half-published entry); or, when it has no more cache files to write, once
+// its results sit in OUT.incomplete. Then it is run to the end. (Checked by
+// hand: publishing the .json before the .h5 makes the rerun fail on the
+// half-written .h5.) Inputs are the smallest the readers accept: the file
+// takes about 45 s of CPU (90 s on a busy 2-core machine).
 #include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
@@ -359,13 +360,13 @@ class KillResume : public ::testing::Test {
   }
 
   // Runs `command input -o ROOT/name` into A uninterrupted, then into B killed
-  // at each of `kills` (points in B's cache `cache` and B's output) and run
+  // at each of `kills` (points in B's cache folder `cache`) and run
   // again to the end; expects `result` (a JSON file in the output) and the
   // curves to be the same.
   void expect_resumed_run_matches(
       const std::string& command, const std::string& input_text, const std::string& name,
       const std::string& cache, const std::string& result,
-      const std::function<std::vector<KillPoint>(const fs::path&, const fs::path&)>& kills) {
+      const std::function<std::vector<KillPoint>(const fs::path&)>& kills) {
     const fs::path input = dir_ / "input.toml";
     std::ofstream(input) << input_text;
     auto args = [&](const char* root) {
@@ -382,7 +383,7 @@ class KillResume : public ::testing::Test {
     // OUT.incomplete (an attempt that needs to write no more cache files),
     // so that every attempt leaves a half-done run behind.
     const KillPoint results = written(out_b.string() + ".incomplete/" + result, "");
-    for (const KillPoint& k : kills(cache_b, out_b)) {
+    for (const KillPoint& k : kills(cache_b)) {
       const Trigger at = k.arm(), at_results = results.arm();
       bool at_point = false;
       const Attempt b = run_terron(args("B"), dir_ / "B.log",
@@ -425,7 +426,7 @@ class KillResume : public ::testing::Test {
 
 // The kill points of a run whose cache holds one .h5 + .json entry.
 // (Each attempt is also killed at its results if it gets there first.)
-std::vector<KillPoint> entry_kill_points(const fs::path& cache, const fs::path&) {
+std::vector<KillPoint> entry_kill_points(const fs::path& cache) {
   return {after_seconds(0.3), new_files(cache, 1, "cache"), new_files(cache, 2, "cache"),
           new_files(cache, 3, "cache")};
 }
@@ -448,13 +449,12 @@ TEST_F(KillResume, TillageSoilBinCache) {
 
 // Two caches: the specimens, then one file per finished case.
 TEST_F(KillResume, CalibrationSpecimenAndCaseCaches) {
-  expect_resumed_run_matches("calibrate", kCalibration, "cal", "cases", "calibration.json",
-                             [](const fs::path& cases, const fs::path&) {
-                               const fs::path specimens = cases.parent_path() / "specimens";
-                               return std::vector<KillPoint>{new_files(specimens, 1, "specimen"),
-                                                             new_files(cases, 1, "case"),
-                                                             new_files(cases, 4, "case")};
-                             });
+  expect_resumed_run_matches(
+      "calibrate", kCalibration, "cal", "cases", "calibration.json", [](const fs::path& cases) {
+        const fs::path specimens = cases.parent_path() / "specimens";
+        return std::vector<KillPoint>{new_files(specimens, 1, "specimen"),
+                                      new_files(cases, 1, "case"), new_files(cases, 4, "case")};
+      });
 }
 
 // Not a kill, but the same invariant: runs that make the same cache entry at
