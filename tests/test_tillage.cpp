@@ -60,7 +60,8 @@ std::string bin_cache() {
   std::error_code ec;
   const auto built = std::filesystem::last_write_time("/proc/self/exe", ec);
   return ::testing::TempDir() + "terron_ci_bins_" +
-         std::to_string(ec ? 0 : built.time_since_epoch().count());
+         std::to_string(ec ? 0ull
+                           : static_cast<unsigned long long>(built.time_since_epoch().count()));
 }
 
 // One bin for every pass of this file, as a study reuses one.
