@@ -26,7 +26,7 @@ find_package(nlohmann_json 3 REQUIRED)
 # Fast, IEEE-exact arithmetic: no -ffast-math (it would hide NaN checks and
 # make results depend on the compiler's reassociation). -fno-math-errno lets
 # gcc vectorise sqrt. FCL exposes Eigen fixed-size types, whose alignment
-# -march=native would change (DESIGN.md), so static alignment is pinned to 16.
+# -march=native would change (docs/model.md), so static alignment is pinned to 16.
 add_compile_options(-Wall -Wextra -fno-math-errno)
 add_compile_definitions(EIGEN_MAX_STATIC_ALIGN_BYTES=16)
 if(TERRON_NATIVE)
@@ -37,7 +37,7 @@ file(GLOB_RECURSE TERRON_LIB_SOURCES CONFIGURE_DEPENDS
      ${CMAKE_SOURCE_DIR}/src/core/*.cpp ${CMAKE_SOURCE_DIR}/src/particles/*.cpp
      ${CMAKE_SOURCE_DIR}/src/broadphase/*.cpp ${CMAKE_SOURCE_DIR}/src/contact/*.cpp
      ${CMAKE_SOURCE_DIR}/src/geometry/*.cpp ${CMAKE_SOURCE_DIR}/src/world/*.cpp
-     ${CMAKE_SOURCE_DIR}/src/io/*.cpp ${CMAKE_SOURCE_DIR}/src/lab/*.cpp
+     ${CMAKE_SOURCE_DIR}/src/io/*.cpp ${CMAKE_SOURCE_DIR}/src/run/*.cpp ${CMAKE_SOURCE_DIR}/src/lab/*.cpp
      ${CMAKE_SOURCE_DIR}/src/calibrate/*.cpp ${CMAKE_SOURCE_DIR}/src/tillage/*.cpp)
 add_library(terron_lib STATIC ${TERRON_LIB_SOURCES})
 target_include_directories(terron_lib PUBLIC ${CMAKE_SOURCE_DIR}/src)
@@ -45,7 +45,7 @@ target_link_libraries(terron_lib PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX hdf5::h
                       assimp::assimp fcl CGAL::CGAL CLI11::CLI11 nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus)
 target_compile_definitions(terron_lib PUBLIC TOML_EXCEPTIONS=1 TERRON_SOURCE_ROOT="${CMAKE_SOURCE_DIR}")
 
-add_executable(terron src/app/main.cpp)
+add_executable(terron src/app/main.cpp src/app/thread_choice.cpp)
 target_link_libraries(terron PRIVATE terron_lib)
 
 if(TERRON_BUILD_BENCHMARKS)

@@ -22,6 +22,16 @@ struct Material {
   double stiffness_ratio = 0.0;      // k_s/k_n for the "constant" model (0: from nu, eq. 5)
 };
 
+// The first property of a material that no run can use, as the key a file
+// names it by and what is allowed; key is empty when the material is valid.
+// Shared by scenario and lab files and by soils read from calibration.json, so
+// that a soil is checked the same way wherever it comes from.
+struct MaterialProblem {
+  std::string key, what;
+  explicit operator bool() const { return !key.empty(); }
+};
+MaterialProblem check_material(const Material& m);
+
 // Liao/Hentz dimensionless parameters (Hentz, Donze, Daudeville 2004).
 struct HentzConstants {
   double alpha = 2.65;
@@ -29,7 +39,7 @@ struct HentzConstants {
   double gamma = 1.0;
 };
 
-// Eq. (3) as corrected in ERRATA.md: (1+a)/(b(1+nu) + g(1 - a nu)).
+// Eq. (3) as corrected in docs/model.md: (1+a)/(b(1+nu) + g(1 - a nu)).
 double hentz_normal_factor(double nu, const HentzConstants& h = {});
 // Eq. (5): k_s/k_n = (1 - a nu)/(1 + nu). Negative for nu >= 1/a.
 double hentz_shear_ratio(double nu, const HentzConstants& h = {});

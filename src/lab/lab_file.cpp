@@ -16,7 +16,7 @@
 #include "lab/lab_reader.hpp"
 #include "lab/specimen.hpp"
 #include "lab/specimen_cache.hpp"
-#include "world/runner.hpp"
+#include "run/runner.hpp"
 
 namespace fs = std::filesystem;
 
@@ -35,6 +35,9 @@ struct LabFile {
 LabFile read_lab(const std::string& path, const std::string& text) {
   const toml::table root = parse_toml(text, path);
   StrictTable top(root, path, "");
+  // Every top-level key read below (top.finish() then catches any missed here).
+  top.refuse_unknown({"test", "name", "seed", "materials", "contact", "specimen", "direct_shear",
+                      "unconfined_compression"});
   LabFile f;
   f.test = top.string("test");
   if (f.test != "direct_shear" && f.test != "unconfined_compression")
@@ -124,9 +127,7 @@ int run_lab_file(const std::string& path, const RunOptions& o) {
   const LabFile f = read_lab(path, text);
   const OutputFolders folders = check_output_folders(o, f.name);
   const fs::path out = folders.final_dir, tmp = folders.work_dir;
-  std::error_code ec;
-  fs::remove_all(tmp, ec);
-  fs::create_directories(tmp);
+  prepare_work_folder(folders);
   if (!o.quiet) std::fprintf(stderr, "terron: making the specimen (%s)\n", f.name.c_str());
   SpecimenReport rep;
   // Kept beside the results: a rerun or a sweep with the same specimen

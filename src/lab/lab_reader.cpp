@@ -1,14 +1,36 @@
 #include "lab/lab_reader.hpp"
 
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
 #include "core/error.hpp"
+#include "core/memory_guard.hpp"
 #include "io/scenario.hpp"
 
 namespace terron {
 
+namespace {
+
+std::string fmt(double v) {
+  std::ostringstream os;
+  os << v;
+  return os.str();
+}
+
+constexpr double kMaxLabSeconds = 1000.0;    // simulated time of one shear test
+constexpr double kMinPlatenVelocity = 1e-5;  // m/s
+
+}  // namespace
+
 std::string slurp_file(const std::string& path, const char* what) {
+  // A folder opens as a stream of nothing, and would then be reported as a
+  // file without its keys.
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec))
+    throw Error(path + ": is a folder, not the " + what + " (a TOML file) it should be");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(path + ": cannot open the " + what + " (missing or unreadable)");
   std::ostringstream ss;
@@ -41,8 +63,9 @@ std::vector<double> positive_numbers(StrictTable& t, const toml::node_view<const
   std::vector<double> out;
   for (const auto& e : *arr) {
     const auto v = e.value<double>();
-    if (!v || !(allow_zero ? *v >= 0 : *v > 0))
-      t.fail(key, "every entry must be a number " + bound + unit);
+    if (!v || !(e.is_floating_point() || e.is_integer()) || !std::isfinite(*v) ||
+        !(allow_zero ? *v >= 0 : *v > 0))
+      t.fail(key, "every entry must be a finite number " + bound + unit);
     out.push_back(*v);
   }
   return out;
@@ -76,6 +99,13 @@ SpecimenSpec read_specimen(StrictTable& sp, const std::vector<Material>& mats,
     sp.fail("diameter", "must be at least 4 radius_max (two grains across)");
   s.seeds = sp.integer("seeds", 0);
   if (s.seeds < 0) sp.fail("seeds", "must be >= 0 (0: as many as the height needs)");
+  const double volume = 0.25 * M_PI * s.diameter * s.diameter * s.height;
+  const double grains =
+      std::max(double(s.seeds), particles_in_volume(volume, s.radius_min, s.radius_max));
+  if (const std::string why = memory_refusal(grains); !why.empty())
+    sp.fail(s.seeds > 0 ? "seeds" : "radius_min",
+            "a specimen " + fmt(s.diameter) + " m across and " + fmt(s.height) + " m high: " + why +
+                "; use larger grains or a smaller specimen");
   s.settle_kinetic_ratio = positive_number(sp, "settle_kinetic_ratio", s.settle_kinetic_ratio, "");
   s.settle_max_time = positive_number(sp, "settle_max_time", s.settle_max_time, "s");
   s.local_damping = sp.number("local_damping", s.local_damping);
@@ -99,6 +129,12 @@ void read_direct_shear(StrictTable& d, DirectShearSpec& f) {
   f.servo_integral_gain = d.number("servo_integral_gain", f.servo_integral_gain);
   if (!(f.servo_integral_gain >= 0 && f.servo_integral_gain < 0.01))
     d.fail("servo_integral_gain", "allowed: 0 <= integral gain < 0.01 (per step)");
+  // A test that cannot end in any sensible time (the paper's 1.3 mm/s over
+  // 20 mm is 15 s simulated, ~1e7 steps).
+  if (!(f.shear_distance / f.shear_velocity <= kMaxLabSeconds))
+    d.fail("shear_velocity", "shears " + fmt(f.shear_distance) + " m in " +
+                                 fmt(f.shear_distance / f.shear_velocity) +
+                                 " s simulated; allowed: at most " + fmt(kMaxLabSeconds) + " s");
   f.record_every = positive_number(d, "record_every", f.record_every, "m");
   f.peak_window = d.number("peak_window", f.peak_window);
   if (!(f.peak_window >= 0 && f.peak_window < f.shear_distance))
@@ -109,6 +145,10 @@ void read_compression(StrictTable& c, CompressionSpec& f) {
   f.platen_velocity = positive_number(c, "platen_velocity", f.platen_velocity, "m/s");
   f.final_strain = positive_number(c, "final_strain", f.final_strain, "");
   if (f.final_strain >= 1) c.fail("final_strain", "allowed: 0 < strain < 1");
+  // The strain rate is what bounds the test's length (the height is the specimen's).
+  if (!(f.platen_velocity >= kMinPlatenVelocity))
+    c.fail("platen_velocity", "allowed: at least " + fmt(kMinPlatenVelocity) +
+                                  " m/s (slower tests would not end in any sensible time)");
 }
 
 }  // namespace terron

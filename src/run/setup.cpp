@@ -1,4 +1,5 @@
-#include "world/setup.hpp"
+#include "contact/interface.hpp"
+#include "run/setup.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -7,7 +8,9 @@
 
 #include "contact/registry.hpp"
 #include "core/error.hpp"
+#include "core/memory_guard.hpp"
 #include "geometry/mesh_load.hpp"
+#include "io/scenario_checks.hpp"
 
 namespace terron {
 
@@ -88,9 +91,13 @@ void build_tools(const Scenario& s, World& w) {
     try {
       mesh =
           load_mesh(ts.path, MeshTransform::from_euler_deg(ts.scale, ts.rotation_deg, ts.position));
-      report = check_and_repair(mesh);
     } catch (const Error& e) {
       throw Error(where + ": " + e.what());
+    }
+    try {
+      report = check_and_repair(mesh);
+    } catch (const Error& e) {
+      throw Error(where + ": " + ts.path + ": " + e.what());
     }
     const double diag = (report.bbox_max - report.bbox_min).norm();
     if (rmin > 0 && (diag < 2 * rmin || diag > 1e4 * rmin))
@@ -160,6 +167,7 @@ void build_world(const Scenario& s, World& w) {
   } else {
     w.dt = std::isfinite(crit) ? s.safety_factor * crit : 1e-6;
   }
+  check_output_intervals(s, w.dt);
   // Every motion the run will use, at full speed, before the run starts. (A stage's path
   // from wherever the tool is at the stage start is checked again at the stage start.)
   for (std::size_t k = 0; k < w.tools.size(); ++k) {
@@ -184,11 +192,7 @@ DerivedQuantities derive(const Scenario& s, const World& w) {
   if (w.p.size() == 0) return d;
   const double rmin = w.p.min_radius(), rmax = w.p.max_radius();
   const PairConstants& pc = w.pair_constants(0, 0);
-  auto kn_pair = [&](double a, double b) {
-    if (s.model.normal == NormalModel::constant) return pc.k_coef;
-    const double r = std::min(a, b);
-    return pc.k_coef * M_PI * r * r / (a + b);
-  };
+  auto kn_pair = [&](double a, double b) { return pair_normal_stiffness(pc, s.model.normal, a, b); };
   d.kn_min_pair = kn_pair(rmin, rmin);
   d.kn_max_pair = kn_pair(rmax, rmax);
   std::vector<std::uint16_t> surface_materials;
@@ -198,7 +202,7 @@ DerivedQuantities derive(const Scenario& s, const World& w) {
     const PairConstants& pw = w.wall_constants(0, mat);
     d.kn_max_wall =
         std::max(d.kn_max_wall,
-                 s.model.normal == NormalModel::constant ? pw.k_coef : pw.k_coef * M_PI * rmax);
+                 surface_normal_stiffness(pw, s.model.normal, rmax));
   }
   d.ks_ratio = pc.ks_ratio;
   const double m = w.materials[0].density * 4.0 / 3.0 * M_PI * rmin * rmin * rmin;
@@ -206,8 +210,7 @@ DerivedQuantities derive(const Scenario& s, const World& w) {
     d.eta_n = 2 * pc.beta_n * std::sqrt(d.kn_min_pair * m / 2);
     d.eta_s = 2 * pc.beta_s * std::sqrt(d.ks_ratio * d.kn_min_pair * m / 2);
   }
-  // Per particle ~12 arrays (~220 B), per listed pair ~45 B, ~7 pairs each.
-  d.memory_bytes = double(w.p.size()) * (220 + 7 * 45);
+  d.memory_bytes = double(w.p.size()) * kBytesPerParticle;  // as the reader's guard
   return d;
 }
 
