@@ -37,6 +37,8 @@
 #include <thread>
 #include <vector>
 
+#include "scenario_text.hpp"
+
 namespace fs = std::filesystem;
 using nlohmann::json;
 
@@ -478,4 +480,19 @@ TEST_F(KillResume, TwoLabRunsAtOnceShareOneSpecimenCache) {
   }
   if (HasFailure()) return;
   expect_same_results(dir_ / "a", dir_ / "b", "summary.json", dir_ / "a", dir_ / "b");
+}
+
+// The narrowest kill point, made by hand: killed after making its work folder
+// and before marking it as terron's, a run leaves an empty OUT.incomplete. It
+// holds nothing, so the rerun must replace it rather than refuse it as a
+// folder terron did not make.
+TEST_F(KillResume, EmptyWorkFolderLeftByAKillIsReplaced) {
+  const fs::path input = dir_ / "s.toml", out = dir_ / "out";
+  std::ofstream(input) << terron::testing::small_scenario(300);
+  fs::create_directories(out.string() + ".incomplete");
+  const Attempt a = run_terron({"run", "-q", input.string(), "-o", out.string()}, dir_ / "run.log",
+                               [](double) { return false; });
+  EXPECT_EQ(a.rc, 0) << slurp(dir_ / "run.log");
+  EXPECT_TRUE(fs::exists(out / "summary.json"));
+  EXPECT_FALSE(fs::exists(out.string() + ".incomplete"));
 }

@@ -70,6 +70,13 @@ void rename_checked(const fs::path& from, const fs::path& to) {
                 "); the results stay in " + from.string());
 }
 
+// An empty folder (no link): what a run killed between making its work folder
+// and marking it leaves behind. It holds nothing to lose.
+bool is_empty_folder(const fs::path& p) {
+  std::error_code ec;
+  return fs::is_directory(fs::symlink_status(p, ec)) && fs::is_empty(p, ec) && !ec;
+}
+
 void remove_marked_folder(const fs::path& p) {
   if (!has_marker(p))
     throw Error(p.string() + " has no " + kOutputMarker + " marker: terron will not delete it");
@@ -81,8 +88,7 @@ void remove_marked_folder(const fs::path& p) {
 }  // namespace
 
 bool is_plain_file_name(const std::string& name) {
-  if (name.empty() || name.size() > 128 || name.front() == '.' || name.front() == '-')
-    return false;
+  if (name.empty() || name.size() > 128 || name.front() == '.' || name.front() == '-') return false;
   for (unsigned char ch : name) {
     const bool ok = (ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z') ||
                     (ch >= '0' && ch <= '9') || ch == '.' || ch == '_' || ch == '-' || ch == '+';
@@ -112,15 +118,16 @@ OutputFolders check_output_folders(const std::string& output_dir, bool force,
   f.work_dir = out.string() + ".incomplete";
   f.force = force;
   check_slot(out, force, "output folder");
-  // A leftover work folder is always replaced (it never was a result), but only if terron made it.
-  check_slot(f.work_dir, true, "work folder");
+  // A leftover work folder is always replaced (it never was a result), but only if terron made it
+  // (or it is empty).
+  if (!is_empty_folder(f.work_dir)) check_slot(f.work_dir, true, "work folder");
   return f;
 }
 
 void prepare_work_folder(const OutputFolders& f) {
   const fs::path work = f.work_dir;
   std::error_code ec;
-  if (fs::exists(fs::symlink_status(work, ec))) {
+  if (fs::exists(fs::symlink_status(work, ec)) && !is_empty_folder(work)) {
     check_slot(work, true, "work folder");
     remove_marked_folder(work);
   }
