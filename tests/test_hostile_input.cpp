@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <hdf5.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
@@ -128,7 +129,10 @@ Outcome run_terron(const fs::path& dir, const std::string& args, int limit_s = 2
 }
 
 fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / "terron_hostile" / name;
+  // One folder per process: ctest -j runs the cases side by side, and two of
+  // them making the shared checkpoint in one folder removed each other's.
+  const fs::path d =
+      fs::temp_directory_path() / ("terron_hostile_" + std::to_string(::getpid())) / name;
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
