@@ -3,9 +3,11 @@
 // barriers while another process holds their core wait a scheduler slice at
 // every barrier: before the fix, 2 default threads beside one busy process ran
 // a settling bed 10x slower than 1 thread (BENCHMARKS.md). This is a guard
-// against that collapse coming back, not a speed measurement: the bound (the
-// default at least 0.8x the speed of one thread) is far from both the healthy
-// ratio (~1-1.3x) and the collapsed one (~0.1x). It runs alone (RUN_SERIAL).
+// against that collapse coming back, not a speed measurement (the 0.8x target
+// is measured by tools/bench/run_shared_machine.sh): the bound, the default at
+// least half the speed of one thread, lies between the healthy ratio (~1-1.4x)
+// and the collapsed one (~0.1x), with room for a machine that other jobs share.
+// It runs alone (RUN_SERIAL).
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -82,7 +84,7 @@ TEST(SharedMachine, DefaultThreadsNeverCollapseBesideABusyProcess) {
       one = std::min(one, timed_run(d, "1", late));
       dflt = std::min(dflt, timed_run(d, "", late));
     }
-    EXPECT_LE(dflt, one / 0.8) << (late ? "neighbour started during the run" : "neighbour first")
+    EXPECT_LE(dflt, one / 0.5) << (late ? "neighbour started during the run" : "neighbour first")
                                << ": default " << dflt << " s, 1 thread " << one << " s";
   }
   fs::remove_all(d);
