@@ -10,6 +10,11 @@ set(TERRON_TEST_ENV "OMP_NUM_THREADS=1")
 # A test that calls GTEST_SKIP() << "why" exits 0: without this ctest would
 # count it as passed. (GoogleTest.cmake sets the same in recent CMake.)
 set(TERRON_SKIPPED_REGEX "\\[  SKIPPED \\]")
+# Eigen's AVX-512 matrix product (the independent least squares of the fit tests) trips
+# GCC 12's -Wmaybe-uninitialized inside GCC's own intrinsics header (a known false positive:
+# _mm512_undefined_pd is uninitialised on purpose); it is not our code's warning.
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/test_calibration_fits.cpp PROPERTIES
+                            COMPILE_OPTIONS -Wno-maybe-uninitialized)
 file(GLOB TERRON_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 foreach(src ${TERRON_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
