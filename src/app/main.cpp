@@ -167,7 +167,7 @@ const CLI::Validator kPositiveCount(
 }  // namespace
 
 int main(int argc, char** argv) {
-  terron::prefer_passive_openmp_wait(argv);
+  terron::bound_openmp_spin(argv);
   CLI::App app{"terron: discrete element simulation of frictional-cohesive soil and tillage tools"};
   app.require_subcommand(0, 1);
   bool list_models = false;

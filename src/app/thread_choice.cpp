@@ -30,11 +30,11 @@ bool read_cpu_times(long long& total, long long& idle) {
 
 }  // namespace
 
-void prefer_passive_openmp_wait(char** argv) {
+void bound_openmp_spin(char** argv) {
   if (std::getenv("OMP_WAIT_POLICY") || std::getenv("GOMP_SPINCOUNT")) return;
-  if (setenv("OMP_WAIT_POLICY", "passive", 1) != 0) return;
+  if (setenv("GOMP_SPINCOUNT", "1000", 1) != 0) return;
   execv("/proc/self/exe", argv);
-  // Still here: the re-start failed (no /proc); run with the spinning default.
+  // Still here: the re-start failed (no /proc); run with libgomp's default.
 }
 
 int idle_core_count(double& busy_cores) {

@@ -7,10 +7,14 @@
 
 namespace terron {
 
-// Makes OpenMP threads sleep at once at barriers instead of spinning, unless the user set
-// OMP_WAIT_POLICY or GOMP_SPINCOUNT. libgomp reads them only when it is loaded, before
-// main(), so the program starts itself again with the setting (once; on failure it goes on).
-void prefer_passive_openmp_wait(char** argv);
+// Bounds how long an OpenMP thread spins at a barrier before it sleeps (GOMP_SPINCOUNT=1000,
+// about a microsecond, instead of libgomp's 300,000), unless the user set OMP_WAIT_POLICY or
+// GOMP_SPINCOUNT. Measured on a settling bed (BENCHMARKS.md): alone, 3 % slower than the
+// long spin and 20 % faster than sleeping at once; beside a busy process that started after
+// the run chose its threads, 0.6x one thread instead of the long spin's 0.1x. libgomp reads
+// the variable only when it is loaded, before main(), so the program starts itself again
+// with it (once; if that fails it goes on with libgomp's default).
+void bound_openmp_spin(char** argv);
 
 // Threads for a run that did not name a count: the cores that no other process kept busy
 // over a short sample of /proc/stat (at least 1). `busy_cores` is set to what was seen.
