@@ -287,6 +287,21 @@ Continuation find_continuation(const RunOptions& o, const OutputFolders& folders
   return c;
 }
 
+// summary.json's record of where a resumed run took over (null for a fresh run).
+nlohmann::json restart_record(const Continuation& c) {
+  if (c.checkpoint.empty()) return nullptr;
+  nlohmann::json r = {{"checkpoint", c.checkpoint},
+                      {"step", c.step},
+                      {"time_s", c.time},
+                      {"history_rows_continued", c.history.count}};
+  if (!c.history.reason.empty()) {
+    r["history_not_continued_because"] = c.history.reason;
+    std::fprintf(stderr, "terron: warning: history.csv starts again at the restart: %s\n",
+                 c.history.reason.c_str());
+  }
+  return r;
+}
+
 void continue_vtk(const Continuation& c, const RunState& rs, VtkSeriesWriter& vtk,
                   nlohmann::json& restart) {
   std::string why;
@@ -314,18 +329,7 @@ int run_scenario(const Scenario& s, const RunOptions& o) {
   // The interrupted run's history is read before its folder may be replaced.
   const Continuation resumed = find_continuation(o, folders, w);
   if (!resumed.same_folder) prepare_work_folder(folders);
-  nlohmann::json restart;
-  if (!resumed.checkpoint.empty()) {
-    restart = {{"checkpoint", resumed.checkpoint},
-               {"step", resumed.step},
-               {"time_s", resumed.time},
-               {"history_rows_continued", resumed.history.count}};
-    if (!resumed.history.reason.empty()) {
-      restart["history_not_continued_because"] = resumed.history.reason;
-      std::fprintf(stderr, "terron: warning: history.csv starts again at the restart: %s\n",
-                   resumed.history.reason.c_str());
-    }
-  }
+  nlohmann::json restart = restart_record(resumed);
 
   HistoryWriter history((tmp / "history.csv").string(), w, resumed.history.rows);
   VtkSeriesWriter vtk(tmp / "vtk", s.name);
