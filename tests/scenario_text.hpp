@@ -71,4 +71,25 @@ checkpoint_interval = 0.002
 )";
 }
 
+// The soil and steel of the lab and calibration test files, as
+// [[materials]] tables; `soil_extra` adds keys to the soil (its cohesion, say).
+inline std::string lab_materials(const std::string& soil_extra = "") {
+  return R"([[materials]]
+name = "soil"
+density = 2650.0
+youngs_modulus = 53.9e6
+poisson_ratio = 0.28
+friction_angle_deg = 6.4
+)" + soil_extra +
+         R"(damping_normal = 0.3
+damping_tangential = 0.3
+[[materials]]
+name = "steel"
+density = 7850.0
+youngs_modulus = 210e9
+poisson_ratio = 0.3
+friction_angle_deg = 15.3
+)";
+}
+
 }  // namespace terron::testing

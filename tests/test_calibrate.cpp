@@ -14,6 +14,7 @@
 #include "calibrate/calibration_file.hpp"
 #include "calibrate/calibration_report.hpp"
 #include "core/error.hpp"
+#include "scenario_text.hpp"
 
 namespace fs = std::filesystem;
 using namespace terron;
@@ -36,21 +37,8 @@ cohesion = )" +
 youngs_modulus = 53.9e6
 [contact]
 cohesion = "bond"
-[[materials]]
-name = "soil"
-density = 2650.0
-youngs_modulus = 53.9e6
-poisson_ratio = 0.28
-friction_angle_deg = 6.4
-damping_normal = 0.3
-damping_tangential = 0.3
-[[materials]]
-name = "steel"
-density = 7850.0
-youngs_modulus = 210e9
-poisson_ratio = 0.3
-friction_angle_deg = 15.3
-[sweep]
+)" + terron::testing::lab_materials() +
+         R"([sweep]
 micro_friction_deg = [1.0, 15.0]
 normal_pressures = [30e3, 90e3]
 micro_cohesion = [0.2e6, 0.8e6]

@@ -44,24 +44,8 @@ using nlohmann::json;
 
 namespace {
 
-const std::string kMaterials = R"(
-[[materials]]
-name = "soil"
-density = 2650.0
-youngs_modulus = 53.9e6
-poisson_ratio = 0.28
-friction_angle_deg = 6.4
-cohesion = 80e3
-tensile_strength = 80e3
-damping_normal = 0.3
-damping_tangential = 0.3
-[[materials]]
-name = "steel"
-density = 7850.0
-youngs_modulus = 210e9
-poisson_ratio = 0.3
-friction_angle_deg = 15.3
-)";
+const std::string kMaterials =
+    terron::testing::lab_materials("cohesion = 80e3\ntensile_strength = 80e3\n");
 
 // Settled loosely and quickly: the test is about the cache, not the packing.
 std::string specimen(const char* table, double diameter, double height) {
