@@ -247,23 +247,59 @@ TEST_F(CalibrationFile, EndToEndOnTinySpecimensAndResumeRerunsNothing) {
   ASSERT_EQ(j["fits"]["cohesion_lines"].size(), 2u);
   for (const auto& l : j["fits"]["cohesion_lines"]) EXPECT_GT(l["slope"].get<double>(), 0.0);
   const auto& v = j["result"];
-  std::printf("tiny calibration: rc %d, %zu verification runs, phi %.2f c %.0f, friction line %s\n",
+  const auto& d = j["delivered_soil_check"];
+  std::printf("tiny calibration: rc %d, %zu verification runs, phi %.2f c %.0f; delivered soil "
+              "phi %.2f c %.0f; %s\n",
               rc, j["verification"].size(), v["friction_angle_deg"].get<double>(),
-              v["cohesion_Pa"].get<double>(), j["fits"]["friction_line"].dump().c_str());
-  EXPECT_EQ(rc, 0) << "not verified within tolerance: " << v.dump();
+              v["cohesion_Pa"].get<double>(), d["friction_angle_deg"].get<double>(),
+              d["cohesion_Pa"].get<double>(), d["verdict"].get<std::string>().c_str());
+  // The tuned tests (cohesionless shear, compression) meet the target.
+  EXPECT_TRUE(v["within_tolerance"].get<bool>()) << v.dump();
   EXPECT_NEAR(v["friction_angle_deg"].get<double>(), 37.0, 5.0);
   EXPECT_NEAR(v["cohesion_Pa"].get<double>(), 45e3, 0.25 * 45e3);
+  // The delivered soil's envelope, recomputed here by least squares through
+  // the reported (sigma, tau) peaks, and the verdict from its parts.
+  double n = 0, sx = 0, sy = 0, sxx = 0, sxy = 0;
+  for (std::size_t r = 0; r < d["peak_shear_stress_Pa"].size(); ++r)
+    for (std::size_t k = 0; k < d["peak_shear_stress_Pa"][r].size(); ++k) {
+      const double x = d["normal_stress_at_peak_Pa"][r][k], y = d["peak_shear_stress_Pa"][r][k];
+      n += 1, sx += x, sy += y, sxx += x * x, sxy += x * y;
+    }
+  const double slope = (n * sxy - sx * sy) / (n * sxx - sx * sx), c = (sy - slope * sx) / n;
+  EXPECT_NEAR(d["cohesion_Pa"].get<double>(), c, 1e-6 * std::abs(c) + 1e-6);
+  EXPECT_NEAR(d["friction_angle_deg"].get<double>(), std::atan(slope) * 180 / M_PI, 1e-9);
+  const bool verified = d["friction_within_tolerance"].get<bool>() &&
+                        d["cohesion_within_tolerance"].get<bool>() &&
+                        d["ucs_consistent_with_envelope"].get<bool>();
+  EXPECT_EQ(j["status"].get<std::string>(), verified ? "verified" : "not verified");
+  EXPECT_EQ(rc, verified ? 0 : 3);
+  // The soil file carries what was measured on the delivered soil, and the target apart.
+  EXPECT_EQ(j["soil"]["macro_cohesion_Pa"], d["cohesion_Pa"]);
+  EXPECT_EQ(j["soil"]["macro_friction_angle_deg"], d["friction_angle_deg"]);
+  EXPECT_EQ(j["soil"]["target"]["cohesion_Pa"].get<double>(), 45e3);
+  EXPECT_EQ(j["soil"]["status"], j["status"]);
   EXPECT_GT(j["cases_run"].get<int>(), 8);
   EXPECT_TRUE(fs::exists(dir_ / "out" / "tiny" / "report.md"));
   EXPECT_TRUE(fs::exists(dir_ / "out" / "tiny" / "soil.toml"));
-  // Resume: the same file again finds every case under its hash.
+  // A stale cache entry (another model version), with a wrong peak in it, is
+  // not used: that one case runs again and the result is unchanged.
+  fs::path stale;
+  for (const auto& e : fs::directory_iterator(dir_ / "out" / "cases")) stale = e.path();
+  ASSERT_FALSE(stale.empty());
+  nlohmann::json entry;
+  std::ifstream(stale) >> entry;
+  entry["model_version"] = entry["model_version"].get<int>() - 1;
+  entry["peak"] = 1.0;
+  std::ofstream(stale) << entry.dump();
+  // Resume: the same file again finds every other case under its hash.
   o.run.force = true;
   EXPECT_EQ(run_calibration_file(file, o), rc);
   std::ifstream in2(dir_ / "out" / "tiny" / "calibration.json");
   nlohmann::json j2;
   in2 >> j2;
-  EXPECT_EQ(j2["cases_run"].get<int>(), 0);
-  EXPECT_EQ(j2["cases_reused"].get<int>(),
+  EXPECT_EQ(j2["cases_run"].get<int>(), 1);
+  EXPECT_EQ(j2["cases_reused"].get<int>() + 1,
             j["cases_run"].get<int>() + j["cases_reused"].get<int>());
   EXPECT_EQ(j2["result"]["cohesion_Pa"], v["cohesion_Pa"]);  // same bits
+  EXPECT_EQ(j2["delivered_soil_check"]["cohesion_Pa"], d["cohesion_Pa"]);
 }

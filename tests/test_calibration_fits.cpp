@@ -447,3 +447,70 @@ TEST(ToString, NamesTheNumbersAndUnits) {
 
 }  // namespace
 }  // namespace terron
+
+using namespace terron;
+
+// Student's t quantile against an independent computation: Simpson's rule on
+// the t density, integrated from 0 to the tabulated quantile, must give 0.45.
+TEST(Fits, StudentT95MatchesTheIntegratedDensity) {
+  for (double nu : {1.0, 2.0, 3.0, 5.0, 10.0, 22.0, 30.0, 60.0, 200.0}) {
+    const double q = student_t_95(nu);
+    const double norm = std::tgamma(0.5 * (nu + 1)) / (std::sqrt(nu * M_PI) * std::tgamma(0.5 * nu));
+    const int n = 20000;
+    double sum = 0;
+    for (int i = 0; i <= n; ++i) {
+      const double t = q * i / n;
+      const double f = norm * std::pow(1 + t * t / nu, -0.5 * (nu + 1));
+      sum += f * (i == 0 || i == n ? 1 : (i % 2 ? 4 : 2));
+    }
+    EXPECT_NEAR(sum * q / n / 3, 0.45, 2e-4) << nu;
+  }
+  EXPECT_TRUE(std::isnan(student_t_95(0.5)));
+}
+
+TEST(Fits, IntervalWithinToleranceNeedsTheWholeInterval) {
+  // 22.5 +- 1.812 x 0.2 (10 dof) = [22.14, 22.86] inside 22.2 +- 1.
+  EXPECT_TRUE(interval_within(22.5, 0.2, 10, 22.2, 1.0));
+  // The point is inside but the interval reaches 22.5 + 0.72 = 23.22 > 23.2.
+  EXPECT_FALSE(interval_within(22.5, 0.4, 10, 22.2, 1.0));
+  EXPECT_FALSE(interval_within(22.2, std::nan(""), 10, 22.2, 1.0));  // no error known
+}
+
+// The range check applies to the c_mu the inversion returns, the
+// intercept-corrected (c - c0)/k, not to c/k (issue: a target inside the grid
+// was refused, one outside it accepted).
+TEST(Fits, InversionUsesAndChecksTheInterceptCorrectedMicroCohesion) {
+  CalibrationRelations rel;
+  rel.phi_of_phimu = fit_line({1.0, 3.0}, {21.0, 23.0});  // phi = 20 + phi_mu
+  rel.slope_of_phimu = fit_slope_vs_friction({1.0, 3.0}, {0.1, 0.1});  // k = 0.1 flat
+  rel.phimu_min = 1, rel.phimu_max = 3, rel.cmu_min = 0.3e6, rel.cmu_max = 1.4e6;
+  rel.cohesion_intercept_pa = -15e3;
+  // c = 20 kPa: c/k = 0.2 MPa (below the grid) but (c - c0)/k = 0.35 MPa (inside).
+  const Inversion a = invert(rel, 22.2, 20e3);
+  EXPECT_NEAR(a.c_mu_pa, (20e3 + 15e3) / 0.1, 1e-6);
+  EXPECT_FALSE(a.extrapolated);
+  // c = 130 kPa: c/k = 1.3 MPa (inside) but (c - c0)/k = 1.45 MPa (outside): refused.
+  EXPECT_THROW(invert(rel, 22.2, 130e3), std::domain_error);
+  EXPECT_TRUE(invert(rel, 22.2, 130e3, true).extrapolated);
+  rel.cohesion_intercept_pa = 25e3;  // a target at or below c0 has no c_mu
+  EXPECT_THROW(invert(rel, 22.2, 20e3, true), std::domain_error);
+}
+
+// Per-peak normal stresses: equal to the nominal version when they are the
+// nominal pressures, and the envelope follows the stresses actually given.
+TEST(Fits, AchievedPropertiesOnThePeaksOwnNormalStress) {
+  const std::vector<double> sigma = {30e3, 60e3, 90e3};
+  const std::vector<std::vector<double>> peaks = {{40e3, 55e3, 71e3}, {42e3, 56e3, 69e3}};
+  const AchievedProperties a = achieved_properties(sigma, peaks, {150e3, 160e3});
+  const AchievedProperties b = achieved_properties({sigma, sigma}, peaks, {150e3, 160e3});
+  EXPECT_DOUBLE_EQ(a.phi_deg, b.phi_deg);
+  EXPECT_DOUBLE_EQ(a.c_pa, b.c_pa);
+  EXPECT_EQ(b.replicates, 2u);
+  // Every normal stress 5 % higher (a smaller area): tan(phi) falls by 1/1.05.
+  std::vector<double> s5;
+  for (double s : sigma) s5.push_back(1.05 * s);
+  const AchievedProperties c = achieved_properties({s5, s5}, peaks, {150e3, 160e3});
+  EXPECT_NEAR(std::tan(c.phi_deg * M_PI / 180), std::tan(b.phi_deg * M_PI / 180) / 1.05, 1e-12);
+  EXPECT_THROW(achieved_properties(std::vector<std::vector<double>>{sigma}, peaks, {150e3}),
+               std::invalid_argument);  // one replicate of stresses for two of peaks
+}

@@ -254,3 +254,82 @@ TEST(UnconfinedCompression, StopsAfterARealPeakNotAFirstContactBlip) {
   real.push_back({0.0121, 60e3});
   EXPECT_FALSE(past_the_peak(real, 100e3, 3e-3, 0.5, 0.005));
 }
+
+// Both stresses of a point are forces over the same overlap area; at d = R the
+// overlap is R^2 (2 pi/3 - sqrt(3)/2) by hand (two circular segments).
+TEST(DirectShear, NormalAndShearStressAreOnTheSameAreaByHand) {
+  const double R = 0.012, F = 30.0, N = 40.0, d = R;
+  const ShearPoint p = shear_point(d, F, N, R, 1e-4);
+  const double area = R * R * (2 * M_PI / 3 - std::sqrt(3.0) / 2);
+  EXPECT_NEAR(p.area, area, 1e-18);
+  EXPECT_NEAR(p.shear_stress, F / area, 1e-9 * F / area);
+  EXPECT_NEAR(p.normal_stress, N / area, 1e-9 * N / area);
+  EXPECT_DOUBLE_EQ(p.shear_stress / p.normal_stress, F / N);  // the ratio is the forces'
+  // No shear yet: the full section.
+  EXPECT_NEAR(shear_point(0, F, N, R, 0).normal_stress, N / (M_PI * R * R), 1e-9);
+}
+
+// The peak's normal stress is the mean of the normal stresses over the very
+// window whose shear-stress mean is the peak (brute force over every window).
+TEST(DirectShear, PeakNormalStressIsTheMeanOverThePeaksWindow) {
+  std::vector<double> x, tau, sigma;
+  std::uint64_t state = 777;
+  auto rnd = [&] { return double((state = state * 6364136223846793005ull + 1) >> 11) * 0x1p-53; };
+  for (int i = 0; i <= 30; ++i) x.push_back(i * 1e-4), tau.push_back(rnd()), sigma.push_back(rnd());
+  for (int span = 0; span <= 12; ++span) {
+    double best = -1, best_sigma = 0;
+    for (int i = 0; i + span <= 30; ++i) {
+      double st = 0, ss = 0;
+      for (int j = i; j <= i + span; ++j) st += tau[std::size_t(j)], ss += sigma[std::size_t(j)];
+      if (st / (span + 1) > best) best = st / (span + 1), best_sigma = ss / (span + 1);
+    }
+    const WindowPeak p = peak_of_window_means(x, tau, span * 1e-4);
+    EXPECT_NEAR(p.value, best, 1e-15) << span;
+    EXPECT_NEAR(mean_over(sigma, p), best_sigma, 1e-15) << span;
+  }
+}
+
+// The UCS is a peak that was passed: the tracker calls a curve passed only
+// once a point after its largest falls to (1 - drop) of it.
+TEST(UnconfinedCompression, PeakCountsOnlyOnceTheStressHasFallenBelowIt) {
+  PeakTracker rising;
+  for (int i = 1; i <= 10; ++i) rising.add(i * 1e-3, 1e3 * i);  // still rising at its end
+  EXPECT_FALSE(rising.passed(0.1));
+  PeakTracker plateau = rising;
+  plateau.add(0.011, 9.5e3);  // 5 % below: a wobble, not a failure
+  EXPECT_FALSE(plateau.passed(0.1));
+  plateau.add(0.012, 8.9e3);  // 11 % below the 10 kPa peak
+  EXPECT_TRUE(plateau.passed(0.1));
+  EXPECT_DOUBLE_EQ(plateau.largest, 1e4);
+  EXPECT_DOUBLE_EQ(plateau.strain_at_largest, 0.010);
+  plateau.add(0.013, 1.2e4);  // a new, higher peak: not passed again yet
+  EXPECT_FALSE(plateau.passed(0.1));
+}
+
+// A test stopped before the bonded specimen fails is extended to max_strain
+// and then reports its peak as passed; without room to extend it says it has
+// no strength, rather than reporting the last stress as the UCS.
+TEST(UnconfinedCompression, CurveStillRisingIsExtendedOrHasNoStrength) {
+  SpecimenReport rep;
+  World w = make_specimen(small_spec(0.012, 0.016, 5), rep);
+  w.materials[0].cohesion = 120e3;
+  w.materials[0].tensile_strength = 120e3;
+  w.prepare();
+  CompressionSpec cs;
+  cs.platen_velocity = 0.02;
+  cs.final_strain = 0.001;  // the peak comes at ~0.2-0.5 %: stops on the rise
+  cs.max_strain = cs.final_strain;  // no room to extend
+  const CompressionResult cut = run_unconfined_compression(w, 0.012, cs);
+  EXPECT_FALSE(cut.peak_passed);
+  cs.max_strain = 0.05;  // room: extended until the stress falls 10 % below its largest
+  const CompressionResult extended = run_unconfined_compression(w, 0.012, cs);
+  ASSERT_TRUE(extended.peak_passed);
+  EXPECT_GT(extended.curve.back().strain, cs.final_strain);
+  EXPECT_GT(extended.strain_at_peak, cs.final_strain);
+  EXPECT_LE(extended.curve.back().stress, 0.9 * extended.ucs);
+  // Same specimen, same loading: the cut curve is the start of the extended
+  // one point for point, and the strength lies beyond what the cut run saw.
+  for (std::size_t i = 0; i + 1 < cut.curve.size(); ++i)
+    EXPECT_EQ(cut.curve[i].stress, extended.curve[i].stress) << i;
+  EXPECT_GT(extended.ucs, cut.ucs);
+}

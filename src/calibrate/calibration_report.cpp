@@ -146,6 +146,35 @@ std::string reference_section(const json& j) {
   return o.str();
 }
 
+// The delivered soil in the tests that define it: the verdict's evidence.
+std::string delivered_section(const json& j) {
+  if (!j.contains("delivered_soil_check")) return "";
+  const json& d = j["delivered_soil_check"];
+  const json& t = j["target"];
+  auto interval = [](const json& a, double scale, int digits) {
+    return "[" + num(json(a[0].get<double>() * scale), digits) + ", " +
+           num(json(a[1].get<double>() * scale), digits) + "]";
+  };
+  std::ostringstream o;
+  o << "## The delivered soil in direct shear\n\n"
+    << "The soil as delivered (phi_mu, c_mu and t of the result, bonded) sheared at the sweep's "
+       "pressures on the verification specimens; normal and shear stress both on the halves' "
+       "overlap; 90 % intervals from Student's t with "
+    << num(d["degrees_of_freedom"]) << " degrees of freedom.\n\n"
+    << "| | target | measured | 90 % interval | within |\n|---|---|---|---|---|\n"
+    << "| friction angle [deg] | " << num(t["friction_angle_deg"]) << " | "
+    << num(d["friction_angle_deg"]) << " | " << interval(d["friction_angle_interval90_deg"], 1, 4)
+    << " | " << (d["friction_within_tolerance"].get<bool>() ? "yes" : "no") << " |\n"
+    << "| cohesion [kPa] | " << num(json(t["cohesion_Pa"].get<double>() / 1e3)) << " | "
+    << num(json(d["cohesion_Pa"].get<double>() / 1e3)) << " | "
+    << interval(d["cohesion_interval90_Pa"], 1e-3, 4) << " | "
+    << (d["cohesion_within_tolerance"].get<bool>() ? "yes" : "no") << " |\n"
+    << "| c from the UCS [kPa] | | " << num(json(d["cohesion_from_ucs_Pa"].get<double>() / 1e3))
+    << " | | " << (d["ucs_consistent_with_envelope"].get<bool>() ? "yes" : "no") << " |\n\n"
+    << "Verdict: " << d["verdict"].get<std::string>() << ".\n\n";
+  return o.str();
+}
+
 void write_calibration_report(const fs::path& dir, const json& j) {
   std::ostringstream o;
   const json& t = j["target"];
@@ -169,7 +198,7 @@ void write_calibration_report(const fs::path& dir, const json& j) {
     << "Tolerance: " << num(j["tolerance"]["friction_deg"]) << " deg and "
     << num(j["tolerance"]["cohesion_fraction"]) << " of c. Macro c is from the UCS through "
     << "Mohr-Coulomb with the achieved phi: c = UCS (1 - sin phi) / (2 cos phi).\n\n"
-    << "## Verification runs\n\nEach shear test on " << v["replicates"]
+    << delivered_section(j) << "## Verification runs\n\nEach shear test on " << v["replicates"]
     << " specimen(s), each compression test on "
     << (v.contains("compression_replicates") ? v["compression_replicates"] : v["replicates"])
     << "; phi from one envelope through all their peaks, c from their mean UCS "

@@ -203,6 +203,51 @@ AchievedProperties achieved_properties(const std::vector<double>& sigma_n_pa,
   return a;
 }
 
+AchievedProperties achieved_properties(const std::vector<std::vector<double>>& sigma_pa,
+                                       const std::vector<std::vector<double>>& peaks_pa,
+                                       const std::vector<double>& ucs_pa) {
+  if (sigma_pa.size() != peaks_pa.size())
+    throw std::invalid_argument("achieved_properties: " + std::to_string(sigma_pa.size()) +
+                                " replicates of normal stress for " +
+                                std::to_string(peaks_pa.size()) + " of peaks");
+  std::vector<double> sigma, tau;
+  for (std::size_t r = 0; r < peaks_pa.size(); ++r) {
+    if (sigma_pa[r].size() != peaks_pa[r].size())
+      throw std::invalid_argument("achieved_properties: replicate " + std::to_string(r) + " has " +
+                                  std::to_string(peaks_pa[r].size()) + " peaks for " +
+                                  std::to_string(sigma_pa[r].size()) + " normal stresses");
+    sigma.insert(sigma.end(), sigma_pa[r].begin(), sigma_pa[r].end());
+    tau.insert(tau.end(), peaks_pa[r].begin(), peaks_pa[r].end());
+  }
+  // One "replicate" holding every point gives the pooled fit; the UCS part is
+  // the same as for nominal stresses.
+  AchievedProperties a = achieved_properties(sigma, {tau}, ucs_pa);
+  a.replicates = peaks_pa.size();
+  return a;
+}
+
+double student_t_95(double dof) {
+  static const double table[30] = {6.314, 2.920, 2.353, 2.132, 2.015, 1.943, 1.895, 1.860,
+                                   1.833, 1.812, 1.796, 1.782, 1.771, 1.761, 1.753, 1.746,
+                                   1.740, 1.734, 1.729, 1.725, 1.721, 1.717, 1.714, 1.711,
+                                   1.708, 1.706, 1.703, 1.701, 1.699, 1.697};
+  if (!(dof >= 1)) return std::numeric_limits<double>::quiet_NaN();
+  if (dof <= 30) {
+    const std::size_t lo = std::size_t(dof) - 1;
+    if (lo >= 29) return table[29];
+    const double f = dof - double(lo + 1);
+    return table[lo] + f * (table[lo + 1] - table[lo]);
+  }
+  // Beyond 30 the quantile is close to linear in 1/dof: 1.697 at 30, 1.6449 at infinity.
+  return 1.6449 + (table[29] - 1.6449) * 30.0 / dof;
+}
+
+bool interval_within(double value, double se, double dof, double target, double tolerance) {
+  const double t = student_t_95(dof);
+  if (!finite(se) || !finite(t) || !finite(value)) return false;
+  return std::abs(value - target) + t * se <= tolerance;
+}
+
 QuadraticFit fit_slope_vs_friction(const std::vector<double>& phi_mu_deg,
                                    const std::vector<double>& slope) {
   std::vector<double> u(phi_mu_deg.size());
@@ -246,7 +291,13 @@ Inversion invert(const CalibrationRelations& rel, double target_phi_deg, double 
                             " is not positive, so no micro-cohesion gives c = " + fmt(target_c_pa) +
                             " Pa");
   }
-  inv.c_mu_pa = target_c_pa / k;
+  const double c_above = target_c_pa - rel.cohesion_intercept_pa;
+  if (!(c_above > 0.0)) {
+    throw std::domain_error("invert: target c = " + fmt(target_c_pa) +
+                            " Pa is at or below the fitted c at zero micro-cohesion (" +
+                            fmt(rel.cohesion_intercept_pa) + " Pa): no positive c_mu gives it");
+  }
+  inv.c_mu_pa = c_above / k;
 
   std::string miss;
   if (outside(inv.phi_mu_deg, rel.phimu_min, rel.phimu_max)) {

@@ -102,6 +102,20 @@ struct AchievedProperties {
 AchievedProperties achieved_properties(const std::vector<double>& sigma_n_pa,
                                        const std::vector<std::vector<double>>& peaks_pa,
                                        const std::vector<double>& ucs_pa);
+// The same with each peak's own normal stress, sigma_pa[r][k] beside peaks_pa[r][k]
+// (the direct shear's normal stress at the peak, on the same area as the shear stress).
+AchievedProperties achieved_properties(const std::vector<std::vector<double>>& sigma_pa,
+                                       const std::vector<std::vector<double>>& peaks_pa,
+                                       const std::vector<double>& ucs_pa);
+
+// The 95 % quantile of Student's t with `dof` degrees of freedom: the half
+// width of a two-sided 90 % interval is t * se. Tabulated to 3 decimals for
+// 1-30, interpolated in 1/dof beyond (1.645 in the limit); NaN for dof < 1.
+double student_t_95(double dof);
+
+// A two-sided 90 % interval value +- t_95(dof) se lies within target +- tolerance.
+// A NaN standard error (no degrees of freedom) never does.
+bool interval_within(double value, double se, double dof, double target, double tolerance);
 
 // Eq. (8): c/c_mu = a phi_mu^2 + b, fitted as a line in u = phi_mu^2 (a = slope, b = intercept),
 // so the standard errors are the OLS ones of that line.
@@ -132,6 +146,10 @@ struct CalibrationRelations {
   double phimu_max = std::numeric_limits<double>::quiet_NaN();  // [deg]
   double cmu_min = std::numeric_limits<double>::quiet_NaN();    // [Pa]
   double cmu_max = std::numeric_limits<double>::quiet_NaN();    // [Pa]
+  // c0 of c = c0 + (c/c_mu) c_mu: the c(c_mu) lines do not pass through the
+  // origin (bonds of a low strength break before they carry). invert() solves
+  // with it and checks the range on the c_mu it returns.
+  double cohesion_intercept_pa = 0.0;
 
   std::string to_string() const;
 };
@@ -144,7 +162,7 @@ struct Inversion {
   std::string to_string() const;
 };
 
-// phi_mu = (phi - intercept) / slope; c_mu = c / (a phi_mu^2 + b).
+// phi_mu = (phi - intercept) / slope; c_mu = (c - c0) / (a phi_mu^2 + b), c0 = rel.cohesion_intercept_pa.
 // A value counts as outside its swept range when it lies beyond it by more than 1e-9 times the
 // larger magnitude of the range ends (so round-off at a grid end is not an extrapolation).
 // Throws:

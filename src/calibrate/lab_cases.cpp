@@ -26,7 +26,9 @@ namespace terron {
 namespace {
 
 nlohmann::json to_json(const LabCaseResult& r) {
-  return {{"peak", r.peak},
+  return {{"model_version", kLabCaseModelVersion},
+          {"peak", r.peak},
+          {"peak_passed", r.peak_passed},
           {"residual", r.residual},
           {"strain_at_peak", r.strain_at_peak},
           {"youngs_modulus", r.youngs_modulus},
@@ -44,7 +46,11 @@ bool from_json(const fs::path& file, LabCaseResult& r) {
   try {
     nlohmann::json j;
     in >> j;
+    // The version is in the file name's hash too; this guards against an
+    // entry copied or renamed from an older cache.
+    if (j.at("model_version").get<int>() != kLabCaseModelVersion) return false;
     r.peak = j.at("peak");
+    r.peak_passed = j.at("peak_passed");
     r.residual = j.at("residual");
     r.strain_at_peak = j.at("strain_at_peak");
     r.youngs_modulus = j.at("youngs_modulus");
@@ -53,7 +59,7 @@ bool from_json(const fs::path& file, LabCaseResult& r) {
     r.inertial_number = j.at("inertial_number");
     r.kinetic_to_elastic_max = j.at("kinetic_to_elastic_max");
     r.wall_seconds = j.at("wall_seconds");
-    r.curve = j.at("curve").get<std::vector<std::array<double, 3>>>();
+    r.curve = j.at("curve").get<std::vector<std::array<double, 4>>>();
   } catch (const std::exception&) {
     return false;  // a damaged entry is run again, not trusted
   }
@@ -87,27 +93,33 @@ LabCaseResult run_one(const LabCase& c, const LabCaseSetup& s) {
     r.kinetic_to_elastic_max = x.kinetic_to_elastic_max;
     r.wall_seconds = x.wall_seconds;
     for (const auto& p : x.curve)
-      r.curve.push_back({p.displacement, p.shear_stress, p.platen_rise});
+      r.curve.push_back({p.displacement, p.shear_stress, p.normal_stress, p.platen_rise});
   } else {
     const CompressionResult x =
         run_unconfined_compression(std::move(w), sp.diameter, s.compression);
     r.peak = x.ucs;
+    r.peak_passed = x.peak_passed;
     r.strain_at_peak = x.strain_at_peak;
     r.youngs_modulus = x.youngs_modulus;
     r.inertial_number = x.inertial_number;
     r.kinetic_to_elastic_max = x.kinetic_to_elastic_max;
     r.wall_seconds = x.wall_seconds;
-    for (const auto& p : x.curve) r.curve.push_back({p.strain, p.stress, 0.0});
+    for (const auto& p : x.curve) r.curve.push_back({p.strain, p.stress, 0.0, 0.0});
   }
   return r;
 }
 
 // A shear case keeps its whole curve, and its peak is taken from the curve
-// here rather than kept: a cached case then serves any peak window.
+// here rather than kept: a cached case then serves any peak window. The
+// peak's normal stress is the mean over the same window (both on the overlap).
 void take_shear_peak(LabCaseResult& r, double window) {
-  std::vector<double> x, tau;
-  for (const auto& p : r.curve) x.push_back(p[0]), tau.push_back(p[1]);
-  r.peak = peak_of_moving_mean(x, tau, window, &r.strain_at_peak);
+  std::vector<double> x, tau, sigma;
+  for (const auto& p : r.curve) x.push_back(p[0]), tau.push_back(p[1]), sigma.push_back(p[2]);
+  const WindowPeak peak = peak_of_window_means(x, tau, window);
+  r.peak = peak.value;
+  r.strain_at_peak = peak.centre;
+  r.normal_stress_at_peak = mean_over(sigma, peak);
+  r.peak_passed = true;
 }
 
 std::string kpa(double p) {
@@ -139,7 +151,7 @@ std::string lab_case_hash(const LabCase& c, const LabCaseSetup& s) {
   std::ostringstream os;
   os.precision(17);
   const bool shear = c.kind == LabCase::Kind::shear;
-  os << "terron case 1 " << (shear ? "shear" : "compression") << ' ' << c.micro_friction_deg << ' '
+  os << "terron case " << kLabCaseModelVersion << ' ' << (shear ? "shear" : "compression") << ' ' << c.micro_friction_deg << ' '
      << c.micro_cohesion << ' ' << c.tensile_strength << ' ' << c.youngs_modulus << ' '
      << c.normal_pressure << '\n';
   if (shear) {
@@ -246,11 +258,16 @@ VerificationResults split_verification(const std::vector<LabCaseResult>& r, std:
                 std::to_string(ns * pressures + nc) + " cases");
   VerificationResults v;
   v.peaks.resize(ns);
+  v.sigma.resize(ns);
   for (std::size_t k = 0; k < ns; ++k)
-    for (std::size_t q = 0; q < pressures; ++q) v.peaks[k].push_back(r[k * pressures + q].peak);
+    for (std::size_t q = 0; q < pressures; ++q) {
+      v.peaks[k].push_back(r[k * pressures + q].peak);
+      v.sigma[k].push_back(r[k * pressures + q].normal_stress_at_peak);
+    }
   for (std::size_t k = 0; k < nc; ++k) {
     v.ucs.push_back(r[ns * pressures + k].peak);
     v.moduli.push_back(r[ns * pressures + k].youngs_modulus);
+    v.ucs_passed.push_back(r[ns * pressures + k].peak_passed);
   }
   return v;
 }

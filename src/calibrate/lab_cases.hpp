@@ -39,13 +39,28 @@ std::vector<LabCase> verification_cases(double phi_mu, double shear_c_mu, double
                                         double ratio, const std::string& stage,
                                         int shear_replicates, int compression_replicates);
 
+// The version of what a case computes, in every cache key and entry.
+// Bump it with any change that alters a case's result (the physics, a test's
+// protocol, what is recorded): entries of the old version are then run again
+// rather than reused. tests/test_behaviour_guard.cpp refuses to record new
+// behaviour hashes for changed lab results without a bump.
+//   1: the first cache; 2: the normal stress on the overlap area kept per point
+//   and the UCS's peak_passed.
+constexpr int kLabCaseModelVersion = 2;
+
 struct LabCaseResult {
   // Shear: peak and residual shear stress; compression: UCS in `peak`.
   double peak = 0, residual = 0, strain_at_peak = 0, youngs_modulus = 0;
+  // Shear: the normal stress on the overlap area over the peak's window (Pa).
+  double normal_stress_at_peak = 0;
+  // Compression: whether the stress fell clearly below the UCS after it (a
+  // curve still rising at its end has no strength to report).
+  bool peak_passed = true;
   double normal_stress_mean = 0, normal_pressure_max_deviation = 0;
   double inertial_number = 0, kinetic_to_elastic_max = 0, wall_seconds = 0;
-  std::vector<std::array<double, 3>>
-      curve;  // shear: disp, tau, rise; compression: strain, stress, 0
+  // shear: displacement, tau, sigma (both on the overlap area), platen rise;
+  // compression: strain, stress, 0, 0.
+  std::vector<std::array<double, 4>> curve;
   bool reused = false;
   std::string hash;
 };
@@ -78,8 +93,9 @@ void make_replicate_specimens(const SpecimenSpec& shear, const SpecimenSpec& com
 // peaks[k][q] at pressure q on shear specimen k; UCS and initial modulus of
 // compression specimen k.
 struct VerificationResults {
-  std::vector<std::vector<double>> peaks;
+  std::vector<std::vector<double>> peaks, sigma;  // sigma: the peaks' normal stresses
   std::vector<double> ucs, moduli;
+  std::vector<bool> ucs_passed;  // whether each compression curve passed its peak
 };
 VerificationResults split_verification(const std::vector<LabCaseResult>& r, std::size_t pressures,
                                        int shear_replicates, int compression_replicates);

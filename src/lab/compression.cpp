@@ -37,6 +37,15 @@ bool past_the_peak(const std::vector<CompressionPoint>& curve, double ucs, doubl
   return n >= 2;
 }
 
+void PeakTracker::add(double strain, double stress) {
+  if (stress > largest) {
+    largest = stress, strain_at_largest = strain;
+    lowest_after = std::numeric_limits<double>::infinity();
+  } else {
+    lowest_after = std::min(lowest_after, stress);
+  }
+}
+
 CompressionResult run_unconfined_compression(World w, double D, const CompressionSpec& spec) {
   const auto t_start = std::chrono::steady_clock::now();
   const double R = 0.5 * D, area = M_PI * R * R;
@@ -72,18 +81,23 @@ CompressionResult run_unconfined_compression(World w, double D, const Compressio
   ProgressMeter meter;
   if (spec.progress) meter = ProgressMeter("unconfined compression");
   std::int64_t steps = 0;
+  PeakTracker peak;
+  const double max_strain =
+      std::max(spec.final_strain, spec.max_strain > 0 ? spec.max_strain : 2 * spec.final_strain);
   for (;;) {
     w.step();
     force_sum += w.walls[ip].force.z();
     ++force_n;
     const double strain = (z0 - w.walls[ip].origin.z()) / top;
     meter.update(strain / spec.final_strain, ++steps);
-    if (strain >= next || strain >= spec.final_strain) {
+    const bool at_end = strain >= max_strain || (strain >= spec.final_strain && peak.passed(spec.peak_drop));
+    if (strain >= next || at_end) {
       const double stress = force_sum / force_n / area;
       force_sum = 0;
       force_n = 0;
       res.curve.push_back({strain, stress});
-      if (stress > res.ucs) res.ucs = stress, res.strain_at_peak = strain;
+      peak.add(strain, stress);
+      res.ucs = peak.largest, res.strain_at_peak = peak.strain_at_largest;
       const EnergyBreakdown e = w.energy();
       const double el = e.elastic_normal + e.elastic_tangential;
       if (el > 0)
@@ -95,8 +109,9 @@ CompressionResult run_unconfined_compression(World w, double D, const Compressio
                         spec.stop_after_strain))
         break;
     }
-    if (strain >= spec.final_strain) break;
+    if (at_end) break;
   }
+  res.peak_passed = peak.passed(spec.peak_drop);
   res.youngs_modulus = initial_modulus(res.curve, res.ucs, res.strain_at_peak);
   // Unconfined: the stress scale is the strength itself (early points carry
   // almost no stress, and p -> 0 would send I to infinity).

@@ -3,6 +3,7 @@
 // constant speed to a vertical strain; axial stress against strain gives the
 // peak (UCS), the strain at the peak and the initial Young's modulus.
 #pragma once
+#include <limits>
 #include <vector>
 
 #include "world/world.hpp"
@@ -17,6 +18,12 @@ struct CompressionSpec {
   // gives a blip (measured: 24 Pa, then 0) that is not the peak.
   double stop_after_strain = 0.005;
   double record_every_strain = 1e-4;  // the peak comes at ~0.2-0.5 % strain: resolve the rise
+  // The UCS is a peak that was passed: the stress must fall to (1 - peak_drop)
+  // of its largest value after it. A curve that has not by final_strain is
+  // compressed further, up to max_strain (0: twice final_strain); one still
+  // not past a peak there has no strength (peak_passed false).
+  double peak_drop = 0.1;
+  double max_strain = 0.0;
   bool progress = false;              // a progress line on stderr every 10 s
 };
 
@@ -27,7 +34,8 @@ struct CompressionPoint {
 
 struct CompressionResult {
   std::vector<CompressionPoint> curve;
-  double ucs = 0, strain_at_peak = 0;
+  double ucs = 0, strain_at_peak = 0;  // the largest stress and where; the UCS if peak_passed
+  bool peak_passed = false;
   double youngs_modulus =
       0;  // Pa, least-squares slope between 10 % and 50 % of the peak, before it
   double inertial_number = 0, kinetic_to_elastic_max = 0;
@@ -47,6 +55,16 @@ double initial_modulus(const std::vector<CompressionPoint>& curve, double ucs,
 // the strain is beyond twice the peak's.
 bool past_the_peak(const std::vector<CompressionPoint>& curve, double ucs, double strain_at_peak,
                    double fraction, double window);
+
+// Follows a curve point by point: the largest stress so far, and the lowest
+// stress recorded after it (the peak is passed once that falls to
+// (1 - drop) x the largest).
+struct PeakTracker {
+  double largest = 0, strain_at_largest = 0;
+  double lowest_after = std::numeric_limits<double>::infinity();
+  void add(double strain, double stress);
+  bool passed(double drop) const { return largest > 0 && lowest_after <= (1 - drop) * largest; }
+};
 
 CompressionResult run_unconfined_compression(World specimen, double diameter,
                                              const CompressionSpec& spec);

@@ -142,6 +142,7 @@ int run_lab_file(const std::string& path, const RunOptions& o) {
   if (!o.quiet && reused)
     std::fprintf(stderr, "terron: reused the specimen saved in %s\n", cache.string().c_str());
   nlohmann::json j;
+  bool ucs_undefined = false;
   j["program"] = "terron";
   j["status"] = "finished";
   j["test"] = f.test;
@@ -176,6 +177,7 @@ int run_lab_file(const std::string& path, const RunOptions& o) {
                        {"curve", csv},
                        {"peak_shear_stress_Pa", r.peak_shear_stress},
                        {"displacement_at_peak_m", r.displacement_at_peak},
+                       {"normal_stress_at_peak_Pa", r.normal_stress_at_peak},
                        {"residual_shear_stress_Pa", r.residual_shear_stress},
                        {"normal_stress_mean_Pa", r.normal_stress_mean},
                        {"normal_pressure_max_deviation", r.normal_pressure_max_deviation},
@@ -193,7 +195,9 @@ int run_lab_file(const std::string& path, const RunOptions& o) {
                   {"deviation_window_m", f.shear.record_every}};
     j["shear_distance_m"] = f.shear.shear_distance;
     j["peak_window_m"] = f.shear.peak_window;
-    j["peak"] = "largest mean shear stress over peak_window_m of displacement";
+    j["peak"] =
+        "largest mean shear stress over peak_window_m of displacement; its normal stress is the "
+        "mean over the same window (both on the overlap area): the envelope's point";
     j["area_correction"] =
         "shear and normal stress use the overlap area of the two halves' circular sections";
     j["tests"] = tests;
@@ -207,7 +211,20 @@ int run_lab_file(const std::string& path, const RunOptions& o) {
     for (const auto& q : r.curve) c << q.strain << "," << q.stress << "\n";
     write_file_atomically(tmp / "compression.csv", c.str());
     j["platen_velocity_m_s"] = f.compression.platen_velocity;
-    j["ucs_Pa"] = r.ucs;
+    // A curve that never fell below its largest stress has no strength: the
+    // largest stress is reported as what it is, and the UCS as undefined.
+    j["largest_stress_Pa"] = r.ucs;
+    j["peak_passed"] = r.peak_passed;
+    if (r.peak_passed) {
+      j["ucs_Pa"] = r.ucs;
+    } else {
+      j["ucs_Pa"] = nullptr;
+      j["ucs_Pa_undefined"] = "the stress did not fall " + std::to_string(int(100 * cs.peak_drop)) +
+                              " % below its largest value by strain " +
+                              std::to_string(r.curve.empty() ? 0.0 : r.curve.back().strain) +
+                              " ([unconfined_compression] max_strain)";
+      ucs_undefined = true;
+    }
     j["strain_at_peak"] = r.strain_at_peak;
     j["youngs_modulus_Pa"] = r.youngs_modulus;
     j["youngs_modulus_fit"] = "least squares between 10 % and 50 % of the peak, before it";
@@ -223,6 +240,11 @@ int run_lab_file(const std::string& path, const RunOptions& o) {
   make_figures("plot_lab.py", tmp, "the PNG plots");
   publish_output(folders);
   if (!o.quiet) std::fprintf(stderr, "terron: results in %s\n", out.string().c_str());
+  if (ucs_undefined) {
+    std::fprintf(stderr, "terron: %s: the compression curve did not pass a peak: no UCS\n",
+                 path.c_str());
+    return 3;
+  }
   return 0;
 }
 

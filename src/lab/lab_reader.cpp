@@ -145,6 +145,12 @@ void read_compression(StrictTable& c, CompressionSpec& f) {
   f.platen_velocity = positive_number(c, "platen_velocity", f.platen_velocity, "m/s");
   f.final_strain = positive_number(c, "final_strain", f.final_strain, "");
   if (f.final_strain >= 1) c.fail("final_strain", "allowed: 0 < strain < 1");
+  f.peak_drop = c.number("peak_drop", f.peak_drop);
+  if (!(f.peak_drop > 0 && f.peak_drop < 1))
+    c.fail("peak_drop", "allowed: 0 < peak_drop < 1 (the fall below the UCS that shows it passed)");
+  f.max_strain = c.number("max_strain", f.max_strain);
+  if (!(f.max_strain == 0 || (f.max_strain >= f.final_strain && f.max_strain < 1)))
+    c.fail("max_strain", "allowed: 0 (twice final_strain) or final_strain <= max_strain < 1");
   // The strain rate is what bounds the test's length (the height is the specimen's).
   if (!(f.platen_velocity >= kMinPlatenVelocity))
     c.fail("platen_velocity", "allowed: at least " + fmt(kMinPlatenVelocity) +

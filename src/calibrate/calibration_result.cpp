@@ -1,0 +1,140 @@
+#include "calibrate/calibration_result.hpp"
+
+#include <cmath>
+
+using nlohmann::json;
+
+namespace terron {
+
+namespace {
+
+json specimens_json(const CalibrationSpec& spec, const ReplicateSpecimens& s) {
+  auto one = [](const SpecimenReport& r, bool reused, const SpecimenSpec& sp) {
+    return json{{"particles", r.particles},  {"porosity", r.porosity},
+                {"coordination", r.coordination}, {"reused", reused},
+                {"diameter_m", sp.diameter}, {"height_m", sp.height}};
+  };
+  return {{"shear", one(s.shear_report, s.shear_reused, spec.shear_specimen)},
+          {"compression", one(s.compression_report, s.compression_reused, spec.compression_specimen)}};
+}
+
+json settings_json(const CalibrationSpec& spec) {
+  return {{"shear_velocity_m_s", spec.shear.shear_velocity},
+          {"shear_distance_m", spec.shear.shear_distance},
+          {"peak_window_m", spec.shear.peak_window},
+          {"platen_velocity_m_s", spec.compression.platen_velocity},
+          {"final_strain", spec.compression.final_strain},
+          {"peak_drop", spec.compression.peak_drop},
+          {"shear_micro_cohesion_Pa", spec.shear_micro_cohesion},
+          {"tensile_to_cohesion", spec.tensile_to_cohesion},
+          {"bond_distance_factor", spec.shear_specimen.model.bond_distance_factor},
+          {"bond_starts_unloaded", spec.shear_specimen.model.bond_starts_unloaded},
+          {"lab_case_model_version", kLabCaseModelVersion},
+          {"loading", "rigid platens"}};
+}
+
+json inversion_json(const CalibrationStages& s) {
+  const Inversion& inv = s.inversion.inversion;
+  return {{"micro_friction_deg", inv.phi_mu_deg},
+          {"micro_cohesion_Pa", inv.c_mu_pa},
+          {"micro_cohesion_through_origin_Pa", s.inversion.c_mu_through_origin},
+          {"cohesion_intercept_mean_Pa", s.fits.relations.cohesion_intercept_pa},
+          {"rule", "phi_mu from eq. 7; c_mu = (c - c0) / (a phi_mu^2 + b), range-checked"},
+          {"friction_line_se_at_inversion_deg", s.inversion.friction_line_se_at_phi_mu},
+          {"iteration_rule",
+           "phi_mu from one line through the sweep's envelopes (weight 1) and each "
+           "verification's (weight: its replicates), kept once within tolerance; c_mu from eq. "
+           "8's slope and the mean offset c - k c_mu of the runs at that phi_mu; both clamped "
+           "to the swept ranges unless allow_extrapolation"},
+          {"extrapolated", inv.extrapolated}};
+}
+
+}  // namespace
+
+json delivered_soil_record(const CalibrationStages& s, const std::string& status) {
+  const CalibrationSpec& spec = s.spec;
+  const VerificationRun& r = s.runs[s.chosen];
+  const MohrCoulombFit& e = s.delivered.envelope;
+  const double t = student_t_95(s.delivered.dof);
+  const Material& base = spec.shear_specimen.soil;
+  return {{"name", "soil_" + spec.name},
+          {"density", base.density},
+          {"youngs_modulus", r.contact_E},
+          {"poisson_ratio", base.poisson_ratio},
+          {"friction_angle_deg", r.phi_mu},
+          {"cohesion", r.c_mu},
+          {"tensile_strength", spec.tensile_to_cohesion * r.c_mu},
+          {"damping_normal", base.damping_normal},
+          {"damping_tangential", base.damping_tangential},
+          {"radius_min", spec.shear_specimen.radius_min},
+          {"radius_max", spec.shear_specimen.radius_max},
+          {"bond_distance_factor", spec.shear_specimen.model.bond_distance_factor},
+          // What the soil is, as measured on it (not what was aimed at).
+          {"macro_friction_angle_deg", e.phi_deg},
+          {"macro_cohesion_Pa", e.cohesion_pa},
+          {"macro_properties_are",
+           "measured: the envelope of the delivered soil's own direct shear tests"},
+          {"measured",
+           {{"friction_angle_deg", e.phi_deg},
+            {"friction_angle_interval90_deg",
+             {e.phi_deg - t * e.se_phi_deg, e.phi_deg + t * e.se_phi_deg}},
+            {"cohesion_Pa", e.cohesion_pa},
+            {"cohesion_interval90_Pa",
+             {e.cohesion_pa - t * e.se_cohesion_pa, e.cohesion_pa + t * e.se_cohesion_pa}},
+            {"cohesion_from_ucs_Pa", s.delivered.c_from_ucs},
+            {"ucs_Pa", s.delivered.ucs},
+            {"youngs_modulus_Pa", r.E}}},
+          {"target",
+           {{"friction_angle_deg", spec.target.friction_angle_deg},
+            {"cohesion_Pa", spec.target.cohesion},
+            {"youngs_modulus_Pa", spec.target.youngs_modulus}}},
+          {"status", status},
+          {"bulk_density", spec.target.bulk_density},
+          {"adhesion", spec.target.adhesion},
+          {"soil_metal_friction_deg", spec.target.soil_metal_friction_deg}};
+}
+
+json calibration_result_json(const std::string& path, const CalibrationStages& s,
+                             double wall_seconds) {
+  const CalibrationSpec& spec = s.spec;
+  const bool verified = s.delivered.verified();
+  const std::string status = verified ? "verified" : "not verified";
+  json j;
+  j["program"] = "terron";
+  j["calibration"] = spec.name;
+  j["file"] = path;
+  j["status"] = status;
+  if (!verified) j["why_not_verified"] = s.delivered.verdict;
+  j["target"] = {{"friction_angle_deg", spec.target.friction_angle_deg},
+                 {"cohesion_Pa", spec.target.cohesion},
+                 {"youngs_modulus_Pa", spec.target.youngs_modulus}};
+  j["tolerance"] = {{"friction_deg", spec.friction_tolerance_deg},
+                    {"cohesion_fraction", spec.cohesion_tolerance},
+                    {"youngs_modulus_fraction", spec.youngs_modulus_tolerance}};
+  j["specimens"] = specimens_json(spec, s.specimens);
+  j["settings"] = settings_json(spec);
+  j["sweep"] = sweep_json(spec, s.sweep, s.fits);
+  j["fits"] = fits_json(spec, s.fits);
+  j["inversion"] = inversion_json(s);
+  json runs = json::array();
+  for (const VerificationRun& r : s.runs) runs.push_back(verification_json(r));
+  j["verification"] = runs;
+  j["result"] = runs[s.chosen];
+  j["result"]["chosen_as"] =
+      "the verification run closest to the targets, in units of the tolerances";
+  j["delivered_soil_check"] = delivered_soil_json(spec, s.delivered);
+  j["youngs_modulus_check"] = {
+      {"contact_youngs_modulus_Pa", spec.shear_specimen.soil.youngs_modulus},
+      {"macro_to_contact_ratio_mean", s.fits.youngs_modulus_ratio_mean},
+      {"ratios", s.fits.youngs_modulus_ratios},
+      {"note",
+       "initial modulus of the compression tests (10-50 % of the peak) over the contacts' E"}};
+  j["soil"] = delivered_soil_record(s, status);
+  j["curves"] = s.runner.curves();
+  j["cases_run"] = s.runner.cases_run();
+  j["cases_reused"] = s.runner.cases_reused();
+  j["wall_seconds"] = wall_seconds;
+  return j;
+}
+
+}  // namespace terron

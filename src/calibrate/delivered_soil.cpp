@@ -1,0 +1,114 @@
+// The check of the soil a calibration delivers, in the tests that define it:
+// the bonded soil (the chosen run's phi_mu, c_mu, t, E) sheared at the sweep's
+// pressures on the verification's specimens, its envelope against the target,
+// and the chosen run's UCS against that envelope through Mohr-Coulomb.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+#include "calibrate/verification_stage.hpp"
+
+using nlohmann::json;
+
+namespace terron {
+
+namespace {
+
+std::string verdict_text(const CalibrationSpec& spec, const DeliveredSoilCheck& d) {
+  const MohrCoulombFit& e = d.envelope;
+  const double tphi = student_t_95(d.dof), c_t = spec.target.cohesion;
+  std::ostringstream os;
+  os.precision(3);
+  auto part = [&](bool ok, const std::string& what) {
+    os << (os.tellp() > 0 ? "; " : "") << (ok ? "matched: " : "OFF: ") << what;
+  };
+  std::ostringstream a, b, c;
+  a.precision(3), b.precision(3), c.precision(3);
+  a << "direct-shear phi " << e.phi_deg << " +- " << tphi * e.se_phi_deg << " deg (90 %) against "
+    << spec.target.friction_angle_deg << " +- " << spec.friction_tolerance_deg;
+  b << "direct-shear c " << e.cohesion_pa / 1e3 << " +- " << tphi * e.se_cohesion_pa / 1e3
+    << " kPa (90 %) against " << c_t / 1e3 << " kPa +- " << 100 * spec.cohesion_tolerance
+    << " % (" << 100 * (e.cohesion_pa / c_t - 1) << " %)";
+  c << "UCS " << d.ucs / 1e3 << " kPa gives c " << d.c_from_ucs / 1e3
+    << " kPa through Mohr-Coulomb with the envelope's phi, "
+    << 100 * (d.c_from_ucs - e.cohesion_pa) / c_t << " % of the target from the envelope's c";
+  part(d.friction_ok, a.str());
+  part(d.cohesion_ok, b.str());
+  part(d.ucs_consistent, c.str());
+  return os.str();
+}
+
+}  // namespace
+
+DeliveredSoilCheck check_delivered_soil(const CalibrationSpec& spec, CaseRunner& runner,
+                                        const VerificationRun& chosen, bool quiet) {
+  const int reps = spec.verification_replicates;
+  if (!quiet)
+    std::fprintf(stderr,
+                 "terron: calibrate: shearing the delivered soil (phi_mu %.3f deg, c_mu %.0f Pa, "
+                 "bonded) on %d specimen%s\n",
+                 chosen.phi_mu, chosen.c_mu, reps, reps > 1 ? "s" : "");
+  // The verification's cases with the shear at the delivered c_mu; its
+  // compression cases are the chosen run's own (reused from the cache).
+  const std::vector<LabCase> cases =
+      verification_cases(chosen.phi_mu, chosen.c_mu, chosen.c_mu, spec.normal_pressures,
+                         chosen.contact_E, spec.tensile_to_cohesion, "delivered", reps, 0);
+  const VerificationResults vr = split_verification(
+      runner.run(cases, "delivered"), spec.normal_pressures.size(), reps, 0);
+  DeliveredSoilCheck d;
+  d.peaks = vr.peaks, d.sigma = vr.sigma;
+  const AchievedProperties a = achieved_properties(d.sigma, d.peaks, chosen.ucs);
+  d.envelope = a.envelope;
+  d.dof = double(d.envelope.n) - 2.0;
+  d.ucs = a.ucs_pa, d.se_ucs = a.se_ucs_pa, d.ucs_dof = double(chosen.ucs.size()) - 1.0;
+  d.c_from_ucs = a.c_pa, d.se_c_from_ucs = a.se_c_pa;
+  const double c_t = spec.target.cohesion, tol_c = spec.cohesion_tolerance * c_t;
+  d.friction_ok = interval_within(d.envelope.phi_deg, d.envelope.se_phi_deg, d.dof,
+                                  spec.target.friction_angle_deg, spec.friction_tolerance_deg);
+  d.cohesion_ok =
+      interval_within(d.envelope.cohesion_pa, d.envelope.se_cohesion_pa, d.dof, c_t, tol_c);
+  d.ucs_consistent = std::abs(d.c_from_ucs - d.envelope.cohesion_pa) <= tol_c;
+  if (spec.calibrate_youngs_modulus)
+    d.modulus_ok = std::abs(chosen.youngs_modulus_error) <= spec.youngs_modulus_tolerance;
+  d.verdict = verdict_text(spec, d);
+  if (!quiet) std::fprintf(stderr, "terron: calibrate: delivered soil: %s\n", d.verdict.c_str());
+  return d;
+}
+
+json delivered_soil_json(const CalibrationSpec& spec, const DeliveredSoilCheck& d) {
+  const MohrCoulombFit& e = d.envelope;
+  const double t = student_t_95(d.dof);
+  return {{"what",
+           "the delivered (bonded) soil sheared at the sweep's pressures on the verification "
+           "specimens; the envelope through every peak, stresses on the overlap area"},
+          {"peak_shear_stress_Pa", d.peaks},
+          {"normal_stress_at_peak_Pa", d.sigma},
+          {"friction_angle_deg", e.phi_deg},
+          {"se_friction_angle_deg", e.se_phi_deg},
+          {"friction_angle_interval90_deg", {e.phi_deg - t * e.se_phi_deg, e.phi_deg + t * e.se_phi_deg}},
+          {"cohesion_Pa", e.cohesion_pa},
+          {"se_cohesion_Pa", e.se_cohesion_pa},
+          {"cohesion_interval90_Pa",
+           {e.cohesion_pa - t * e.se_cohesion_pa, e.cohesion_pa + t * e.se_cohesion_pa}},
+          {"degrees_of_freedom", d.dof},
+          {"r2", e.r2},
+          {"ucs_Pa", d.ucs},
+          {"se_ucs_Pa", d.se_ucs},
+          {"cohesion_from_ucs_Pa", d.c_from_ucs},
+          {"se_cohesion_from_ucs_Pa", d.se_c_from_ucs},
+          {"ucs_predicted_by_envelope_Pa",
+           ucs_from_cohesion(std::max(e.cohesion_pa, 0.0), std::clamp(e.phi_deg, 0.0, 89.0))},
+          {"friction_within_tolerance", d.friction_ok},
+          {"cohesion_within_tolerance", d.cohesion_ok},
+          {"ucs_consistent_with_envelope", d.ucs_consistent},
+          {"youngs_modulus_within_tolerance", d.modulus_ok},
+          {"rule",
+           "verified: the 90 % interval (t quantile) of the envelope's phi within +- "
+           "friction_tolerance_deg and of its c within +- cohesion_tolerance of the target, and "
+           "c from the UCS within the cohesion tolerance of the envelope's c"},
+          {"target_cohesion_Pa", spec.target.cohesion},
+          {"verdict", d.verdict}};
+}
+
+}  // namespace terron

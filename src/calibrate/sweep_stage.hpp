@@ -1,0 +1,42 @@
+// Stages 1 and 2 of a calibration: the sweep (direct shear over micro-friction
+// x normal pressure, unconfined compression over micro-friction x
+// micro-cohesion) and its fits (a Mohr-Coulomb envelope per micro-friction,
+// eq. 7's line, a c(c_mu) line per micro-friction through Mohr-Coulomb,
+// eq. 8's slope fit), giving the relations the inversion solves.
+#pragma once
+#include <nlohmann/json.hpp>
+#include <vector>
+
+#include "calibrate/calibration_file.hpp"
+#include "calibrate/case_runner.hpp"
+#include "calibrate/fits.hpp"
+
+namespace terron {
+
+struct SweepResults {
+  std::vector<std::vector<LabCaseResult>> shear;        // [micro-friction][pressure]
+  std::vector<std::vector<LabCaseResult>> compression;  // [micro-friction][micro-cohesion]
+};
+SweepResults run_sweep(const CalibrationSpec& spec, CaseRunner& runner, double contact_E,
+                       bool quiet);
+
+struct SweepFits {
+  std::vector<MohrCoulombFit> envelopes;  // per micro-friction, on (sigma, tau) at the peaks
+  std::vector<LinearFit> cohesion_lines;  // c from the UCS against c_mu, per micro-friction
+  std::vector<std::vector<double>> macro_cohesion;  // [micro-friction][micro-cohesion], Pa
+  CalibrationRelations relations;
+  std::vector<double> youngs_modulus_ratios;  // macro E / contact E, compression cases
+  double youngs_modulus_ratio_mean = 0;
+  std::size_t ucs_not_passed = 0;  // compression cases left out: no peak passed
+};
+// Throws terron::Error when a micro-friction keeps fewer than two compression
+// cases whose curve passed a peak (its c line is then undefined).
+SweepFits fit_sweep(const CalibrationSpec& spec, const SweepResults& sweep, double contact_E);
+
+// calibration.json's "sweep" and "fits".
+nlohmann::json sweep_json(const CalibrationSpec& spec, const SweepResults& sweep,
+                          const SweepFits& fits);
+nlohmann::json fits_json(const CalibrationSpec& spec, const SweepFits& fits);
+nlohmann::json line_json(const LinearFit& f);
+
+}  // namespace terron

@@ -1,0 +1,209 @@
+#include "calibrate/verification_stage.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+#include "core/error.hpp"
+
+using nlohmann::json;
+
+namespace terron {
+
+InversionStage invert_for_target(const CalibrationSpec& spec, const SweepFits& fits) {
+  const CalibrationRelations& rel = fits.relations;
+  InversionStage s;
+  s.inversion = invert(rel, spec.target.friction_angle_deg, spec.target.cohesion,
+                       spec.allow_extrapolation);
+  const double k = rel.slope_of_phimu.eval(s.inversion.phi_mu_deg);
+  s.c_mu_through_origin = spec.target.cohesion / k;
+  s.friction_line_se_at_phi_mu =
+      prediction_se(rel.phi_of_phimu, spec.micro_friction_deg, s.inversion.phi_mu_deg);
+  return s;
+}
+
+namespace {
+
+bool outside(double v, double lo, double hi) {
+  const double tol = 1e-9 * std::max(std::abs(lo), std::abs(hi));
+  return v < lo - tol || v > hi + tol;
+}
+
+// One verification run at (phi_mu, c_mu): the tuned tests and what they gave.
+VerificationRun verification_run(const CalibrationSpec& spec, CaseRunner& runner, int it,
+                                 double phi_mu, double c_mu, double E, bool quiet) {
+  const int reps = spec.verification_replicates, creps = spec.compression_replicates();
+  VerificationRun v;
+  v.iteration = it, v.phi_mu = phi_mu, v.c_mu = c_mu, v.contact_E = E;
+  // Friction is verified as it was calibrated: at the shear sweep's c_mu
+  // (bonds of ~1 MPa make a 24 mm box's envelope at 30-90 kPa bond-dominated);
+  // the delivered, bonded soil is sheared afterwards (check_delivered_soil).
+  v.shear_c_mu = spec.verify_shear_with_inverted_cohesion ? c_mu : spec.shear_micro_cohesion;
+  const std::string stage = "verify" + std::to_string(it);
+  if (!quiet)
+    std::fprintf(stderr,
+                 "terron: calibrate: verification %d at phi_mu %.3f deg, c_mu %.0f Pa (%d "
+                 "specimen%s per shear test, %d per compression test)\n",
+                 it, phi_mu, c_mu, reps, reps > 1 ? "s" : "", creps);
+  const std::vector<LabCase> cases = verification_cases(
+      phi_mu, v.shear_c_mu, c_mu, spec.normal_pressures, E, spec.tensile_to_cohesion, stage, reps,
+      creps);
+  const VerificationResults vr =
+      split_verification(runner.run(cases, stage), spec.normal_pressures.size(), reps, creps);
+  v.peaks = vr.peaks, v.sigma = vr.sigma, v.moduli = vr.moduli;
+  std::size_t n_moduli = 0;
+  for (std::size_t k = 0; k < vr.ucs.size(); ++k) {
+    if (!vr.ucs_passed[k]) {  // a curve still rising at its end has no strength
+      ++v.ucs_not_passed;
+      continue;
+    }
+    v.ucs.push_back(vr.ucs[k]);
+    if (vr.moduli[k] > 0) v.E += vr.moduli[k], ++n_moduli;
+  }
+  if (v.ucs.empty())
+    throw Error(spec.path + ": verification " + std::to_string(it) +
+                ": no compression replicate passed a peak by [unconfined_compression] max_strain");
+  if (n_moduli) v.E /= double(n_moduli);
+  v.achieved = achieved_properties(v.sigma, v.peaks, v.ucs);
+  const CalibrationTarget& t = spec.target;
+  v.friction_error_deg = v.achieved.phi_deg - t.friction_angle_deg;
+  v.cohesion_error = v.achieved.c_pa / t.cohesion - 1.0;
+  v.youngs_modulus_error = t.youngs_modulus > 0 && v.E > 0 ? v.E / t.youngs_modulus - 1.0 : 0.0;
+  v.within_tolerance = std::abs(v.friction_error_deg) <= spec.friction_tolerance_deg &&
+                       std::abs(v.cohesion_error) <= spec.cohesion_tolerance;
+  if (spec.calibrate_youngs_modulus)
+    v.within_tolerance =
+        v.within_tolerance && std::abs(v.youngs_modulus_error) <= spec.youngs_modulus_tolerance;
+  if (!quiet)
+    std::fprintf(stderr,
+                 "terron: calibrate: got phi %.2f +- %.2f deg (target %.2f), c %.0f +- %.0f Pa "
+                 "(target %.0f)%s\n",
+                 v.achieved.phi_deg, v.achieved.se_phi_deg, t.friction_angle_deg, v.achieved.c_pa,
+                 std::isfinite(v.achieved.se_c_pa) ? v.achieved.se_c_pa : 0.0, t.cohesion,
+                 v.within_tolerance ? ": within tolerance" : "");
+  return v;
+}
+
+struct NextParameters {
+  double phi_mu, c_mu;
+};
+
+// The correction after a run that missed. phi_mu comes from one line through
+// every envelope so far: the sweep's (one specimen each) and each
+// verification's (weighing its replicates). A run's envelope scatters by ~2
+// deg around the trend, so a lone run neither overrules the sweep nor is
+// ignored by it. c is affine in c_mu, c = c0 + k c_mu, with k from eq. 8 (the
+// sweep's wide c_mu range knows it well) and c0 from every run so far at this
+// phi_mu, weighed by its compression specimens: a Newton step on one run's
+// UCS alone (scattering by 5-10 %) sends the next run as far off the other
+// way. Both stay inside the swept ranges unless extrapolation is allowed.
+NextParameters next_parameters(const CalibrationSpec& spec, const SweepFits& fits,
+                               std::vector<VerificationRun>& runs) {
+  const CalibrationRelations& rel = fits.relations;
+  VerificationRun& cur = runs.back();
+  const double target_phi = spec.target.friction_angle_deg, target_c = spec.target.cohesion;
+  const SecantUpdate up = secant_correct(
+      rel, {cur.phi_mu, cur.c_mu, cur.achieved.phi_deg, cur.achieved.c_pa}, target_phi, target_c);
+  std::vector<double> x = spec.micro_friction_deg, phi, w(x.size(), 1.0);
+  for (const MohrCoulombFit& e : fits.envelopes) phi.push_back(e.phi_deg);
+  for (const VerificationRun& r : runs)
+    x.push_back(r.phi_mu), phi.push_back(r.achieved.phi_deg),
+        w.push_back(double(spec.verification_replicates));
+  const LinearFit pooled = fit_weighted_line(x, phi, w);
+  cur.notes["friction_line_pooled"] = line_json(pooled);
+  NextParameters n{cur.phi_mu, cur.c_mu};
+  // A friction already within tolerance stays where it is: a step would chase
+  // the run's noise, and a run that corrects c alone reuses the shear tests.
+  if (std::abs(cur.friction_error_deg) > spec.friction_tolerance_deg) {
+    const double to = pooled.slope > 0 ? (target_phi - pooled.intercept) / pooled.slope
+                                       : up.phi_mu_deg;
+    n.phi_mu = spec.allow_extrapolation ? std::max(to, 0.0)
+                                        : std::clamp(to, rel.phimu_min, rel.phimu_max);
+  }
+  const double k = rel.slope_of_phimu.eval(n.phi_mu);
+  double c0_sum = 0, c0_w = 0;
+  for (const VerificationRun& r : runs)
+    if (r.phi_mu == n.phi_mu) {
+      const double wt = double(r.ucs.size());
+      c0_sum += wt * (r.achieved.c_pa - k * r.c_mu);
+      c0_w += wt;
+    }
+  const double c0 = c0_w > 0 ? c0_sum / c0_w : cur.achieved.c_pa - k * cur.c_mu;
+  n.c_mu = k > 0 ? (target_c - c0) / k : up.c_mu_pa;
+  if (!(n.c_mu > 0)) n.c_mu = up.c_mu_pa;
+  if (!spec.allow_extrapolation) n.c_mu = std::clamp(n.c_mu, rel.cmu_min, rel.cmu_max);
+  return n;
+}
+
+}  // namespace
+
+std::vector<VerificationRun> run_verification(const CalibrationSpec& spec, CaseRunner& runner,
+                                              const SweepFits& fits, const InversionStage& inv,
+                                              bool quiet) {
+  const CalibrationRelations& rel = fits.relations;
+  double phi_mu = inv.inversion.phi_mu_deg, c_mu = inv.inversion.c_mu_pa;
+  double E = spec.shear_specimen.soil.youngs_modulus;
+  if (spec.calibrate_youngs_modulus && fits.youngs_modulus_ratio_mean > 0)
+    E = spec.target.youngs_modulus / fits.youngs_modulus_ratio_mean;  // macro E ~ contact E
+  std::vector<VerificationRun> runs;
+  for (int it = 1; it <= spec.max_iterations; ++it) {
+    runs.push_back(verification_run(spec, runner, it, phi_mu, c_mu, E, quiet));
+    VerificationRun& r = runs.back();
+    r.extrapolated = outside(phi_mu, rel.phimu_min, rel.phimu_max) ||
+                     outside(c_mu, rel.cmu_min, rel.cmu_max);
+    if (r.within_tolerance || it == spec.max_iterations) break;
+    try {
+      const NextParameters n = next_parameters(spec, fits, runs);
+      phi_mu = n.phi_mu, c_mu = n.c_mu;
+    } catch (const std::exception& e) {
+      runs.back().notes["correction_refused"] = e.what();
+      break;
+    }
+    if (spec.calibrate_youngs_modulus && r.E > 0) E *= spec.target.youngs_modulus / r.E;
+  }
+  return runs;
+}
+
+std::size_t closest_run(const CalibrationSpec& spec, const std::vector<VerificationRun>& runs) {
+  auto miss = [&](const VerificationRun& r) {
+    return std::max(std::abs(r.friction_error_deg) / spec.friction_tolerance_deg,
+                    std::abs(r.cohesion_error) / spec.cohesion_tolerance);
+  };
+  std::size_t best = 0;
+  for (std::size_t k = 1; k < runs.size(); ++k)
+    if (miss(runs[k]) < miss(runs[best])) best = k;
+  return best;
+}
+
+json verification_json(const VerificationRun& r) {
+  const AchievedProperties& a = r.achieved;
+  json j = {{"iteration", r.iteration},
+            {"micro_friction_deg", r.phi_mu},
+            {"micro_cohesion_Pa", r.c_mu},
+            {"shear_micro_cohesion_Pa", r.shear_c_mu},
+            {"contact_youngs_modulus_Pa", r.contact_E},
+            {"extrapolated", r.extrapolated},
+            {"replicates", r.peaks.size()},
+            {"compression_replicates", r.ucs.size()},
+            {"compression_replicates_without_peak", r.ucs_not_passed},
+            {"peak_shear_stress_Pa", r.peaks.size() == 1 ? json(r.peaks[0]) : json(r.peaks)},
+            {"normal_stress_at_peak_Pa", r.sigma.size() == 1 ? json(r.sigma[0]) : json(r.sigma)},
+            {"envelope_cohesion_Pa", a.envelope.cohesion_pa},
+            {"friction_angle_deg", a.phi_deg},
+            {"se_friction_angle_deg", a.se_phi_deg},
+            {"ucs_Pa", a.ucs_pa},
+            {"ucs_replicates_Pa", r.ucs},
+            {"se_ucs_Pa", a.se_ucs_pa},
+            {"cohesion_Pa", a.c_pa},
+            {"se_cohesion_Pa", a.se_c_pa},
+            {"youngs_modulus_Pa", r.E},
+            {"friction_error_deg", r.friction_error_deg},
+            {"cohesion_error", r.cohesion_error},
+            {"youngs_modulus_error", r.youngs_modulus_error},
+            {"within_tolerance", r.within_tolerance}};
+  j.update(r.notes);
+  return j;
+}
+
+}  // namespace terron

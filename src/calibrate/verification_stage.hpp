@@ -1,0 +1,65 @@
+// Stages 3 and 4 of a calibration: the inversion of the sweep's relations for
+// the target, and the verification runs that correct the micro parameters
+// until the tuned tests (cohesionless shear for friction, compression for c)
+// meet the target; then the check of the delivered soil itself: the bonded
+// soil sheared at the sweep's pressures, its envelope's phi and c, and its
+// UCS against that envelope through Mohr-Coulomb, each judged by its 90 %
+// interval.
+#pragma once
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "calibrate/calibration_file.hpp"
+#include "calibrate/case_runner.hpp"
+#include "calibrate/fits.hpp"
+#include "calibrate/sweep_stage.hpp"
+
+namespace terron {
+
+struct InversionStage {
+  Inversion inversion;                    // c_mu with the c lines' intercept (what is used)
+  double c_mu_through_origin = 0;         // c / (a phi_mu^2 + b): for the record
+  double friction_line_se_at_phi_mu = 0;  // how well the sweep knows phi there, deg
+};
+// Throws std::exception (domain_error / invalid_argument) with the reason.
+InversionStage invert_for_target(const CalibrationSpec& spec, const SweepFits& fits);
+
+struct VerificationRun {
+  int iteration = 0;
+  double phi_mu = 0, c_mu = 0, shear_c_mu = 0, contact_E = 0;  // deg, Pa, Pa, Pa
+  bool extrapolated = false;  // phi_mu or c_mu outside the swept ranges
+  std::vector<std::vector<double>> peaks, sigma;  // [replicate][pressure], Pa
+  std::vector<double> ucs, moduli;                // per compression replicate, Pa
+  std::size_t ucs_not_passed = 0;                 // replicates left out: no peak passed
+  AchievedProperties achieved;
+  double E = 0;  // mean initial modulus of the compression replicates, Pa
+  double friction_error_deg = 0, cohesion_error = 0, youngs_modulus_error = 0;
+  bool within_tolerance = false;  // the point estimates of the tuned tests
+  nlohmann::json notes = nlohmann::json::object();  // pooled line, refused correction
+};
+
+// Runs up to spec.max_iterations verification runs from the inversion.
+std::vector<VerificationRun> run_verification(const CalibrationSpec& spec, CaseRunner& runner,
+                                              const SweepFits& fits, const InversionStage& inv,
+                                              bool quiet);
+// The run closest to the target in units of the tolerances.
+std::size_t closest_run(const CalibrationSpec& spec, const std::vector<VerificationRun>& runs);
+
+struct DeliveredSoilCheck {
+  std::vector<std::vector<double>> peaks, sigma;  // bonded shear, [replicate][pressure]
+  MohrCoulombFit envelope;                        // through every replicate's peaks
+  double dof = 0;                                 // of the envelope fit
+  double ucs = 0, se_ucs = 0, ucs_dof = 0;        // the chosen run's compression replicates
+  double c_from_ucs = 0, se_c_from_ucs = 0;       // Mohr-Coulomb with the envelope's phi
+  bool friction_ok = false, cohesion_ok = false, ucs_consistent = false, modulus_ok = true;
+  bool verified() const { return friction_ok && cohesion_ok && ucs_consistent && modulus_ok; }
+  std::string verdict;  // what matched and by how much the rest is off
+};
+DeliveredSoilCheck check_delivered_soil(const CalibrationSpec& spec, CaseRunner& runner,
+                                        const VerificationRun& chosen, bool quiet);
+
+nlohmann::json verification_json(const VerificationRun& r);
+nlohmann::json delivered_soil_json(const CalibrationSpec& spec, const DeliveredSoilCheck& d);
+
+}  // namespace terron
