@@ -289,21 +289,26 @@ TEST(DirectShear, PeakNormalStressIsTheMeanOverThePeaksWindow) {
   }
 }
 
-// The UCS is a peak that was passed: the tracker calls a curve passed only
-// once a point after its largest falls to (1 - drop) of it.
+// The UCS is a peak that was passed: the tracker calls a curve failed only
+// once a point after its largest falls to (1 - drop) of it, and then keeps
+// that first failure (a later, higher peak is the broken specimen re-jamming).
 TEST(UnconfinedCompression, PeakCountsOnlyOnceTheStressHasFallenBelowIt) {
   PeakTracker rising;
+  rising.floor = 500;  // Pa: the column's weight, twice
+  rising.add(1e-4, 24);  // the first grain the platen meets: a blip, then nothing
+  rising.add(2e-4, 0);
+  EXPECT_FALSE(rising.passed());
   for (int i = 1; i <= 10; ++i) rising.add(i * 1e-3, 1e3 * i);  // still rising at its end
-  EXPECT_FALSE(rising.passed(0.1));
+  EXPECT_FALSE(rising.passed());
   PeakTracker plateau = rising;
   plateau.add(0.011, 9.5e3);  // 5 % below: a wobble, not a failure
-  EXPECT_FALSE(plateau.passed(0.1));
-  plateau.add(0.012, 8.9e3);  // 11 % below the 10 kPa peak
-  EXPECT_TRUE(plateau.passed(0.1));
+  EXPECT_FALSE(plateau.passed());
+  plateau.add(0.012, 8.9e3);  // 11 % below the 10 kPa peak: the first failure
+  EXPECT_TRUE(plateau.passed());
+  plateau.add(0.013, 1.2e4);  // re-jamming higher: the UCS stays the first failure
+  EXPECT_TRUE(plateau.passed());
   EXPECT_DOUBLE_EQ(plateau.largest, 1e4);
   EXPECT_DOUBLE_EQ(plateau.strain_at_largest, 0.010);
-  plateau.add(0.013, 1.2e4);  // a new, higher peak: not passed again yet
-  EXPECT_FALSE(plateau.passed(0.1));
 }
 
 // A test stopped before the bonded specimen fails is extended to max_strain
@@ -326,7 +331,10 @@ TEST(UnconfinedCompression, CurveStillRisingIsExtendedOrHasNoStrength) {
   ASSERT_TRUE(extended.peak_passed);
   EXPECT_GT(extended.curve.back().strain, cs.final_strain);
   EXPECT_GT(extended.strain_at_peak, cs.final_strain);
-  EXPECT_LE(extended.curve.back().stress, 0.9 * extended.ucs);
+  bool fell = false;  // some point after the peak lies 10 % below it
+  for (const auto& p : extended.curve)
+    fell = fell || (p.strain > extended.strain_at_peak && p.stress <= 0.9 * extended.ucs);
+  EXPECT_TRUE(fell);
   // Same specimen, same loading: the cut curve is the start of the extended
   // one point for point, and the strength lies beyond what the cut run saw.
   for (std::size_t i = 0; i + 1 < cut.curve.size(); ++i)

@@ -38,12 +38,14 @@ bool past_the_peak(const std::vector<CompressionPoint>& curve, double ucs, doubl
 }
 
 void PeakTracker::add(double strain, double stress) {
+  if (failed) return;
   if (stress > largest) {
     largest = stress, strain_at_largest = strain;
     lowest_after = std::numeric_limits<double>::infinity();
   } else {
     lowest_after = std::min(lowest_after, stress);
   }
+  failed = largest > floor && lowest_after <= (1 - drop) * largest;
 }
 
 CompressionResult run_unconfined_compression(World w, double D, const CompressionSpec& spec) {
@@ -82,6 +84,10 @@ CompressionResult run_unconfined_compression(World w, double D, const Compressio
   if (spec.progress) meter = ProgressMeter("unconfined compression");
   std::int64_t steps = 0;
   PeakTracker peak;
+  peak.drop = spec.peak_drop;
+  double weight = 0;
+  for (std::size_t i = 0; i < w.p.size(); ++i) weight += w.p.m[i] * 9.81;
+  peak.floor = 2 * weight / area;
   const double max_strain =
       std::max(spec.final_strain, spec.max_strain > 0 ? spec.max_strain : 2 * spec.final_strain);
   for (;;) {
@@ -90,7 +96,7 @@ CompressionResult run_unconfined_compression(World w, double D, const Compressio
     ++force_n;
     const double strain = (z0 - w.walls[ip].origin.z()) / top;
     meter.update(strain / spec.final_strain, ++steps);
-    const bool at_end = strain >= max_strain || (strain >= spec.final_strain && peak.passed(spec.peak_drop));
+    const bool at_end = strain >= max_strain || (strain >= spec.final_strain && peak.passed());
     if (strain >= next || at_end) {
       const double stress = force_sum / force_n / area;
       force_sum = 0;
@@ -111,7 +117,7 @@ CompressionResult run_unconfined_compression(World w, double D, const Compressio
     }
     if (at_end) break;
   }
-  res.peak_passed = peak.passed(spec.peak_drop);
+  res.peak_passed = peak.passed();
   res.youngs_modulus = initial_modulus(res.curve, res.ucs, res.strain_at_peak);
   // Unconfined: the stress scale is the strength itself (early points carry
   // almost no stress, and p -> 0 would send I to infinity).

@@ -18,10 +18,11 @@ struct CompressionSpec {
   // gives a blip (measured: 24 Pa, then 0) that is not the peak.
   double stop_after_strain = 0.005;
   double record_every_strain = 1e-4;  // the peak comes at ~0.2-0.5 % strain: resolve the rise
-  // The UCS is a peak that was passed: the stress must fall to (1 - peak_drop)
-  // of its largest value after it. A curve that has not by final_strain is
-  // compressed further, up to max_strain (0: twice final_strain); one still
-  // not past a peak there has no strength (peak_passed false).
+  // The UCS is a peak that was passed: the first peak after which the stress
+  // falls to (1 - peak_drop) of it (PeakTracker). A curve without one by
+  // final_strain is compressed further, up to max_strain (0: twice
+  // final_strain); one still without one there has no strength (peak_passed
+  // false, ucs then the largest stress seen).
   double peak_drop = 0.1;
   double max_strain = 0.0;
   bool progress = false;              // a progress line on stderr every 10 s
@@ -56,14 +57,20 @@ double initial_modulus(const std::vector<CompressionPoint>& curve, double ucs,
 bool past_the_peak(const std::vector<CompressionPoint>& curve, double ucs, double strain_at_peak,
                    double fraction, double window);
 
-// Follows a curve point by point: the largest stress so far, and the lowest
-// stress recorded after it (the peak is passed once that falls to
-// (1 - drop) x the largest).
+// The UCS is the first failure: the first peak after which the stress falls
+// to (1 - drop) of it. Later, higher peaks are the broken specimen re-jamming
+// between the rigid platens (measured on the Table 1 specimen: first failure
+// 174 kPa at 1.08 % strain, falling 28 %, then 240 kPa and rising at 1.5 %),
+// and they hardly depend on the bonds' tensile strength, which the first
+// failure does. A peak below `floor` (the column's own weight on its base,
+// twice over) is the first grain the platen meets, not a failure.
 struct PeakTracker {
+  double drop = 0.1, floor = 0;
   double largest = 0, strain_at_largest = 0;
   double lowest_after = std::numeric_limits<double>::infinity();
+  bool failed = false;  // latched: largest is then the UCS
   void add(double strain, double stress);
-  bool passed(double drop) const { return largest > 0 && lowest_after <= (1 - drop) * largest; }
+  bool passed() const { return failed; }
 };
 
 CompressionResult run_unconfined_compression(World specimen, double diameter,
