@@ -86,15 +86,10 @@ void validate(const TriangleMesh& mesh) {
   }
 }
 
-}  // namespace
-
-MeshReport check_and_repair(TriangleMesh& mesh) {
-  validate(mesh);
-  MeshReport rep;
-  rep.triangles_in = mesh.triangles.size();
-
-  // Weld exact coordinate duplicates first, so a mesh built without shared vertices gets the
-  // same treatment as a welded one (repeated positions become repeated indices).
+// Welds exact coordinate duplicates, so a mesh built without shared vertices gets the same
+// treatment as a welded one (repeated positions become repeated indices). Returns each
+// vertex's first copy.
+std::vector<Index> weld_vertices(const TriangleMesh& mesh, MeshReport& rep) {
   std::map<std::array<double, 3>, Index> first_at;
   std::vector<Index> canon(mesh.vertices.size());
   for (std::size_t v = 0; v < mesh.vertices.size(); ++v) {
@@ -103,7 +98,12 @@ MeshReport check_and_repair(TriangleMesh& mesh) {
     canon[v] = first_at.try_emplace(key, static_cast<Index>(v)).first->second;
   }
   rep.vertices_merged = mesh.vertices.size() - first_at.size();
+  return canon;
+}
 
+// The triangles on welded vertices, less the degenerate ones and repeats of the same vertex set.
+std::vector<Tri> kept_triangles(const TriangleMesh& mesh, const std::vector<Index>& canon,
+                                MeshReport& rep) {
   std::vector<Tri> kept;
   kept.reserve(mesh.triangles.size());
   std::set<Tri> seen;
@@ -126,8 +126,12 @@ MeshReport check_and_repair(TriangleMesh& mesh) {
                 std::to_string(rep.degenerate_removed) + " degenerate and " +
                 std::to_string(rep.duplicates_removed) + " duplicate triangles");
   }
+  return kept;
+}
 
-  // Compact vertices so the soup has no isolated points (they would be kept as vertices).
+// Compacts vertices so the soup has no isolated points (they would be kept as vertices);
+// renumbers `kept` accordingly.
+void compact_vertices(TriangleMesh& mesh, std::vector<Tri>& kept, MeshReport& rep) {
   std::vector<Index> new_id(mesh.vertices.size(), -1);
   std::vector<Vec3> verts;
   for (Tri& t : kept) {
@@ -141,36 +145,50 @@ MeshReport check_and_repair(TriangleMesh& mesh) {
   }
   rep.unused_vertices_removed = mesh.vertices.size() - rep.vertices_merged - verts.size();
   mesh.vertices = std::move(verts);
-  const std::vector<Tri> input = kept;
+}
 
+// The mesh as a CGAL polygon soup, consistently oriented; origin[p] is the mesh vertex that
+// soup point p is a copy of.
+struct Soup {
   std::vector<Point> points;
-  points.reserve(mesh.vertices.size());
-  for (const Vec3& p : mesh.vertices) points.emplace_back(p.x(), p.y(), p.z());
   std::vector<Poly> polys;
-  polys.reserve(kept.size());
+  std::vector<std::size_t> origin;
+};
+
+Soup oriented_soup(const TriangleMesh& mesh, const std::vector<Tri>& kept, MeshReport& rep) {
+  Soup s;
+  s.points.reserve(mesh.vertices.size());
+  for (const Vec3& p : mesh.vertices) s.points.emplace_back(p.x(), p.y(), p.z());
+  s.polys.reserve(kept.size());
   for (const Tri& t : kept)
-    polys.push_back({std::size_t(t[0]), std::size_t(t[1]), std::size_t(t[2])});
-  std::vector<std::size_t> origin(points.size());
-  for (std::size_t i = 0; i < origin.size(); ++i) origin[i] = i;
+    s.polys.push_back({std::size_t(t[0]), std::size_t(t[1]), std::size_t(t[2])});
+  s.origin.resize(s.points.size());
+  for (std::size_t i = 0; i < s.origin.size(); ++i) s.origin[i] = i;
   OriginVisitor visitor;
-  visitor.origin = &origin;
-  rep.manifold = PMP::orient_polygon_soup(points, polys, CGAL::parameters::visitor(visitor));
-  origin.resize(points.size());
-  if (!PMP::is_polygon_soup_a_polygon_mesh(polys)) {
+  visitor.origin = &s.origin;
+  rep.manifold = PMP::orient_polygon_soup(s.points, s.polys, CGAL::parameters::visitor(visitor));
+  s.origin.resize(s.points.size());
+  if (!PMP::is_polygon_soup_a_polygon_mesh(s.polys)) {
     throw Error("mesh check: the surface cannot be made manifold by splitting vertices");
   }
+  return s;
+}
 
-  SurfaceMesh sm;
-  PMP::polygon_soup_to_polygon_mesh(points, polys, sm);
+// The soup as a Surface_mesh, turned outward when it is closed.
+void build_surface(const Soup& soup, SurfaceMesh& sm, MeshReport& rep) {
+  PMP::polygon_soup_to_polygon_mesh(soup.points, soup.polys, sm);
   // A fresh Surface_mesh numbers vertices and faces in soup order (one vertex per point,
-  // one face per polygon), which the read-back below relies on.
-  if (sm.number_of_faces() != polys.size() || sm.number_of_vertices() != points.size()) {
+  // one face per polygon), which read_back relies on.
+  if (sm.number_of_faces() != soup.polys.size() || sm.number_of_vertices() != soup.points.size()) {
     throw Error("mesh check: CGAL built a different number of faces or vertices than given");
   }
   rep.closed = CGAL::is_closed(sm);
   if (rep.closed) PMP::orient(sm);  // outward, each connected component
+}
 
-  std::vector<Tri> soup_tris(polys.size());  // oriented, in CGAL's (possibly split) ids
+// The oriented faces of sm, on the caller's vertices.
+void read_back(const SurfaceMesh& sm, const Soup& soup, std::vector<Tri>& kept) {
+  std::vector<Tri> soup_tris(soup.polys.size());  // oriented, in CGAL's (possibly split) ids
   for (SurfaceMesh::Face_index f : sm.faces()) {
     int k = 0;
     for (SurfaceMesh::Vertex_index v : CGAL::vertices_around_face(sm.halfedge(f), sm)) {
@@ -178,33 +196,52 @@ MeshReport check_and_repair(TriangleMesh& mesh) {
     }
   }
   for (std::size_t i = 0; i < soup_tris.size(); ++i) {
-    for (int k = 0; k < 3; ++k) kept[i][k] = static_cast<Index>(origin[soup_tris[i][k]]);
+    for (int k = 0; k < 3; ++k) kept[i][k] = static_cast<Index>(soup.origin[soup_tris[i][k]]);
   }
+}
 
-  if (!rep.closed) {
-    // An open component has no inside, so either orientation is valid: keep the one most of
-    // its input faces had, so the flip count reports the real defects. A closed component of
-    // an otherwise open mesh is turned outward by the sign of its enclosed volume.
-    auto fcc = sm.add_property_map<SurfaceMesh::Face_index, std::size_t>("f:cc").first;
-    const std::size_t ncc = PMP::connected_components(sm, fcc);
-    std::vector<std::size_t> size(ncc, 0), disagree(ncc, 0);
-    std::vector<bool> has_border(ncc, false);
-    std::vector<double> vol6(ncc, 0.0);
-    for (SurfaceMesh::Face_index f : sm.faces()) {
-      const std::size_t c = fcc[f];
-      ++size[c];
-      if (!same_orientation(kept[f.idx()], input[f.idx()])) ++disagree[c];
-      vol6[c] += signed_volume6(mesh, kept[f.idx()]);
-      for (auto h : CGAL::halfedges_around_face(sm.halfedge(f), sm)) {
-        if (sm.is_border(sm.opposite(h))) has_border[c] = true;
-      }
-    }
-    for (SurfaceMesh::Face_index f : sm.faces()) {
-      const std::size_t c = fcc[f];
-      const bool reverse = has_border[c] ? 2 * disagree[c] > size[c] : vol6[c] < 0.0;
-      if (reverse) std::swap(kept[f.idx()][1], kept[f.idx()][2]);
+// An open component has no inside, so either orientation is valid: keep the one most of
+// its input faces had, so the flip count reports the real defects. A closed component of
+// an otherwise open mesh is turned outward by the sign of its enclosed volume.
+void orient_open_components(SurfaceMesh& sm, const TriangleMesh& mesh,
+                            const std::vector<Tri>& input, std::vector<Tri>& kept) {
+  auto fcc = sm.add_property_map<SurfaceMesh::Face_index, std::size_t>("f:cc").first;
+  const std::size_t ncc = PMP::connected_components(sm, fcc);
+  std::vector<std::size_t> size(ncc, 0), disagree(ncc, 0);
+  std::vector<bool> has_border(ncc, false);
+  std::vector<double> vol6(ncc, 0.0);
+  for (SurfaceMesh::Face_index f : sm.faces()) {
+    const std::size_t c = fcc[f];
+    ++size[c];
+    if (!same_orientation(kept[f.idx()], input[f.idx()])) ++disagree[c];
+    vol6[c] += signed_volume6(mesh, kept[f.idx()]);
+    for (auto h : CGAL::halfedges_around_face(sm.halfedge(f), sm)) {
+      if (sm.is_border(sm.opposite(h))) has_border[c] = true;
     }
   }
+  for (SurfaceMesh::Face_index f : sm.faces()) {
+    const std::size_t c = fcc[f];
+    const bool reverse = has_border[c] ? 2 * disagree[c] > size[c] : vol6[c] < 0.0;
+    if (reverse) std::swap(kept[f.idx()][1], kept[f.idx()][2]);
+  }
+}
+
+}  // namespace
+
+MeshReport check_and_repair(TriangleMesh& mesh) {
+  validate(mesh);
+  MeshReport rep;
+  rep.triangles_in = mesh.triangles.size();
+  const std::vector<Index> canon = weld_vertices(mesh, rep);
+  std::vector<Tri> kept = kept_triangles(mesh, canon, rep);
+  compact_vertices(mesh, kept, rep);
+  const std::vector<Tri> input = kept;
+
+  const Soup soup = oriented_soup(mesh, kept, rep);
+  SurfaceMesh sm;
+  build_surface(soup, sm, rep);
+  read_back(sm, soup, kept);
+  if (!rep.closed) orient_open_components(sm, mesh, input, kept);
   for (std::size_t i = 0; i < kept.size(); ++i) {
     if (!same_orientation(kept[i], input[i])) ++rep.flipped;
   }

@@ -48,6 +48,162 @@ void write_furrow(const fs::path& file, const TillageResult& r) {
   write_file_atomically(file, f.str());
 }
 
+// Draft against speed: the same bed passed at each speed of the study.
+using SpeedRuns = std::vector<std::pair<double, TillageResult>>;
+
+struct Passes {
+  TillageResult main;  // at the file's speed: forces, furrow and the summary's figures
+  SpeedRuns by_speed;  // every pass, the main one included, in increasing speed
+};
+
+// The pass at the file's speed, then one more per other speed of the study, on the same bed.
+Passes run_passes(const TillageSpec& spec, const World& w, const SoilBinReport& bin,
+                  VtkSeriesWriter* vtk, bool quiet) {
+  Passes p;
+  p.main = run_tillage_pass(spec, w, bin, vtk, quiet);
+  p.by_speed.push_back({spec.speed, p.main});
+  const std::size_t passes = 1 + std::count_if(spec.speed_study.begin(), spec.speed_study.end(),
+                                               [&](double v) { return v != spec.speed; });
+  for (double v : spec.speed_study) {
+    if (v == spec.speed) continue;
+    if (!quiet)
+      std::fprintf(stderr, "terron: speed study: pass at %g m/s (%zu of %zu)\n", v,
+                   p.by_speed.size() + 1, passes);
+    TillageSpec at = spec;
+    at.speed = v;
+    p.by_speed.push_back({v, run_tillage_pass(at, w, bin, nullptr, quiet)});
+  }
+  std::sort(p.by_speed.begin(), p.by_speed.end(),
+            [](const auto& a, const auto& b) { return a.first < b.first; });
+  return p;
+}
+
+json soil_json(const TillageSpec& spec) {
+  return {{"source", spec.soil.source},
+          {"micro_friction_deg", spec.soil.particles.friction_angle_deg},
+          {"micro_cohesion_Pa", spec.soil.particles.cohesion},
+          {"macro_friction_angle_deg", spec.soil.macro_friction_angle_deg},
+          {"macro_cohesion_Pa", spec.soil.macro_cohesion},
+          {"adhesion_Pa", spec.soil.adhesion},
+          {"soil_metal_friction_deg", spec.soil.soil_metal_friction_deg},
+          {"radius_min_m", spec.soil.radius_min},
+          {"radius_max_m", spec.soil.radius_max},
+          {"scaling",
+           "grain density scaled so that the bin has the wanted bulk density; "
+           "strengths are stresses (c_mu A), kept as calibrated at the "
+           "calibration's particle size"}};
+}
+
+json bin_json(const TillageSpec& spec, const SoilBinReport& bin, const TillageResult& r) {
+  return {{"length_m", spec.bin_length},
+          {"width_m", spec.bin_width},
+          {"soil_depth_m", spec.soil_depth},
+          {"surface_z_m", bin.surface_z},
+          {"particles", bin.particles},
+          {"porosity", bin.porosity},
+          {"particle_density", bin.particle_density},
+          {"bulk_density", bin.bulk_density},
+          {"bonds", bin.bonds},
+          {"sides", spec.periodic_sides       ? "periodic"
+                    : spec.frictionless_sides ? "frictionless (plane strain)"
+                                              : "rough"},
+          {"reused", bin.reused},
+          {"anchored_grains", r.anchored},
+          {"anchored_note", "the bottom layer, held fixed: the ground below the bin"}};
+}
+
+json tool_json(const TillageSpec& spec, const TillageResult& r) {
+  return {{"mesh", spec.mesh_path},
+          {"kind", spec.tool_kind},
+          {"rake_angle_deg", spec.rake_angle_deg},
+          {"width_m", r.tool_width},
+          {"working_depth_m", spec.working_depth},
+          {"speed_m_s", spec.speed},
+          {"distance_m", spec.distance},
+          {"grains_removed_at_start", r.removed_at_start}};
+}
+
+json dem_json(const TillageResult& r) {
+  return {{"draft_mean_N", r.draft_mean},
+          {"draft_std_N", r.draft_std},
+          {"vertical_mean_N", r.vertical_mean},
+          {"vertical_std_N", r.vertical_std},
+          {"side_mean_N", r.side_mean},
+          {"side_std_N", r.side_std},
+          {"window_m", {r.window_from, r.window_to}},
+          {"window_note", "steady state: mean over this range of travel"},
+          {"disturbed_volume_m3", r.disturbed_volume},
+          {"furrow_x_range_m", {r.furrow_from, r.furrow_to}}};
+}
+
+// The analytical reference of the main pass, and of each speed.
+void add_reference(json& j, const TillageSpec& spec, const TillageResult& r) {
+  j["reference"] = wedge_json(r.reference);
+  j["reference"]["model"] = spec.tool_kind == "tine"
+                                ? "McKyes and Ali (1977) narrow tool, side crescents"
+                                : "Reece's universal earthmoving equation, McKyes' planar wedge";
+  // A ratio to a zero reference is undefined, not 0: null, and why.
+  if (r.reference.draft > 0) {
+    j["dem_over_reference"] = r.draft_mean / r.reference.draft;
+  } else {
+    j["dem_over_reference"] = nullptr;
+    j["dem_over_reference_undefined"] = "the reference draft is 0 N";
+  }
+  json ref_by_speed = json::array();
+  for (const auto& [v, ref] : r.reference_by_speed)
+    ref_by_speed.push_back({{"speed_m_s", v}, {"draft_N", ref.draft}});
+  j["reference_by_speed"] = ref_by_speed;
+}
+
+json speed_study_json(const SpeedRuns& by_speed) {
+  json study = json::array();
+  for (const auto& [v, q] : by_speed)
+    study.push_back({{"speed_m_s", v},
+                     {"draft_mean_N", q.draft_mean},
+                     {"draft_std_N", q.draft_std},
+                     {"vertical_mean_N", q.vertical_mean},
+                     {"reference_draft_N", q.reference.draft},
+                     {"steps", q.steps},
+                     {"wall_seconds", q.wall_seconds}});
+  return study;
+}
+
+// Everything summary.json holds after a finished pass (j has the run's identity already).
+void add_finished_summary(json& j, const TillageSpec& spec, const SoilBinReport& bin,
+                          const Passes& passes) {
+  const TillageResult& r = passes.main;
+  j["status"] = "finished";
+  j["soil"] = soil_json(spec);
+  j["bin"] = bin_json(spec, bin, r);
+  j["tool"] = tool_json(spec, r);
+  j["dem"] = dem_json(r);
+  add_reference(j, spec, r);
+  if (passes.by_speed.size() > 1) j["speed_study"] = speed_study_json(passes.by_speed);
+  j["shortcuts"] = {{"active_behind_m", spec.active_behind},
+                    {"active_ahead_m", spec.active_ahead},
+                    {"frozen_fraction_mean", r.frozen_fraction}};
+  j["steps"] = r.steps;
+  j["wall_seconds"] = r.wall_seconds;
+  j["vtk"] = spec.vtk_every > 0 ? "vtk/" + spec.name + ".pvd" : "";
+}
+
+// The one-line result on stdout, and a line per speed of a study.
+void print_result(const TillageSpec& spec, const Passes& passes) {
+  const TillageResult& r = passes.main;
+  char ratio[32] = "-";
+  if (r.reference.draft > 0)
+    std::snprintf(ratio, sizeof ratio, "%.2f", r.draft_mean / r.reference.draft);
+  std::printf(
+      "%s: draft %.1f N +- %.1f (DEM, mean over %.3f-%.3f m of travel) | %.1f N "
+      "(%s) | ratio %s\n",
+      spec.name.c_str(), r.draft_mean, r.draft_std, r.window_from, r.window_to, r.reference.draft,
+      spec.tool_kind == "tine" ? "McKyes-Ali" : "McKyes wedge", ratio);
+  if (passes.by_speed.size() > 1)
+    for (const auto& [v, q] : passes.by_speed)
+      std::printf("  at %4.2f m/s: draft %.1f N +- %.1f (DEM) | %.1f N (reference)\n", v,
+                  q.draft_mean, q.draft_std, q.reference.draft);
+}
+
 }  // namespace
 
 int run_tillage_file(const std::string& path, const RunOptions& o) {
@@ -69,29 +225,13 @@ int run_tillage_file(const std::string& path, const RunOptions& o) {
                  bin.reused ? "reused" : "made", bin.particles, bin.porosity, bin.bulk_density,
                  bin.surface_z);
   VtkSeriesWriter vtk(tmp / "vtk", spec.name);
-  TillageResult r;
   json j;
   j["program"] = "terron";
   j["till"] = spec.name;
   j["file"] = path;
-  // Draft against speed: the same bed passed at each speed of the study.
-  std::vector<std::pair<double, TillageResult>> by_speed;
+  Passes passes;
   try {
-    r = run_tillage_pass(spec, w, bin, spec.vtk_every > 0 ? &vtk : nullptr, o.quiet);
-    by_speed.push_back({spec.speed, r});
-    const std::size_t passes = 1 + std::count_if(spec.speed_study.begin(), spec.speed_study.end(),
-                                                 [&](double v) { return v != spec.speed; });
-    for (double v : spec.speed_study) {
-      if (v == spec.speed) continue;
-      if (!o.quiet)
-        std::fprintf(stderr, "terron: speed study: pass at %g m/s (%zu of %zu)\n", v,
-                     by_speed.size() + 1, passes);
-      TillageSpec at = spec;
-      at.speed = v;
-      by_speed.push_back({v, run_tillage_pass(at, w, bin, nullptr, o.quiet)});
-    }
-    std::sort(by_speed.begin(), by_speed.end(),
-              [](const auto& a, const auto& b) { return a.first < b.first; });
+    passes = run_passes(spec, w, bin, spec.vtk_every > 0 ? &vtk : nullptr, o.quiet);
   } catch (const InstabilityError& e) {
     j["status"] = "unstable";
     j["error"] = e.what();
@@ -102,103 +242,13 @@ int run_tillage_file(const std::string& path, const RunOptions& o) {
                  e.what(), tmp.string().c_str(), beds.string().c_str());
     return 3;
   }
-  write_forces(tmp / "forces.csv", r);
-  write_furrow(tmp / "furrow.csv", r);
-  j["status"] = "finished";
-  j["soil"] = {{"source", spec.soil.source},
-               {"micro_friction_deg", spec.soil.particles.friction_angle_deg},
-               {"micro_cohesion_Pa", spec.soil.particles.cohesion},
-               {"macro_friction_angle_deg", spec.soil.macro_friction_angle_deg},
-               {"macro_cohesion_Pa", spec.soil.macro_cohesion},
-               {"adhesion_Pa", spec.soil.adhesion},
-               {"soil_metal_friction_deg", spec.soil.soil_metal_friction_deg},
-               {"radius_min_m", spec.soil.radius_min},
-               {"radius_max_m", spec.soil.radius_max},
-               {"scaling",
-                "grain density scaled so that the bin has the wanted bulk density; "
-                "strengths are stresses (c_mu A), kept as calibrated at the "
-                "calibration's particle size"}};
-  j["bin"] = {{"length_m", spec.bin_length},
-              {"width_m", spec.bin_width},
-              {"soil_depth_m", spec.soil_depth},
-              {"surface_z_m", bin.surface_z},
-              {"particles", bin.particles},
-              {"porosity", bin.porosity},
-              {"particle_density", bin.particle_density},
-              {"bulk_density", bin.bulk_density},
-              {"bonds", bin.bonds},
-              {"sides", spec.periodic_sides       ? "periodic"
-                        : spec.frictionless_sides ? "frictionless (plane strain)"
-                                                  : "rough"},
-              {"reused", bin.reused},
-              {"anchored_grains", r.anchored},
-              {"anchored_note", "the bottom layer, held fixed: the ground below the bin"}};
-  j["tool"] = {{"mesh", spec.mesh_path},
-               {"kind", spec.tool_kind},
-               {"rake_angle_deg", spec.rake_angle_deg},
-               {"width_m", r.tool_width},
-               {"working_depth_m", spec.working_depth},
-               {"speed_m_s", spec.speed},
-               {"distance_m", spec.distance},
-               {"grains_removed_at_start", r.removed_at_start}};
-  j["dem"] = {{"draft_mean_N", r.draft_mean},
-              {"draft_std_N", r.draft_std},
-              {"vertical_mean_N", r.vertical_mean},
-              {"vertical_std_N", r.vertical_std},
-              {"side_mean_N", r.side_mean},
-              {"side_std_N", r.side_std},
-              {"window_m", {r.window_from, r.window_to}},
-              {"window_note", "steady state: mean over this range of travel"},
-              {"disturbed_volume_m3", r.disturbed_volume},
-              {"furrow_x_range_m", {r.furrow_from, r.furrow_to}}};
-  j["reference"] = wedge_json(r.reference);
-  j["reference"]["model"] = spec.tool_kind == "tine"
-                                ? "McKyes and Ali (1977) narrow tool, side crescents"
-                                : "Reece's universal earthmoving equation, McKyes' planar wedge";
-  // A ratio to a zero reference is undefined, not 0: null, and why.
-  if (r.reference.draft > 0) {
-    j["dem_over_reference"] = r.draft_mean / r.reference.draft;
-  } else {
-    j["dem_over_reference"] = nullptr;
-    j["dem_over_reference_undefined"] = "the reference draft is 0 N";
-  }
-  json ref_by_speed = json::array();
-  for (const auto& [v, ref] : r.reference_by_speed)
-    ref_by_speed.push_back({{"speed_m_s", v}, {"draft_N", ref.draft}});
-  j["reference_by_speed"] = ref_by_speed;
-  if (by_speed.size() > 1) {
-    json study = json::array();
-    for (const auto& [v, q] : by_speed)
-      study.push_back({{"speed_m_s", v},
-                       {"draft_mean_N", q.draft_mean},
-                       {"draft_std_N", q.draft_std},
-                       {"vertical_mean_N", q.vertical_mean},
-                       {"reference_draft_N", q.reference.draft},
-                       {"steps", q.steps},
-                       {"wall_seconds", q.wall_seconds}});
-    j["speed_study"] = study;
-  }
-  j["shortcuts"] = {{"active_behind_m", spec.active_behind},
-                    {"active_ahead_m", spec.active_ahead},
-                    {"frozen_fraction_mean", r.frozen_fraction}};
-  j["steps"] = r.steps;
-  j["wall_seconds"] = r.wall_seconds;
-  j["vtk"] = spec.vtk_every > 0 ? "vtk/" + spec.name + ".pvd" : "";
+  write_forces(tmp / "forces.csv", passes.main);
+  write_furrow(tmp / "furrow.csv", passes.main);
+  add_finished_summary(j, spec, bin, passes);
   write_result_json(tmp / "summary.json", j);
   make_figures("plot_tillage.py", tmp, "the PNG plots");
   publish_output(folders);
-  char ratio[32] = "-";
-  if (r.reference.draft > 0)
-    std::snprintf(ratio, sizeof ratio, "%.2f", r.draft_mean / r.reference.draft);
-  std::printf(
-      "%s: draft %.1f N +- %.1f (DEM, mean over %.3f-%.3f m of travel) | %.1f N "
-      "(%s) | ratio %s\n",
-      spec.name.c_str(), r.draft_mean, r.draft_std, r.window_from, r.window_to, r.reference.draft,
-      spec.tool_kind == "tine" ? "McKyes-Ali" : "McKyes wedge", ratio);
-  if (by_speed.size() > 1)
-    for (const auto& [v, q] : by_speed)
-      std::printf("  at %4.2f m/s: draft %.1f N +- %.1f (DEM) | %.1f N (reference)\n", v,
-                  q.draft_mean, q.draft_std, q.reference.draft);
+  print_result(spec, passes);
   if (!o.quiet) std::fprintf(stderr, "terron: results in %s\n", out.string().c_str());
   return 0;
 }
