@@ -174,16 +174,16 @@ class FieldReader {
     std::vector<M> c;
     field(name, c);
     if (c.size() != rows.size())
-      fail(in_.path(), std::string(rows_called(static_cast<Row*>(nullptr))) +
-                           " arrays have different lengths");
+      fail(in_.path(),
+           std::string(rows_called(static_cast<Row*>(nullptr))) + " arrays have different lengths");
     for (std::size_t k = 0; k < rows.size(); ++k) rows[k].*member = c[k];
   }
   // s holds the scenario's name; the checkpoint's must be the same.
   void identity(const std::string& name, const std::string& s, const std::string& what) {
     const std::string stored = in_.string(name);
     if (stored != s)
-      fail(in_.path(), what + " is named '" + stored + "' in the checkpoint but '" + s +
-                           "' in the scenario");
+      fail(in_.path(),
+           what + " is named '" + stored + "' in the checkpoint but '" + s + "' in the scenario");
   }
   // rows holds the scenario's; the checkpoint must have as many.
   template <class Row>

@@ -75,7 +75,7 @@ void servo_fields(Ar& ar, S& servos) {
   // Files written before the servo had an integral term lack these: proportional servos.
   if (ar.has("/servos/integral_gain")) {
     ar.column("/servos/integral_gain", servos, &Servo::integral_gain);
-    ar.column("/servos/error_sum", servos, &Servo::error_sum);                     // [N]
+    ar.column("/servos/error_sum", servos, &Servo::error_sum);                    // [N]
     ar.column("/servos/stiffness_smoothed", servos, &Servo::stiffness_smoothed);  // [N/m]
   }
   ar.column("/servos/wall", servos, &Servo::wall);

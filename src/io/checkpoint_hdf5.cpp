@@ -156,8 +156,8 @@ void H5Writer::close() {
 }
 
 void H5Writer::write(const std::string& name, hid_t type, const Hid& space, const void* data) {
-  Hid d(H5Dcreate2(file_.get(), name.c_str(), type, space.get(), H5P_DEFAULT,
-                   dataset_plist_.get(), H5P_DEFAULT),
+  Hid d(H5Dcreate2(file_.get(), name.c_str(), type, space.get(), H5P_DEFAULT, dataset_plist_.get(),
+                   H5P_DEFAULT),
         H5Dclose);
   if (!d.valid() ||
       (data != nullptr && H5Dwrite(d.get(), type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0) ||
@@ -234,8 +234,7 @@ std::size_t H5Reader::rows_of(const std::string& name, const Hid& d, std::size_t
   if (rank != (cols == 0 ? 1 : 2) || H5Sget_simple_extent_dims(space.get(), dims, nullptr) < 0 ||
       (cols != 0 && dims[1] != cols)) {
     fail(path_, "dataset " + name + " has the wrong shape (expected " +
-                    (cols == 0 ? std::string("a 1-D array") : "n x " + std::to_string(cols)) +
-                    ")");
+                    (cols == 0 ? std::string("a 1-D array") : "n x " + std::to_string(cols)) + ")");
   }
   return std::size_t(dims[0]);
 }
