@@ -9,13 +9,16 @@
 // different scenario.
 //
 // File layout (format version 2; version 1 had no /tools and is still read for scenarios
-// without tools), for h5dump and other tools:
+// without tools), for h5dump and other tools; the field lists in checkpoint_fields.hpp write
+// and read it, in this order:
 //   /                  attributes program = "terron", format_version, scenario_hash
 //   /particles/        id x v w f t r m inv_m inv_I material mobility   (n or n x 3)
 //   /neighbours/       pi pj shear flags delta0 x_ref skin builds bonds_lost_to_stretch
 //   /world/            dt time step_count local_damping gravity last_build_step
 //                      reorder_on_build rng_state active
-//   /servos/           wall target_force gain max_speed fixed_velocity   (one row per servo)
+//   /servos/           integral_gain error_sum stiffness_smoothed (absent from files written
+//                      before the servo had an integral term) wall target_force gain
+//                      max_speed fixed_velocity   (one row per servo)
 //   /walls/count, /walls/<k>/  name shape origin normal u_axis half_u half_v radius length
 //                      material active velocity force contact_stiffness
 //                      displacement_since_build cand shear flags
