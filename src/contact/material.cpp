@@ -4,6 +4,8 @@
 #include <cmath>
 #include <sstream>
 
+#include "contact/registry.hpp"
+
 namespace terron {
 
 double hentz_normal_factor(double nu, const HentzConstants& h) {
@@ -15,40 +17,24 @@ double hentz_shear_ratio(double nu, const HentzConstants& h) {
 }
 
 MaterialProblem check_material(const Material& m) {
-  const std::pair<const char*, double> values[] = {{"density", m.density},
-                                                   {"youngs_modulus", m.youngs_modulus},
-                                                   {"poisson_ratio", m.poisson_ratio},
-                                                   {"friction_angle_deg", m.friction_angle_deg},
-                                                   {"cohesion", m.cohesion},
-                                                   {"tensile_strength", m.tensile_strength},
-                                                   {"damping_normal", m.damping_normal},
-                                                   {"damping_tangential", m.damping_tangential},
-                                                   {"rolling_friction", m.rolling_friction},
-                                                   {"stiffness_normal", m.stiffness_normal},
-                                                   {"stiffness_ratio", m.stiffness_ratio}};
-  for (const auto& [key, v] : values)
-    if (!std::isfinite(v)) return {key, "must be a finite number"};
-  if (!(m.density > 0)) return {"density", "must be > 0 kg/m^3"};
-  if (!(m.youngs_modulus > 0)) return {"youngs_modulus", "must be > 0 Pa"};
-  const HentzConstants h;
-  const double nu_max = 1.0 / h.alpha;
-  if (!(m.poisson_ratio > -1.0 && m.poisson_ratio < nu_max)) {
-    std::ostringstream os;
-    os << "makes k_s = k_n (1 - 2.65 nu)/(1 + nu) = " << hentz_shear_ratio(m.poisson_ratio, h)
-       << " k_n, not > 0 (eq. 5); allowed: -1 < nu < " << nu_max;
-    return {"poisson_ratio", os.str()};
+  // The ranges are the registry's, so that every file kind refuses a value
+  // with the same words (and --list-models prints what is checked here).
+  for (const MaterialField& f : material_fields())
+    if (!std::isfinite(m.*f.member))
+      return {f.key, "must be a finite number; allowed: " + allowed_range(f)};
+  for (const MaterialField& f : material_fields()) {
+    const double v = m.*f.member;
+    if (in_range(f, v)) continue;
+    std::string why;
+    if (f.member == &Material::poisson_ratio && v > 0) {
+      // Why the bound is there: the shear stiffness would not be positive.
+      std::ostringstream os;
+      os << "makes k_s = k_n (1 - 2.65 nu)/(1 + nu) = " << hentz_shear_ratio(v) << " k_n, not > 0 "
+         << "(eq. 5); ";
+      why = os.str();
+    }
+    return {f.key, why + "allowed: " + allowed_range(f)};
   }
-  if (!(m.friction_angle_deg >= 0 && m.friction_angle_deg < 90))
-    return {"friction_angle_deg", "allowed: 0 <= angle < 90 degrees"};
-  if (!(m.cohesion >= 0)) return {"cohesion", "must be >= 0 Pa (a stress, times A_int)"};
-  if (!(m.tensile_strength >= 0)) return {"tensile_strength", "must be >= 0 Pa"};
-  if (!(m.damping_normal >= 0 && m.damping_normal < 1))
-    return {"damping_normal", "fraction of critical damping; allowed: 0 <= beta < 1"};
-  if (!(m.damping_tangential >= 0 && m.damping_tangential < 1))
-    return {"damping_tangential", "fraction of critical damping; allowed: 0 <= beta < 1"};
-  if (!(m.rolling_friction >= 0)) return {"rolling_friction", "must be >= 0"};
-  if (!(m.stiffness_normal >= 0)) return {"stiffness_normal", "must be >= 0 N/m"};
-  if (!(m.stiffness_ratio >= 0)) return {"stiffness_ratio", "must be >= 0"};
   return {};
 }
 
