@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <sstream>
 
+#include "contact/registry.hpp"
 #include "core/error.hpp"
+#include "io/material_io.hpp"
 #include "io/scenario.hpp"
 #include "io/strict_toml.hpp"
 #include "lab/lab_reader.hpp"
@@ -79,8 +81,13 @@ CalibrationSpec read_calibration_file(const std::string& path) {
   StrictTable sw = top.table("sweep");
   c.micro_friction_deg = positive_numbers(sw, root["sweep"], "micro_friction_deg", "deg");
   check_grid(sw, "micro_friction_deg", c.micro_friction_deg, 2, "a line phi(phi_mu)");
+  // Each swept value becomes a grain's friction_angle_deg: the material's
+  // range (the registry's), refused in the same words as in [[materials]].
+  const MaterialField& phi_mu = *material_field("friction_angle_deg");
   for (double v : c.micro_friction_deg)
-    if (v >= 60) sw.fail("micro_friction_deg", "every angle must be < 60 deg");
+    if (!in_range(phi_mu, v))
+      sw.fail("micro_friction_deg", "every entry is a friction_angle_deg; allowed: " +
+                                        allowed_range(phi_mu));
   c.normal_pressures = positive_numbers(sw, root["sweep"], "normal_pressures", "Pa");
   check_grid(sw, "normal_pressures", c.normal_pressures, 2, "a Mohr-Coulomb envelope");
   c.micro_cohesion = positive_numbers(sw, root["sweep"], "micro_cohesion", "Pa");

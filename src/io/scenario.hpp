@@ -55,7 +55,7 @@ struct ToolMotionSpec {
 
 struct ToolSpec {
   std::string name;
-  std::string file;                  // as written in the scenario
+  std::string mesh;                  // the `mesh` key, as written in the scenario
   std::string path;                  // resolved against the scenario file's folder
   double scale = 1.0;                // file units to m (0.001 for a file in mm)
   Vec3 rotation_deg = Vec3::Zero();  // about x, then y, then z (degrees)
@@ -122,8 +122,8 @@ struct Scenario {
 };
 
 class StrictTable;
-// The [[materials]] entry and [contact] table readers, shared with the lab files.
-Material read_material(StrictTable& t);
+// The [contact] table reader, shared with the lab, tillage and calibration
+// files (a material's reader is io/material_io.hpp).
 void read_contact_model(StrictTable& t, ContactModel& model);
 
 Scenario read_scenario(const std::string& path);

@@ -8,7 +8,9 @@
 #include "core/error.hpp"
 #include "core/hash.hpp"
 #include "io/scenario.hpp"
+#include "io/material_io.hpp"
 #include "io/scenario_checks.hpp"
+#include "io/tool_keys.hpp"
 #include "io/strict_toml.hpp"
 #include "lab/lab_reader.hpp"
 
@@ -23,25 +25,6 @@ std::string fmt(double v) {
 }
 
 }  // namespace
-
-Material read_material(StrictTable& t) {
-  Material m;
-  m.name = t.string("name");
-  m.density = t.number("density", m.density);
-  m.youngs_modulus = t.number("youngs_modulus", m.youngs_modulus);
-  m.poisson_ratio = t.number("poisson_ratio", m.poisson_ratio);
-  m.friction_angle_deg = t.number("friction_angle_deg", m.friction_angle_deg);
-  m.cohesion = t.number("cohesion", m.cohesion);
-  m.tensile_strength = t.number("tensile_strength", m.tensile_strength);
-  m.damping_normal = t.number("damping_normal", m.damping_normal);
-  m.damping_tangential = t.number("damping_tangential", m.damping_tangential);
-  m.rolling_friction = t.number("rolling_friction", m.rolling_friction);
-  m.stiffness_normal = t.number("stiffness_normal", m.stiffness_normal);
-  m.stiffness_ratio = t.number("stiffness_ratio", m.stiffness_ratio);
-  t.finish();
-  if (const MaterialProblem p = check_material(m)) t.fail(p.key, p.what);
-  return m;
-}
 
 void read_contact_model(StrictTable& c, ContactModel& model) {
   for (const char* mode : {"normal", "damping", "tangential", "cohesion", "rolling"}) {
@@ -215,21 +198,15 @@ ToolSpec read_tool(const toml::table& raw, const Scenario& s) {
   ToolSpec ts;
   ts.line = t.line();
   ts.name = t.string("name");
-  ts.file = t.string("file");
-  const std::filesystem::path f(ts.file);
-  ts.path = f.is_absolute()
-                ? ts.file
-                : (std::filesystem::path(s.path).parent_path() / f).lexically_normal().string();
-  ts.scale = t.number("scale", 1.0);
-  if (!(ts.scale > 0 && std::isfinite(ts.scale)))
-    t.fail("scale", "must be > 0 (file units to m: 0.001 for a file in mm)");
+  const ToolMeshKeys keys = read_tool_mesh_keys(t, s.path, 1.0);
+  ts.mesh = keys.mesh;
+  ts.path = keys.path;
+  ts.scale = keys.scale;
+  ts.search = keys.search;
   ts.rotation_deg = t.vec3("rotation_deg", Vec3::Zero());
   ts.position = t.vec3("position", Vec3::Zero());
   ts.material = material_ref(t, s, "material");
   ts.reference_point = t.vec3("reference_point", ts.position);
-  ts.search = t.string("search", "grid");
-  if (ts.search != "grid" && ts.search != "fcl")
-    t.fail("search", "allowed: \"grid\" (default) or \"fcl\"");
   ts.motion = read_motion(t, waypoints);
   if (!ts.motion.waypoints.empty() && ts.motion.waypoints[0][0] == 0.0) {
     const auto& w = ts.motion.waypoints[0];

@@ -102,6 +102,14 @@ double StrictTable::number_allowing_inf(const std::string& key, double fallback)
   return has(key) ? number_allowing_inf(key) : (used_.insert(key), fallback);
 }
 
+double StrictTable::any_number(const std::string& key, double fallback) {
+  if (!has(key)) return used_.insert(key), fallback;
+  const toml::node& n = get(key);
+  used_.insert(key);
+  if (auto v = n.value<double>(); v && (n.is_floating_point() || n.is_integer())) return *v;
+  fail(key, "expected a number");
+}
+
 std::int64_t StrictTable::integer(const std::string& key, std::int64_t fallback) {
   if (!has(key)) return fallback;
   used_.insert(key);

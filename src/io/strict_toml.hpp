@@ -24,6 +24,9 @@ class StrictTable {
   // number() refuses inf and nan; these accept +-inf (for keys where it means "none").
   double number_allowing_inf(const std::string& key, double fallback);
   double number_allowing_inf(const std::string& key);
+  // Any number, inf and nan included: for values whose own check refuses
+  // them with what is allowed (a material's properties, check_material).
+  double any_number(const std::string& key, double fallback);
   std::int64_t integer(const std::string& key, std::int64_t fallback);
   bool boolean(const std::string& key, bool fallback);
   std::string string(const std::string& key, const std::string& fallback);

@@ -11,6 +11,7 @@
 #include "io/checked_file.hpp"
 #include "io/figures.hpp"
 #include "io/result_json.hpp"
+#include "io/material_io.hpp"
 #include "io/scenario.hpp"
 #include "io/strict_toml.hpp"
 #include "lab/compression.hpp"

@@ -71,12 +71,6 @@ std::vector<double> positive_numbers(StrictTable& t, const toml::node_view<const
   return out;
 }
 
-std::vector<Material> read_materials(StrictTable& top) {
-  std::vector<Material> mats;
-  for (StrictTable& mt : top.array_of_tables("materials")) mats.push_back(read_material(mt));
-  return mats;
-}
-
 SpecimenSpec read_specimen(StrictTable& sp, const std::vector<Material>& mats,
                            const ContactModel& model, std::uint64_t seed) {
   SpecimenSpec s;

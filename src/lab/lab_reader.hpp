@@ -22,8 +22,6 @@ double positive_number(StrictTable& t, const std::string& key, double fallback, 
 std::vector<double> positive_numbers(StrictTable& t, const toml::node_view<const toml::node>& node,
                                      const std::string& key, const char* unit,
                                      bool allow_zero = false);
-// [[materials]] entries of the file.
-std::vector<Material> read_materials(StrictTable& top);
 // A specimen table: geometry, radii, deposition; soil and wall by material name.
 SpecimenSpec read_specimen(StrictTable& sp, const std::vector<Material>& materials,
                            const ContactModel& model, std::uint64_t seed);
