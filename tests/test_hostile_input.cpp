@@ -54,7 +54,7 @@ std::string scenario() { return terron::testing::small_scenario(300); }
 std::string tool_scenario() {
   return replaced(scenario(), "[[stages]]\nname = \"fall\"", R"([[tools]]
 name = "blade"
-file = "tool.stl"
+mesh = "tool.stl"
 scale = 0.0002
 position = [0.0, 0.0, 0.3]
 material = "soil"

@@ -65,7 +65,7 @@ point = [0.0, 0.0, 0.0]
 material = "steel"
 [[tools]]
 name = "blade"
-file = ")" +
+mesh = ")" +
          (file.empty() ? kMeshes + "/blade_45.stl" : file) + R"("
 scale = 0.0002
 position = [-0.0003, 0.0, 0.004]

@@ -11,6 +11,8 @@
 #include "core/memory_guard.hpp"
 #include "geometry/mesh_load.hpp"
 #include "io/scenario_checks.hpp"
+#include "io/tool_keys.hpp"
+#include "world/tool_build.hpp"
 
 namespace terron {
 
@@ -86,19 +88,9 @@ void build_tools(const Scenario& s, World& w) {
   for (const ToolSpec& ts : s.tools) {
     const std::string where =
         s.path + ":" + std::to_string(ts.line) + ": [[tools]] '" + ts.name + "'";
-    TriangleMesh mesh;
-    MeshReport report;
-    try {
-      mesh =
-          load_mesh(ts.path, MeshTransform::from_euler_deg(ts.scale, ts.rotation_deg, ts.position));
-    } catch (const Error& e) {
-      throw Error(where + ": " + e.what());
-    }
-    try {
-      report = check_and_repair(mesh);
-    } catch (const Error& e) {
-      throw Error(where + ": " + ts.path + ": " + e.what());
-    }
+    ToolMesh tm = load_tool_mesh(
+        ts.path, MeshTransform::from_euler_deg(ts.scale, ts.rotation_deg, ts.position), where);
+    const MeshReport& report = tm.report;
     const double diag = (report.bbox_max - report.bbox_min).norm();
     if (rmin > 0 && (diag < 2 * rmin || diag > 1e4 * rmin))
       std::cerr << "terron: warning: mesh file '" << ts.path << "' (tool '" << ts.name
@@ -107,9 +99,8 @@ void build_tools(const Scenario& s, World& w) {
                 << " particle radii (r_min = " << rmin
                 << " m): a unit mistake? scale = " << ts.scale
                 << " (0.001 converts a file in mm to m)\n";
-    const MeshSearchKind kind = ts.search == "fcl" ? MeshSearchKind::kFcl : MeshSearchKind::kGrid;
-    Tool t = make_tool(ts.name, make_tool_shape(std::move(mesh), kind, query, ts.path, report),
-                       ts.material, ts.reference_point);
+    Tool t = build_tool(ts.name, std::move(tm), mesh_search_kind(ts.search), query, ts.path,
+                        ts.material, ts.reference_point);
     t.set_motion(tool_motion_from(ts.motion), 0.0);
     w.tools.push_back(std::move(t));
   }

@@ -8,8 +8,10 @@
 
 #include "core/error.hpp"
 #include "core/memory_guard.hpp"
+#include "io/material_io.hpp"
 #include "io/scenario.hpp"
 #include "io/strict_toml.hpp"
+#include "io/tool_keys.hpp"
 #include "lab/lab_reader.hpp"
 #include "tillage/soil_bin.hpp"
 #include "tillage/tillage_tool_check.hpp"
@@ -27,7 +29,8 @@ std::string fmt(double v) {
 }
 
 // The calibrated soil written by terron calibrate, checked as a scenario's
-// material is (a soil file is input like any other).
+// material is (a soil file is input like any other): its micro parameters go
+// through the one JSON reader, material_from_json.
 void read_calibration_soil(StrictTable& t, const std::string& key, const fs::path& file,
                            TillageSoil& s) {
   std::ifstream in(file);
@@ -37,16 +40,6 @@ void read_calibration_soil(StrictTable& t, const std::string& key, const fs::pat
   try {
     in >> j;
     const nlohmann::json& c = j.at("soil");
-    Material& m = s.particles;
-    m.name = c.at("name");
-    m.density = c.at("density");
-    m.youngs_modulus = c.at("youngs_modulus");
-    m.poisson_ratio = c.at("poisson_ratio");
-    m.friction_angle_deg = c.at("friction_angle_deg");
-    m.cohesion = c.at("cohesion");
-    m.tensile_strength = c.at("tensile_strength");
-    m.damping_normal = c.at("damping_normal");
-    m.damping_tangential = c.at("damping_tangential");
     s.macro_friction_angle_deg = c.at("macro_friction_angle_deg");
     s.macro_cohesion = c.at("macro_cohesion_Pa");
     s.adhesion = c.at("adhesion");
@@ -58,8 +51,11 @@ void read_calibration_soil(StrictTable& t, const std::string& key, const fs::pat
   } catch (const std::exception& e) {
     t.fail(key, file.string() + " is not a calibration.json with a soil (" + e.what() + ")");
   }
-  if (const MaterialProblem p = check_material(s.particles))
-    t.fail(key, file.string() + ": soil." + p.key + ": " + p.what);
+  try {
+    s.particles = material_from_json(j["soil"], file.string() + ": soil");
+  } catch (const Error& e) {
+    t.fail(key, e.what());
+  }
   for (const auto& [k, v] :
        {std::pair{"macro_friction_angle_deg", s.macro_friction_angle_deg},
         std::pair{"macro_cohesion_Pa", s.macro_cohesion}, std::pair{"adhesion", s.adhesion},
@@ -134,12 +130,13 @@ void read_bin(StrictTable& b, TillageSpec& t) {
 }
 
 // [tool], with its mesh loaded and checked as the pass will use it.
-void read_tool(StrictTable& tl, const fs::path& folder, TillageSpec& t) {
+void read_tool(StrictTable& tl, TillageSpec& t) {
   const TillageSoil& s = t.soil;
-  const std::string mesh = tl.string("mesh");
-  t.mesh_path = (folder / mesh).lexically_normal().string();
+  const ToolMeshKeys keys = read_tool_mesh_keys(tl, t.path, t.mesh_scale);
+  t.mesh_path = keys.path;
   if (!fs::exists(t.mesh_path)) tl.fail("mesh", "no such file: " + t.mesh_path);
-  t.mesh_scale = positive_number(tl, "scale", t.mesh_scale, "(file units to m)");
+  t.mesh_scale = keys.scale;
+  t.tool_search = keys.search;
   t.tool_kind = tl.string("kind", "blade");
   if (t.tool_kind != "blade" && t.tool_kind != "tine")
     tl.fail("kind", "allowed: \"blade\" (wide, 2-D wedge reference) or \"tine\" (McKyes-Ali)");
@@ -231,7 +228,7 @@ TillageSpec read_tillage_file(const std::string& path) {
                               "; use larger grains or a smaller bin");
 
   StrictTable tl = top.table("tool");
-  read_tool(tl, folder, t);
+  read_tool(tl, t);
 
   if (top.has("output")) {
     StrictTable o = top.table("output");

@@ -42,6 +42,7 @@ struct TillageSpec {
   // Tool
   std::string mesh_path;            // resolved against the file's folder
   double mesh_scale = 0.001;        // file units to m
+  std::string tool_search = "grid";  // candidate search: "grid" or "fcl"
   std::string tool_kind = "blade";  // "blade" (wide, 2-D reference) or "tine" (McKyes-Ali)
   double rake_angle_deg = 90;       // from the horizontal
   bool rotate_for_rake = true;      // the mesh is the vertical flat blade; rotate it to the rake

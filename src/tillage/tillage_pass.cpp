@@ -12,8 +12,10 @@
 #include "geometry/mesh_check.hpp"
 #include "geometry/mesh_contact.hpp"
 #include "geometry/mesh_load.hpp"
+#include "io/tool_keys.hpp"
 #include "io/vtk_writer.hpp"
 #include "run/progress_meter.hpp"
+#include "world/tool_build.hpp"
 
 namespace fs = std::filesystem;
 
@@ -124,6 +126,174 @@ WedgeResult tillage_reference(const TillageSpec& t, double bulk_density, double 
   return t.tool_kind == "tine" ? narrow_tine_draft(s, g, speed) : wide_blade_draft(s, g, speed);
 }
 
+namespace {
+
+// The tool rotated to its rake, lowest point at the working depth, front at
+// start_x and centred across the bin; a tool width of 0 becomes the mesh's.
+ToolMesh place_tool_mesh(TillageSpec& t, const World& w, const SoilBinReport& bin) {
+  const Vec3 rot(0, t.rotate_for_rake ? t.rake_angle_deg - 90.0 : 0.0, 0);
+  ToolMesh tm =
+      load_tool_mesh(t.mesh_path, MeshTransform::from_euler_deg(t.mesh_scale, rot, Vec3::Zero()));
+  const Aabb b0 = tm.mesh.bounds();
+  const Vec3 shift(t.start_x - b0.max.x(), -0.5 * (b0.min.y() + b0.max.y()),
+                   bin.surface_z - t.working_depth - b0.min.z());
+  for (auto& v : tm.mesh.vertices) v += shift;
+  if (t.tool_width <= 0) t.tool_width = std::min(t.bin_width, b0.max.y() - b0.min.y());
+  if (t.periodic_sides)
+    check_tool_in_period(tm.mesh.bounds(), t.bin_width, w.p.max_radius(), t.mesh_path);
+  return tm;
+}
+
+// Grains where the tool stands at the start are removed: it is placed, not pushed in.
+std::size_t remove_grains_in_tool(World& w, const TriangleMesh& mesh) {
+  std::vector<char> remove(w.p.size(), 0);
+  const Aabb bb = mesh.bounds();
+  for (std::size_t i = 0; i < w.p.size(); ++i) {
+    const Vec3& x = w.p.x[i];
+    const double r = w.p.r[i];
+    if ((x.array() < bb.min.array() - r).any() || (x.array() > bb.max.array() + r).any()) continue;
+    if (distance_to_mesh(mesh, x) < r || inside_closed_mesh(mesh, x)) remove[i] = 1;
+  }
+  std::size_t n = 0;
+  for (char c : remove) n += c;
+  w.remove_particles(remove);
+  return n;
+}
+
+// The tool at its place, moving along +x at the pass's speed.
+void mount_tool(World& w, const TillageSpec& t, ToolMesh tm, const SoilBinReport& bin) {
+  const double query = w.p.max_radius() + w.nl.skin;
+  Tool tool = build_tool("tool", std::move(tm), mesh_search_kind(t.tool_search), query,
+                         t.mesh_path, kBinTool, Vec3(t.start_x, 0, bin.surface_z - t.working_depth));
+  ToolMotion motion;
+  motion.velocity = Vec3(t.speed, 0, 0);
+  motion.ramp_time = t.ramp_time;
+  tool.set_motion(motion, w.time);
+  w.tools = {tool};
+}
+
+// Anchored grains by id (rebuilds re-sort the grains); see anchored_base.
+std::vector<char> anchor_base(World& w, const TillageSpec& t, std::size_t& anchored_count) {
+  std::vector<char> anchored(*std::max_element(w.p.id.begin(), w.p.id.end()) + 1, 0);
+  if (t.anchored_base)
+    for (std::size_t i = 0; i < w.p.size(); ++i)
+      if (w.p.x[i].z() - w.p.r[i] < 0.5 * dmean_of(t)) {
+        anchored[w.p.id[i]] = 1;
+        w.p.set_mobility(i, Mobility::fixed);
+        ++anchored_count;
+      }
+  return anchored;
+}
+
+// The active window follows the tool; returns the share of grains it froze.
+// Measured from the tool's ends: a raked blade reaches far behind its edge,
+// and a frozen (immovable) grain under it would be crushed.
+double follow_active_window(World& w, const TillageSpec& t, const std::vector<char>& anchored) {
+  const Aabb tb = w.tools[0].world_bounds();
+  std::size_t frozen = 0;
+  for (std::size_t i = 0; i < w.p.size(); ++i) {
+    const double x = w.p.x[i].x();
+    const bool freeze = (t.active_behind > 0 && x < tb.min.x() - t.active_behind) ||
+                        (t.active_ahead > 0 && x > tb.max.x() + t.active_ahead);
+    const Mobility want = freeze || anchored[w.p.id[i]] ? Mobility::fixed : Mobility::free;
+    if (w.p.mobility[i] != want) w.p.set_mobility(i, want);
+    frozen += freeze && !anchored[w.p.id[i]];
+  }
+  return double(frozen) / double(w.p.size());
+}
+
+// Tool forces averaged over the steps between records (one every record_every m of travel).
+struct ForceRecorder {
+  double record_every, next_record = 0;
+  Vec3 f_sum = Vec3::Zero(), m_sum = Vec3::Zero();
+  std::size_t n_sum = 0, c_sum = 0;
+
+  void add(const Tool& tl, double time, double d, std::vector<ForceSample>& out) {
+    f_sum += tl.force;
+    m_sum += tl.torque;
+    c_sum += tl.contacts;
+    ++n_sum;
+    if (d < next_record) return;
+    const Vec3 f = f_sum / double(n_sum), m = m_sum / double(n_sum);
+    out.push_back({time, d, -f.x(), f.z(), f.y(), m, c_sum / n_sum});
+    f_sum.setZero(), m_sum.setZero(), n_sum = c_sum = 0;
+    next_record += record_every;
+  }
+};
+
+// The x range over which the furrow is read: behind the tool at the end,
+// away from where it started.
+std::pair<double, double> furrow_range(const TillageSpec& t, const Aabb& tool_at_start) {
+  const double tool_length = tool_at_start.max.x() - tool_at_start.min.x();
+  double fx0 = t.start_x + 0.25 * t.distance,
+         fx1 = t.start_x + t.distance - tool_length - dmean_of(t);
+  if (fx1 <= fx0) fx0 = t.start_x, fx1 = t.start_x + 0.5 * t.distance;
+  return {fx0, fx1};
+}
+
+// Drives the tool over the distance, recording forces; returns the mean
+// frozen share of the active window.
+double drive_tool(World& w, const TillageSpec& t, const std::vector<char>& anchored,
+                  VtkSeriesWriter* vtk, bool quiet,
+                  const std::function<void(const World&)>& on_step, double record_every,
+                  TillageResult& res) {
+  const double x0 = w.tools[0].reference.x();
+  double next_vtk = 0, frozen_sum = 0;
+  std::size_t frozen_n = 0;
+  ForceRecorder rec{record_every};
+  ProgressMeter meter;
+  if (!quiet) meter = ProgressMeter("pass", 5.0);
+  if (vtk && t.vtk_every > 0) write_vtk_frame(*vtk, w), next_vtk = t.vtk_every;
+  for (;;) {
+    const double travelled = w.tools[0].reference.x() - x0;
+    if (travelled >= t.distance) break;
+    // Updated every 50 steps, well within a grain's travel at the tool's speed.
+    if (w.skip_frozen_pairs && w.step_count % 50 == 0) {
+      frozen_sum += follow_active_window(w, t, anchored);
+      ++frozen_n;
+    }
+    w.step();
+    ++res.steps;
+    if (on_step) on_step(w);
+    const double d = w.tools[0].reference.x() - x0;
+    rec.add(w.tools[0], w.time, d, res.forces);
+    if (vtk && t.vtk_every > 0 && d >= next_vtk) write_vtk_frame(*vtk, w), next_vtk += t.vtk_every;
+    meter.update(d / t.distance, res.steps, [&] {
+      char text[64];
+      std::snprintf(text, sizeof text, " (%.3f of %.3f m)", d, t.distance);
+      return std::string(text);
+    });
+  }
+  if (vtk && t.vtk_every > 0) write_vtk_frame(*vtk, w);
+  return frozen_n ? frozen_sum / double(frozen_n) : 0.0;
+}
+
+// Steady-state means and spreads of the forces over the window.
+void steady_forces(const TillageSpec& t, double record_every, TillageResult& res) {
+  res.window_from = t.steady_from * t.distance;
+  res.window_to = t.distance;
+  check_steady_window(t, res.forces, res.window_from, res.window_to, record_every);
+  mean_std(res.forces, res.window_from, res.window_to, &ForceSample::draft, res.draft_mean,
+           res.draft_std);
+  mean_std(res.forces, res.window_from, res.window_to, &ForceSample::vertical, res.vertical_mean,
+           res.vertical_std);
+  mean_std(res.forces, res.window_from, res.window_to, &ForceSample::side, res.side_mean,
+           res.side_std);
+}
+
+// Disturbed soil: grains that moved more than a mean diameter, as bulk volume.
+double disturbed_volume(const World& w, const TillageSpec& t, const std::vector<Vec3>& x_start,
+                        double porosity) {
+  const double dmean = t.soil.radius_min + t.soil.radius_max;
+  double moved_solid = 0;
+  for (std::size_t i = 0; i < w.p.size(); ++i)
+    if (w.periodic.nearest(w.p.x[i] - x_start[w.p.id[i]]).norm() > dmean)
+      moved_solid += 4.0 / 3.0 * M_PI * std::pow(w.p.r[i], 3);
+  return moved_solid / std::max(1e-9, 1.0 - porosity);
+}
+
+}  // namespace
+
 TillageResult run_tillage_pass(const TillageSpec& spec, World w, const SoilBinReport& bin,
                                VtkSeriesWriter* vtk, bool quiet,
                                const std::function<void(const World&)>& on_step) {
@@ -135,47 +305,11 @@ TillageResult run_tillage_pass(const TillageSpec& spec, World w, const SoilBinRe
   w.materials[kBinSoil].tensile_strength = t.soil.particles.tensile_strength;
   w.materials[kBinSoil].friction_angle_deg = t.soil.particles.friction_angle_deg;
 
-  // The tool: rotated to its rake, lowest point at the working depth, front at start_x.
-  const Vec3 rot(0, t.rotate_for_rake ? t.rake_angle_deg - 90.0 : 0.0, 0);
-  TriangleMesh mesh =
-      load_mesh(t.mesh_path, MeshTransform::from_euler_deg(t.mesh_scale, rot, Vec3::Zero()));
-  const MeshReport report = check_and_repair(mesh);
-  const Aabb b0 = mesh.bounds();
-  const Vec3 shift(t.start_x - b0.max.x(), -0.5 * (b0.min.y() + b0.max.y()),
-                   bin.surface_z - t.working_depth - b0.min.z());
-  for (auto& v : mesh.vertices) v += shift;
-  if (t.tool_width <= 0) t.tool_width = std::min(t.bin_width, b0.max.y() - b0.min.y());
-  if (t.periodic_sides)
-    check_tool_in_period(mesh.bounds(), t.bin_width, w.p.max_radius(), t.mesh_path);
-  // Grains where the tool stands at the start are removed: it is placed, not pushed in.
-  std::vector<char> remove(w.p.size(), 0);
-  const Aabb bb = mesh.bounds();
-  for (std::size_t i = 0; i < w.p.size(); ++i) {
-    const Vec3& x = w.p.x[i];
-    const double r = w.p.r[i];
-    if ((x.array() < bb.min.array() - r).any() || (x.array() > bb.max.array() + r).any()) continue;
-    if (distance_to_mesh(mesh, x) < r || inside_closed_mesh(mesh, x)) remove[i] = 1;
-  }
-  for (char c : remove) res.removed_at_start += c;
-  w.remove_particles(remove);
-  const double query = w.p.max_radius() + w.nl.skin;
-  Tool tool = make_tool(
-      "tool", make_tool_shape(std::move(mesh), MeshSearchKind::kGrid, query, t.mesh_path, report),
-      kBinTool, Vec3(t.start_x, 0, bin.surface_z - t.working_depth));
-  ToolMotion motion;
-  motion.velocity = Vec3(t.speed, 0, 0);
-  motion.ramp_time = t.ramp_time;
-  tool.set_motion(motion, w.time);
-  w.tools = {tool};
-  // Anchored grains by id (rebuilds re-sort the grains); see anchored_base.
-  std::vector<char> anchored(*std::max_element(w.p.id.begin(), w.p.id.end()) + 1, 0);
-  if (t.anchored_base)
-    for (std::size_t i = 0; i < w.p.size(); ++i)
-      if (w.p.x[i].z() - w.p.r[i] < 0.5 * dmean_of(t)) {
-        anchored[w.p.id[i]] = 1;
-        w.p.set_mobility(i, Mobility::fixed);
-        ++res.anchored;
-      }
+  ToolMesh tm = place_tool_mesh(t, w, bin);
+  const Aabb tool_at_start = tm.mesh.bounds();
+  res.removed_at_start = remove_grains_in_tool(w, tm.mesh);
+  mount_tool(w, t, std::move(tm), bin);
+  const std::vector<char> anchored = anchor_base(w, t, res.anchored);
   w.skip_frozen_pairs = res.anchored > 0 || t.active_behind > 0 || t.active_ahead > 0;
   w.prepare();
   w.dt = std::min(w.dt, t.safety_factor * w.critical_time_step());
@@ -184,84 +318,13 @@ TillageResult run_tillage_pass(const TillageSpec& spec, World w, const SoilBinRe
   std::vector<Vec3> x_start(*std::max_element(w.p.id.begin(), w.p.id.end()) + 1, Vec3::Zero());
   for (std::size_t i = 0; i < w.p.size(); ++i) x_start[w.p.id[i]] = w.p.x[i];
   const int strips = std::max(4, int(t.bin_width / (2 * t.soil.radius_max)));
-  // The furrow is read behind the tool at the end, away from where it started.
-  const double tool_length = bb.max.x() - bb.min.x();
-  double fx0 = t.start_x + 0.25 * t.distance,
-         fx1 = t.start_x + t.distance - tool_length - dmean_of(t);
-  if (fx1 <= fx0) fx0 = t.start_x, fx1 = t.start_x + 0.5 * t.distance;
+  const auto [fx0, fx1] = furrow_range(t, tool_at_start);
   const std::vector<double> before = surface_by_strip(w, fx0, fx1, t.bin_width, strips);
 
-  const double x0 = w.tools[0].reference.x();
   const double record_every = std::max(0.5 * t.soil.radius_min, 2e-4);  // m of travel
-  double next_record = 0, next_vtk = 0, frozen_sum = 0;
-  std::size_t frozen_n = 0;
-  Vec3 f_sum = Vec3::Zero(), m_sum = Vec3::Zero();
-  std::size_t n_sum = 0, c_sum = 0;
-  ProgressMeter meter;
-  if (!quiet) meter = ProgressMeter("pass", 5.0);
-  if (vtk && t.vtk_every > 0) write_vtk_frame(*vtk, w), next_vtk = t.vtk_every;
-  for (;;) {
-    const double travelled = w.tools[0].reference.x() - x0;
-    if (travelled >= t.distance) break;
-    // The active window follows the tool (updated every 50 steps, well
-    // within a grain's travel at the tool's speed).
-    if (w.skip_frozen_pairs && w.step_count % 50 == 0) {
-      // Measured from the tool's ends: a raked blade reaches far behind
-      // its edge, and a frozen (immovable) grain under it would be crushed.
-      const Aabb tb = w.tools[0].world_bounds();
-      std::size_t frozen = 0;
-      for (std::size_t i = 0; i < w.p.size(); ++i) {
-        const double x = w.p.x[i].x();
-        const bool freeze = (t.active_behind > 0 && x < tb.min.x() - t.active_behind) ||
-                            (t.active_ahead > 0 && x > tb.max.x() + t.active_ahead);
-        const Mobility want = freeze || anchored[w.p.id[i]] ? Mobility::fixed : Mobility::free;
-        if (w.p.mobility[i] != want) w.p.set_mobility(i, want);
-        frozen += freeze && !anchored[w.p.id[i]];
-      }
-      frozen_sum += double(frozen) / double(w.p.size());
-      ++frozen_n;
-    }
-    w.step();
-    ++res.steps;
-    if (on_step) on_step(w);
-    const Tool& tl = w.tools[0];
-    f_sum += tl.force;
-    m_sum += tl.torque;
-    c_sum += tl.contacts;
-    ++n_sum;
-    const double d = tl.reference.x() - x0;
-    if (d >= next_record) {
-      const Vec3 f = f_sum / double(n_sum), m = m_sum / double(n_sum);
-      res.forces.push_back({w.time, d, -f.x(), f.z(), f.y(), m, c_sum / n_sum});
-      f_sum.setZero(), m_sum.setZero(), n_sum = c_sum = 0;
-      next_record += record_every;
-    }
-    if (vtk && t.vtk_every > 0 && d >= next_vtk) write_vtk_frame(*vtk, w), next_vtk += t.vtk_every;
-    meter.update(d / t.distance, res.steps, [&] {
-      char text[64];
-      std::snprintf(text, sizeof text, " (%.3f of %.3f m)", d, t.distance);
-      return std::string(text);
-    });
-  }
-  if (vtk && t.vtk_every > 0) write_vtk_frame(*vtk, w);
-  res.window_from = t.steady_from * t.distance;
-  res.window_to = t.distance;
-  check_steady_window(t, res.forces, res.window_from, res.window_to, record_every);
-  mean_std(res.forces, res.window_from, res.window_to, &ForceSample::draft, res.draft_mean,
-           res.draft_std);
-  mean_std(res.forces, res.window_from, res.window_to, &ForceSample::vertical, res.vertical_mean,
-           res.vertical_std);
-  mean_std(res.forces, res.window_from, res.window_to, &ForceSample::side, res.side_mean,
-           res.side_std);
-  res.frozen_fraction = frozen_n ? frozen_sum / double(frozen_n) : 0.0;
-
-  // Disturbed soil: grains that moved more than a mean diameter, as bulk volume.
-  const double dmean = t.soil.radius_min + t.soil.radius_max;
-  double moved_solid = 0;
-  for (std::size_t i = 0; i < w.p.size(); ++i)
-    if (w.periodic.nearest(w.p.x[i] - x_start[w.p.id[i]]).norm() > dmean)
-      moved_solid += 4.0 / 3.0 * M_PI * std::pow(w.p.r[i], 3);
-  res.disturbed_volume = moved_solid / std::max(1e-9, 1.0 - bin.porosity);
+  res.frozen_fraction = drive_tool(w, t, anchored, vtk, quiet, on_step, record_every, res);
+  steady_forces(t, record_every, res);
+  res.disturbed_volume = disturbed_volume(w, t, x_start, bin.porosity);
   const std::vector<double> after = surface_by_strip(w, fx0, fx1, t.bin_width, strips);
   for (int k = 0; k < strips; ++k)
     res.furrow.push_back(

@@ -7,6 +7,7 @@
 #include "geometry/mesh_check.hpp"
 #include "geometry/mesh_load.hpp"
 #include "tillage/tillage_pass.hpp"
+#include "world/tool_build.hpp"
 
 namespace terron {
 
@@ -15,10 +16,10 @@ TillageToolCheck check_tillage_tool(const TillageSpec& t) {
   try {
     // As run_tillage_pass places it: rotated to the rake, centred across y.
     const Vec3 rot(0, t.rotate_for_rake ? t.rake_angle_deg - 90.0 : 0.0, 0);
-    TriangleMesh mesh =
-        load_mesh(t.mesh_path, MeshTransform::from_euler_deg(t.mesh_scale, rot, Vec3::Zero()));
-    const MeshReport report = check_and_repair(mesh);
-    c.summary = report.summary();
+    ToolMesh tm =
+        load_tool_mesh(t.mesh_path, MeshTransform::from_euler_deg(t.mesh_scale, rot, Vec3::Zero()));
+    const TriangleMesh& mesh = tm.mesh;
+    c.summary = tm.report.summary();
     c.triangles = mesh.num_triangles();
     Aabb b = mesh.bounds();
     const double centre = 0.5 * (b.min.y() + b.max.y());
