@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "contact/registry.hpp"
 #include "core/error.hpp"
 #include "core/hash.hpp"
 #include "io/checked_file.hpp"
@@ -19,11 +20,12 @@ namespace terron {
 
 namespace {
 
+// Every property, in the registry's order (the order the hash text has
+// always had), so that a property added to Material is hashed too.
 void put_material(std::ostream& os, const Material& m) {
-  os << m.name << ' ' << m.density << ' ' << m.youngs_modulus << ' ' << m.poisson_ratio << ' '
-     << m.friction_angle_deg << ' ' << m.cohesion << ' ' << m.tensile_strength << ' '
-     << m.damping_normal << ' ' << m.damping_tangential << ' ' << m.rolling_friction << ' '
-     << m.stiffness_normal << ' ' << m.stiffness_ratio << '\n';
+  os << m.name;
+  for (const MaterialField& f : material_fields()) os << ' ' << m.*f.member;
+  os << '\n';
 }
 
 nlohmann::json report_json(const SpecimenReport& r) {
