@@ -191,7 +191,7 @@ TEST(MaterialFrontDoor, CalibrationSweepTakesTheMaterialsFrictionRange) {
   std::string cal = read_text(kSource / "scenarios" / "calibration_table1.toml");
   cal = toml_with(cal, "micro_friction_deg", "[1.0, 95.0]");
   const Outcome o = check("sweep", {{"f.toml", cal}});
-  EXPECT_EQ(o.code, 1) << o.err;
+  EXPECT_EQ(o.code, 2) << o.err;  // terron's exit code for a refused input
   EXPECT_NE(o.err.find("micro_friction_deg"), std::string::npos) << o.err;
   EXPECT_NE(o.err.find("allowed: " + terron::allowed_range(*terron::material_field(
                                          "friction_angle_deg"))),
@@ -220,9 +220,10 @@ TEST(MaterialFrontDoor, ToolMeshKeyIsOneNameInBothDialects) {
                            "\"\nscale = 0.0002\nposition = [0.0, 0.0, 0.3]\nmaterial = "
                            "\"soil\"\n\n[[stages]]\nname = \"fall\"";
   std::string s = terron::testing::small_scenario();
-  s.replace(s.find("[[stages]]\nname = \"fall\""), 25, tool);
+  const std::string stage = "[[stages]]\nname = \"fall\"";
+  s.replace(s.find(stage), stage.size(), tool);
   const Outcome old_key = check("scenario file key", {{"f.toml", s}});
-  EXPECT_EQ(old_key.code, 1) << old_key.err;
+  EXPECT_EQ(old_key.code, 2) << old_key.err;
   EXPECT_NE(old_key.err.find("did you mean 'mesh'"), std::string::npos) << old_key.err;
   s.replace(s.find("\nfile = "), 8, "\nmesh = ");
   const Outcome new_key = check("scenario mesh key", {{"f.toml", s}});
@@ -233,6 +234,6 @@ TEST(MaterialFrontDoor, ToolMeshKeyIsOneNameInBothDialects) {
   EXPECT_EQ(check("tillage search", {{"f.toml", t}}).code, 0);
   t.replace(t.find("\"fcl\""), 5, "\"bvh\"");
   const Outcome bad = check("tillage bad search", {{"f.toml", t}});
-  EXPECT_EQ(bad.code, 1) << bad.err;
+  EXPECT_EQ(bad.code, 2) << bad.err;
   EXPECT_NE(bad.err.find("allowed: \"grid\" (default) or \"fcl\""), std::string::npos) << bad.err;
 }
