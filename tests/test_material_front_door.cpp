@@ -75,7 +75,8 @@ length = 0.50
 width = 0.10
 soil_depth = 0.10
 [tool]
-mesh = ")" + (kSource / "meshes" / "flat_blade.stl").string() +
+mesh = ")" +
+         (kSource / "meshes" / "flat_blade.stl").string() +
          R"("
 scale = 0.001
 rake_angle_deg = 45
@@ -120,13 +121,13 @@ Outcome check(const std::string& kind, const Files& files) {
   std::string name = kind;
   for (char& c : name)
     if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
-  const fs::path d = fs::temp_directory_path() /
-                     ("terron_front_door_" + std::to_string(::getpid())) / name;
+  const fs::path d =
+      fs::temp_directory_path() / ("terron_front_door_" + std::to_string(::getpid())) / name;
   fs::remove_all(d);
   fs::create_directories(d);
   for (const auto& [f, bytes] : files) std::ofstream(d / f, std::ios::binary) << bytes;
-  const std::string cmd = "cd '" + d.string() + "' && timeout 60 '" +
-                          std::string(TERRON_BINARY) + "' check f.toml > out.txt 2> err.txt";
+  const std::string cmd = "cd '" + d.string() + "' && timeout 60 '" + std::string(TERRON_BINARY) +
+                          "' check f.toml > out.txt 2> err.txt";
   const int rc = std::system(cmd.c_str());
   Outcome o;
   o.code = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
@@ -193,8 +194,8 @@ TEST(MaterialFrontDoor, CalibrationSweepTakesTheMaterialsFrictionRange) {
   const Outcome o = check("sweep", {{"f.toml", cal}});
   EXPECT_EQ(o.code, 2) << o.err;  // terron's exit code for a refused input
   EXPECT_NE(o.err.find("micro_friction_deg"), std::string::npos) << o.err;
-  EXPECT_NE(o.err.find("allowed: " + terron::allowed_range(*terron::material_field(
-                                         "friction_angle_deg"))),
+  EXPECT_NE(o.err.find("allowed: " +
+                       terron::allowed_range(*terron::material_field("friction_angle_deg"))),
             std::string::npos)
       << o.err;
 }

@@ -86,8 +86,8 @@ CalibrationSpec read_calibration_file(const std::string& path) {
   const MaterialField& phi_mu = *material_field("friction_angle_deg");
   for (double v : c.micro_friction_deg)
     if (!in_range(phi_mu, v))
-      sw.fail("micro_friction_deg", "every entry is a friction_angle_deg; allowed: " +
-                                        allowed_range(phi_mu));
+      sw.fail("micro_friction_deg",
+              "every entry is a friction_angle_deg; allowed: " + allowed_range(phi_mu));
   c.normal_pressures = positive_numbers(sw, root["sweep"], "normal_pressures", "Pa");
   check_grid(sw, "normal_pressures", c.normal_pressures, 2, "a Mohr-Coulomb envelope");
   c.micro_cohesion = positive_numbers(sw, root["sweep"], "micro_cohesion", "Pa");

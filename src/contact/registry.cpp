@@ -164,8 +164,8 @@ std::string format_registry() {
   // calibration [[materials]] and the soil of a calibration.json.
   os << "\nmaterial properties ([[materials]] keys, calibration.json soil keys):\n";
   for (const auto& f : material_fields())
-    os << "  " << f.key << " [" << f.unit << "]  " << f.meaning << "; allowed: "
-       << allowed_range(f) << "\n";
+    os << "  " << f.key << " [" << f.unit << "]  " << f.meaning << "; allowed: " << allowed_range(f)
+       << "\n";
   return os.str();
 }
 

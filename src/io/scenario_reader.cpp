@@ -7,11 +7,11 @@
 #include "contact/registry.hpp"
 #include "core/error.hpp"
 #include "core/hash.hpp"
-#include "io/scenario.hpp"
 #include "io/material_io.hpp"
+#include "io/scenario.hpp"
 #include "io/scenario_checks.hpp"
-#include "io/tool_keys.hpp"
 #include "io/strict_toml.hpp"
+#include "io/tool_keys.hpp"
 #include "lab/lab_reader.hpp"
 
 namespace terron {

@@ -10,8 +10,9 @@ ToolMeshKeys read_tool_mesh_keys(StrictTable& t, const std::string& file_path,
   // now, and the other is refused (the edit distance is too far for finish()
   // to suggest it).
   if (t.has("file"))
-    t.fail("file", "the tool's mesh file is given by 'mesh' in every file kind "
-                   "(did you mean 'mesh'?)");
+    t.fail("file",
+           "the tool's mesh file is given by 'mesh' in every file kind "
+           "(did you mean 'mesh'?)");
   ToolMeshKeys k;
   k.mesh = t.string("mesh");
   const std::filesystem::path f(k.mesh);

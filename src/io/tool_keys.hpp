@@ -10,8 +10,8 @@
 namespace terron {
 
 struct ToolMeshKeys {
-  std::string mesh;   // as written in the file
-  std::string path;   // resolved against the folder of the file that names it
+  std::string mesh;             // as written in the file
+  std::string path;             // resolved against the folder of the file that names it
   double scale = 1.0;           // file units to m (0.001 for a file in mm)
   std::string search = "grid";  // "grid" or "fcl"
 };

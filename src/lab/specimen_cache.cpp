@@ -11,8 +11,8 @@
 #include "core/hash.hpp"
 #include "io/checked_file.hpp"
 #include "io/checkpoint.hpp"
-#include "world/run_state.hpp"
 #include "run/runner.hpp"
+#include "world/run_state.hpp"
 
 namespace fs = std::filesystem;
 

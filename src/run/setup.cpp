@@ -1,4 +1,3 @@
-#include "contact/interface.hpp"
 #include "run/setup.hpp"
 
 #include <algorithm>
@@ -6,6 +5,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "contact/interface.hpp"
 #include "contact/registry.hpp"
 #include "core/error.hpp"
 #include "core/memory_guard.hpp"

@@ -163,8 +163,8 @@ std::size_t remove_grains_in_tool(World& w, const TriangleMesh& mesh) {
 // The tool at its place, moving along +x at the pass's speed.
 void mount_tool(World& w, const TillageSpec& t, ToolMesh tm, const SoilBinReport& bin) {
   const double query = w.p.max_radius() + w.nl.skin;
-  Tool tool = build_tool("tool", std::move(tm), mesh_search_kind(t.tool_search), query,
-                         t.mesh_path, kBinTool, Vec3(t.start_x, 0, bin.surface_z - t.working_depth));
+  Tool tool = build_tool("tool", std::move(tm), mesh_search_kind(t.tool_search), query, t.mesh_path,
+                         kBinTool, Vec3(t.start_x, 0, bin.surface_z - t.working_depth));
   ToolMotion motion;
   motion.velocity = Vec3(t.speed, 0, 0);
   motion.ramp_time = t.ramp_time;
