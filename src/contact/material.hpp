@@ -24,8 +24,9 @@ struct Material {
 
 // The first property of a material that no run can use, as the key a file
 // names it by and what is allowed; key is empty when the material is valid.
-// Shared by scenario and lab files and by soils read from calibration.json, so
-// that a soil is checked the same way wherever it comes from.
+// The ranges are the registry's (contact/registry.hpp, material_fields), and
+// every reader goes through io/material_io.hpp, so that a soil is checked the
+// same way, in the same words, wherever it comes from.
 struct MaterialProblem {
   std::string key, what;
   explicit operator bool() const { return !key.empty(); }
