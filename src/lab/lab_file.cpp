@@ -10,6 +10,7 @@
 #include "core/hash.hpp"
 #include "io/checked_file.hpp"
 #include "io/figures.hpp"
+#include "io/material_io.hpp"
 #include "io/result_json.hpp"
 #include "io/scenario.hpp"
 #include "io/strict_toml.hpp"
