@@ -289,6 +289,28 @@ TEST(DirectShear, PeakNormalStressIsTheMeanOverThePeaksWindow) {
   }
 }
 
+// Recorded points sit a step's travel past each recording mark: the window
+// must hold the same points whichever side of the mark that jitter puts them.
+TEST(DirectShear, WindowedPeakIsBlindToTheRecordingJitter) {
+  std::vector<double> x, jitter_up, jitter_down, y;
+  for (int i = 0; i <= 20; ++i) {
+    x.push_back(i * 2e-4);
+    jitter_up.push_back(i * 2e-4 + (i % 3 ? 2e-8 : 0.0));
+    jitter_down.push_back(i * 2e-4 - (i % 2 ? 2e-8 : 0.0));
+    y.push_back(i < 6 ? 1e4 * i : 6e4 - 1e3 * (i - 6));
+  }
+  const WindowPeak a = peak_of_window_means(x, y, 1.6e-3);
+  const WindowPeak b = peak_of_window_means(jitter_up, y, 1.6e-3);
+  const WindowPeak c = peak_of_window_means(jitter_down, y, 1.6e-3);
+  EXPECT_EQ(a.last - a.first, 9u);  // 1.6 mm of 0.2 mm points: both ends inside
+  EXPECT_EQ(b.first, a.first);
+  EXPECT_EQ(b.last, a.last);
+  EXPECT_EQ(c.first, a.first);
+  EXPECT_EQ(c.last, a.last);
+  EXPECT_EQ(a.value, b.value);
+  EXPECT_EQ(a.value, c.value);
+}
+
 // The UCS is a peak that was passed: the tracker calls a curve failed only
 // once a point after its largest falls to (1 - drop) of it, and then keeps
 // that first failure (a later, higher peak is the broken specimen re-jamming).

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "io/material_io.hpp"
+
 using nlohmann::json;
 
 namespace terron {
@@ -57,15 +59,14 @@ json delivered_soil_record(const CalibrationStages& s, const std::string& status
   const MohrCoulombFit& e = s.delivered.envelope;
   const double t = student_t_95(s.delivered.dof);
   const Material& base = spec.shear_specimen.soil;
-  return {{"name", "soil_" + spec.name},
-          {"density", base.density},
-          {"youngs_modulus", r.contact_E},
-          {"poisson_ratio", base.poisson_ratio},
-          {"friction_angle_deg", r.phi_mu},
-          {"cohesion", r.c_mu},
-          {"tensile_strength", spec.tensile_to_cohesion * r.c_mu},
-          {"damping_normal", base.damping_normal},
-          {"damping_tangential", base.damping_tangential},
+  Material soil = base;
+  soil.name = "soil_" + spec.name;
+  soil.youngs_modulus = r.contact_E;
+  soil.friction_angle_deg = r.phi_mu;
+  soil.cohesion = r.c_mu;
+  soil.tensile_strength = spec.tensile_to_cohesion * r.c_mu;
+  json j = material_to_json(soil);  // the one writer; tillage reads it back with material_from_json
+  j.update(json{
           {"radius_min", spec.shear_specimen.radius_min},
           {"radius_max", spec.shear_specimen.radius_max},
           {"bond_distance_factor", spec.shear_specimen.model.bond_distance_factor},
@@ -91,7 +92,8 @@ json delivered_soil_record(const CalibrationStages& s, const std::string& status
           {"status", status},
           {"bulk_density", spec.target.bulk_density},
           {"adhesion", spec.target.adhesion},
-          {"soil_metal_friction_deg", spec.target.soil_metal_friction_deg}};
+          {"soil_metal_friction_deg", spec.target.soil_metal_friction_deg}});
+  return j;
 }
 
 json calibration_result_json(const std::string& path, const CalibrationStages& s,

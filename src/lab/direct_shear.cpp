@@ -35,7 +35,13 @@ ShearPoint shear_point(double displacement, double shear_force, double normal_fo
 WindowPeak peak_of_window_means(const std::vector<double>& x, const std::vector<double>& y,
                                 double window) {
   if (x.size() != y.size() || x.empty()) throw Error("peak of a curve: no points");
-  const double tol = 1e-9 * std::max(window, std::abs(x.back()));
+  // Points are recorded once the displacement passes each multiple of the
+  // recording interval, so they sit up to a step's travel (~1e-8 m) past it:
+  // a window edge that falls on a point must not include or drop it by that
+  // jitter (it did: 8 or 9 points of 0.2 mm in a 1.6 mm window, up to 6 % on
+  // the peak). A quarter of the mean spacing decides it the same way every time.
+  const double spacing = x.size() > 1 ? (x.back() - x.front()) / double(x.size() - 1) : 0.0;
+  const double tol = std::max(1e-9 * std::max(window, std::abs(x.back())), 0.25 * spacing);
   if (x.back() - x.front() + tol < window)
     throw Error("peak of a curve: the window (" + std::to_string(window) +
                 " m) is longer than the curve (" + std::to_string(x.back() - x.front()) + " m)");

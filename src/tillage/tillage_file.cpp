@@ -48,6 +48,10 @@ void read_calibration_soil(StrictTable& t, const std::string& key, const fs::pat
     if (!std::isfinite(bulk)) throw Error("soil.bulk_density is not a finite number");
     if (bulk > 0) s.bulk_density = bulk;
     status = j.at("status");
+    // Soil files written before the delivered soil was measured carry the
+    // target as their macro properties, and say nothing.
+    s.macro_properties_are = c.value(
+        "macro_properties_are", std::string("the calibration's target, not measured on the soil"));
   } catch (const std::exception& e) {
     t.fail(key, file.string() + " is not a calibration.json with a soil (" + e.what() + ")");
   }
@@ -62,8 +66,11 @@ void read_calibration_soil(StrictTable& t, const std::string& key, const fs::pat
         std::pair{"soil_metal_friction_deg", s.soil_metal_friction_deg}})
     if (!std::isfinite(v)) t.fail(key, file.string() + ": soil." + k + " is not a finite number");
   if (status != "verified")
-    std::fprintf(stderr, "terron: warning: %s: the calibration was not verified within tolerance\n",
-                 file.string().c_str());
+    std::fprintf(stderr,
+                 "terron: warning: %s: the calibration is %s; the reference uses its macro "
+                 "properties, which are %s\n",
+                 file.string().c_str(), status.c_str(), s.macro_properties_are.c_str());
+  s.calibration_status = status;
   s.source = file.string();
 }
 
@@ -79,6 +86,7 @@ void read_soil(StrictTable& so, const fs::path& folder, TillageSoil& s) {
     s.adhesion = so.number("adhesion", 0.0);
     s.soil_metal_friction_deg = so.number("soil_metal_friction_deg");
     s.source = "explicit";
+    s.macro_properties_are = "given in the tillage file";
   }
   // Keys given here override the calibration's.
   s.adhesion = so.number("adhesion", s.adhesion);

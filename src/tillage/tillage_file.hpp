@@ -19,6 +19,10 @@ struct TillageSoil {
   double macro_friction_angle_deg = 0, macro_cohesion = 0;  // for the analytical reference
   double adhesion = 0, soil_metal_friction_deg = 0;         // tool interface
   std::string source;                                       // "calibration.json path" or "explicit"
+  // What the macro properties are: measured on the delivered soil, the
+  // calibration's target (a soil file from before they were measured), or
+  // given in the file; and the calibration's status ("" when explicit).
+  std::string macro_properties_are, calibration_status;
 };
 
 struct TillageSpec {

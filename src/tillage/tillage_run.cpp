@@ -84,6 +84,8 @@ json soil_json(const TillageSpec& spec) {
           {"micro_cohesion_Pa", spec.soil.particles.cohesion},
           {"macro_friction_angle_deg", spec.soil.macro_friction_angle_deg},
           {"macro_cohesion_Pa", spec.soil.macro_cohesion},
+          {"macro_properties_are", spec.soil.macro_properties_are},
+          {"calibration_status", spec.soil.calibration_status},
           {"adhesion_Pa", spec.soil.adhesion},
           {"soil_metal_friction_deg", spec.soil.soil_metal_friction_deg},
           {"radius_min_m", spec.soil.radius_min},
