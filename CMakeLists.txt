@@ -33,20 +33,63 @@ if(TERRON_NATIVE)
   add_compile_options(-march=native)
 endif()
 
-file(GLOB_RECURSE TERRON_LIB_SOURCES CONFIGURE_DEPENDS
-     ${CMAKE_SOURCE_DIR}/src/core/*.cpp ${CMAKE_SOURCE_DIR}/src/particles/*.cpp
-     ${CMAKE_SOURCE_DIR}/src/broadphase/*.cpp ${CMAKE_SOURCE_DIR}/src/contact/*.cpp
-     ${CMAKE_SOURCE_DIR}/src/geometry/*.cpp ${CMAKE_SOURCE_DIR}/src/world/*.cpp
-     ${CMAKE_SOURCE_DIR}/src/io/*.cpp ${CMAKE_SOURCE_DIR}/src/run/*.cpp ${CMAKE_SOURCE_DIR}/src/lab/*.cpp
-     ${CMAKE_SOURCE_DIR}/src/calibrate/*.cpp ${CMAKE_SOURCE_DIR}/src/tillage/*.cpp)
-add_library(terron_lib STATIC ${TERRON_LIB_SOURCES})
-target_include_directories(terron_lib PUBLIC ${CMAKE_SOURCE_DIR}/src)
-target_link_libraries(terron_lib PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX hdf5::hdf5
-                      assimp::assimp fcl CGAL::CGAL CLI11::CLI11 nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus)
-target_compile_definitions(terron_lib PUBLIC TOML_EXCEPTIONS=1 TERRON_SOURCE_ROOT="${CMAKE_SOURCE_DIR}")
+# One static library per layer, each linking only what its own files use; a
+# layer's headers include only lower layers (tests/test_layering.cpp checks the
+# folder graph):
+#   terron_engine     core particles broadphase contact geometry world
+#   terron_io         io        (HDF5 checkpoints, TOML reading, JSON results)
+#   terron_run        run       (scenario runs, output folders)
+#   terron_lab        lab       (direct shear, unconfined compression)
+#   terron_calibrate  calibrate
+#   terron_tillage    tillage
+#   terron            app       (the CLI: CLI11, the plot scripts)
+# HDF5, assimp, FCL and CGAL are PRIVATE to the target whose .cpp files include
+# them (no library header includes them); a static library's PRIVATE links
+# still reach the final link line (as $<LINK_ONLY:>) in the right order.
+# Imported targets' include folders are SYSTEM, so their headers' warnings are
+# not printed. The compile options above apply to every target alike, so every
+# object is built the same way (results are bit-identical).
+function(terron_layer name)
+  set(sources)
+  foreach(folder ${ARGN})
+    file(GLOB folder_sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/${folder}/*.cpp)
+    list(APPEND sources ${folder_sources})
+  endforeach()
+  add_library(${name} STATIC ${sources})
+  target_include_directories(${name} PUBLIC ${CMAKE_SOURCE_DIR}/src)
+endfunction()
 
-add_executable(terron src/app/main.cpp src/app/thread_choice.cpp)
-target_link_libraries(terron PRIVATE terron_lib)
+terron_layer(terron_engine core particles broadphase contact geometry world)
+target_link_libraries(terron_engine PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX
+                      PRIVATE assimp::assimp fcl CGAL::CGAL)
+
+terron_layer(terron_io io)
+# toml++ (strict_toml.hpp) and nlohmann/json (result_json.hpp) are in io's headers.
+target_link_libraries(terron_io PUBLIC terron_engine tomlplusplus::tomlplusplus
+                      nlohmann_json::nlohmann_json PRIVATE hdf5::hdf5)
+target_compile_definitions(terron_io PUBLIC TOML_EXCEPTIONS=1)
+
+terron_layer(terron_run run)
+target_link_libraries(terron_run PUBLIC terron_io)
+
+terron_layer(terron_lab lab)
+target_link_libraries(terron_lab PUBLIC terron_run)
+
+terron_layer(terron_calibrate calibrate)
+target_link_libraries(terron_calibrate PUBLIC terron_lab)
+
+terron_layer(terron_tillage tillage)
+target_link_libraries(terron_tillage PUBLIC terron_lab)
+
+# Every layer, for the tests and tools that use several.
+add_library(terron_lib INTERFACE)
+target_link_libraries(terron_lib INTERFACE terron_calibrate terron_tillage)
+
+# The CLI. It alone knows where the source tree (tools/plot_*.py) is: it hands
+# the library the figure maker as a callback (RunOptions::make_figures).
+add_executable(terron src/app/main.cpp src/app/thread_choice.cpp src/app/figures.cpp)
+target_link_libraries(terron PRIVATE terron_lib CLI11::CLI11)
+target_compile_definitions(terron PRIVATE TERRON_SOURCE_ROOT="${CMAKE_SOURCE_DIR}")
 
 if(TERRON_BUILD_BENCHMARKS)
   add_subdirectory(tools/bench)

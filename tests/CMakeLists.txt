@@ -15,11 +15,31 @@ set(TERRON_SKIPPED_REGEX "\\[  SKIPPED \\]")
 # _mm512_undefined_pd is uninitialised on purpose); it is not our code's warning.
 set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/test_calibration_fits.cpp PROPERTIES
                             COMPILE_OPTIONS -Wno-maybe-uninitialized)
+# What each test links (README.md: which src/ folder each test covers): every
+# layer (terron_lib) unless listed here with the one layer its includes reach.
+set(TERRON_ENGINE_TESTS test_contact_law test_core test_energy test_mesh_contact test_mesh_load
+    test_mesh_search test_motion test_neighbour_list test_particles test_stability
+    test_tillage_meshes test_tool_contact)
+set(TERRON_RUN_TESTS test_run)
+set(TERRON_LAB_TESTS test_lab)
+set(TERRON_CALIBRATE_TESTS test_calibration_fits)
+set(TERRON_TILLAGE_TESTS test_soil_wedge)
+# The layering check reads the sources as text: it links no layer.
+set(TERRON_SOURCE_ONLY_TESTS test_layering)
 file(GLOB TERRON_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 foreach(src ${TERRON_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE terron_lib GTest::gtest_main)
+  set(layer terron_lib)
+  foreach(candidate ENGINE RUN LAB CALIBRATE TILLAGE)
+    if(name IN_LIST TERRON_${candidate}_TESTS)
+      string(TOLOWER "terron_${candidate}" layer)
+    endif()
+  endforeach()
+  if(name IN_LIST TERRON_SOURCE_ONLY_TESTS)
+    set(layer "")
+  endif()
+  target_link_libraries(${name} PRIVATE ${layer} GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE TERRON_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                                              TERRON_BINARY="$<TARGET_FILE:terron>")
   add_dependencies(${name} terron)

@@ -22,6 +22,7 @@
 #include "tillage/tillage_pass.hpp"
 #include "run/runner.hpp"
 #include "run/setup.hpp"
+#include "app/figures.hpp"
 #include "app/thread_choice.hpp"
 
 namespace fs = std::filesystem;
@@ -176,6 +177,7 @@ int main(int argc, char** argv) {
   auto* run = app.add_subcommand("run", "run a scenario, lab or tillage file");
   std::string scenario_path;
   terron::RunOptions opts;
+  opts.make_figures = terron::make_figures;
   int threads = 0;
   run->add_option("scenario", scenario_path, "scenario, lab or tillage file (TOML)")->required();
   run->add_option("-o,--output", opts.output_dir, "output folder (default out/<name>)");
@@ -193,6 +195,7 @@ int main(int argc, char** argv) {
       "calibrate micro parameters to a lab-measured soil (sweep, fit, invert, verify)");
   std::string calibration_path;
   terron::CalibrateOptions cal;
+  cal.run.make_figures = terron::make_figures;
   calibrate->add_option("file", calibration_path, "calibration file (TOML)")->required();
   calibrate->add_option("-o,--output", cal.run.output_dir, "output folder (default out/<name>)");
   calibrate->add_flag("--force", cal.run.force, "replace an existing output folder once finished");

@@ -498,7 +498,7 @@ int run_calibration_file(const std::string& path, const CalibrateOptions& opt) {
   if (!opt.reference.empty()) j["reference"] = compare_calibrations(j, reference, opt.reference);
   write_result_json(result_file, j);
   write_soil_toml(tmp / "soil.toml", j);
-  write_calibration_report(tmp, j);
+  write_calibration_report(tmp, j, opt.run.make_figures);
   publish_output(folders);
   if (!quiet)
     std::fprintf(stderr, "terron: calibrate: %s; %zu cases run, %zu reused; results in %s\n",

@@ -19,7 +19,7 @@
 namespace terron {
 
 struct CalibrateOptions {
-  RunOptions run;  // output folder, --force, --quiet
+  RunOptions run;  // output folder, --force, --quiet, the figure maker (run.make_figures)
   int jobs = 0;    // cases at once; 0: the cores
   // A higher-fidelity run's calibration.json: the report gives how far this
   // run's fits and parameters are from it.

@@ -8,7 +8,6 @@
 
 #include "core/error.hpp"
 #include "io/checked_file.hpp"
-#include "io/figures.hpp"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -146,7 +145,7 @@ std::string reference_section(const json& j) {
   return o.str();
 }
 
-void write_calibration_report(const fs::path& dir, const json& j) {
+void write_calibration_report(const fs::path& dir, const json& j, const FigureMaker& make_figures) {
   std::ostringstream o;
   const json& t = j["target"];
   o << "# Calibration `" << j["calibration"].get<std::string>() << "`\n\n"
@@ -217,7 +216,7 @@ void write_calibration_report(const fs::path& dir, const json& j) {
     << j["settings"].dump(2) << "\n"
     << j["specimens"].dump(2) << "\n```\n";
   write_file_atomically(dir / "report.md", o.str());
-  make_figures("plot_calibration.py", dir, "the calibration figures");
+  if (make_figures) make_figures(dir, "plot_calibration.py", "the calibration figures");
 }
 
 }  // namespace terron

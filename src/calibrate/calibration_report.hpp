@@ -6,6 +6,8 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "run/runner.hpp"
+
 namespace terron {
 
 // How far a calibration's fitted relations, inverted and final parameters and
@@ -20,8 +22,10 @@ nlohmann::json compare_calibrations(const nlohmann::json& calibration,
 nlohmann::json read_reference_calibration(const std::string& file);
 
 void write_soil_toml(const std::filesystem::path& file, const nlohmann::json& calibration);
-// report.md and the figures in folder; a missing matplotlib only warns.
+// report.md and, with make_figures, the figures in folder (a missing
+// matplotlib only warns).
 void write_calibration_report(const std::filesystem::path& folder,
-                              const nlohmann::json& calibration);
+                              const nlohmann::json& calibration,
+                              const FigureMaker& make_figures = {});
 
 }  // namespace terron

@@ -10,7 +10,6 @@
 #include "io/scenario.hpp"
 #include "io/scenario_checks.hpp"
 #include "io/strict_toml.hpp"
-#include "lab/lab_reader.hpp"
 
 namespace terron {
 

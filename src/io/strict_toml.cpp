@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <sstream>
 
 #include "core/error.hpp"
@@ -243,6 +245,19 @@ void StrictTable::finish() const {
     const std::string key(k.str());
     if (!used_.count(key)) unknown_key(key, v, known);
   }
+}
+
+std::string slurp_file(const std::string& path, const char* what) {
+  // A folder opens as a stream of nothing, and would then be reported as a
+  // file without its keys.
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec))
+    throw Error(path + ": is a folder, not the " + what + " (a TOML file) it should be");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(path + ": cannot open the " + what + " (missing or unreadable)");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
 }
 
 }  // namespace terron

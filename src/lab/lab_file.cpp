@@ -9,7 +9,6 @@
 #include "core/error.hpp"
 #include "core/hash.hpp"
 #include "io/checked_file.hpp"
-#include "io/figures.hpp"
 #include "io/result_json.hpp"
 #include "io/scenario.hpp"
 #include "io/strict_toml.hpp"
@@ -220,7 +219,7 @@ int run_lab_file(const std::string& path, const RunOptions& o) {
   // Every number is checked (a NaN peak, UCS or modulus is an error naming
   // its key), so a published summary has no silent nulls.
   write_result_json(tmp / "summary.json", j);
-  make_figures("plot_lab.py", tmp, "the PNG plots");
+  if (o.make_figures) o.make_figures(tmp, "plot_lab.py", "the PNG plots");
   publish_output(folders);
   if (!o.quiet) std::fprintf(stderr, "terron: results in %s\n", out.string().c_str());
   return 0;

@@ -25,19 +25,6 @@ constexpr double kMinPlatenVelocity = 1e-5;  // m/s
 
 }  // namespace
 
-std::string slurp_file(const std::string& path, const char* what) {
-  // A folder opens as a stream of nothing, and would then be reported as a
-  // file without its keys.
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec))
-    throw Error(path + ": is a folder, not the " + what + " (a TOML file) it should be");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(path + ": cannot open the " + what + " (missing or unreadable)");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 toml::table parse_toml(const std::string& text, const std::string& path) {
   try {
     return toml::parse(text, path);

@@ -15,7 +15,6 @@
 
 namespace terron {
 
-std::string slurp_file(const std::string& path, const char* what);
 toml::table parse_toml(const std::string& text, const std::string& path);
 double positive_number(StrictTable& t, const std::string& key, double fallback, const char* unit);
 // A non-empty array of numbers > 0 (or >= 0 with allow_zero) under key.

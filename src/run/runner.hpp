@@ -3,6 +3,8 @@
 // so a half-written run never looks finished and never replaces earlier
 // results; an unstable run stops there with its last good checkpoint.
 #pragma once
+#include <filesystem>
+#include <functional>
 #include <string>
 
 #include "io/scenario.hpp"
@@ -12,12 +14,22 @@
 
 namespace terron {
 
+// Makes the PNG figures of a result folder with tools/<script> (e.g.
+// "plot_lab.py"), before the folder is published; `what` names them in a
+// warning when they could not be made (no python or matplotlib). A figure that
+// could not be written (a full disk) throws terron::Error, like any result file.
+using FigureMaker = std::function<void(const std::filesystem::path& folder,
+                                       const std::string& script, const std::string& what)>;
+
 struct RunOptions {
   std::string output_dir;  // empty: out/<scenario name>
   bool force = false;      // replace an existing OUT once the new run has finished
   bool quiet = false;
   std::string restart;     // checkpoint to continue from
   double stop_after = -1;  // s of simulated time, for tests of interrupted runs (-1: no)
+  // The figures of lab, tillage and calibration results. Empty: none. The
+  // library runs no programs itself: the CLI passes app/figures.hpp's.
+  FigureMaker make_figures;
 };
 
 // Where a run named `name` writes (output_folders.hpp: the rules that keep a

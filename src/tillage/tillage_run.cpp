@@ -8,7 +8,6 @@
 
 #include "core/error.hpp"
 #include "io/checked_file.hpp"
-#include "io/figures.hpp"
 #include "io/result_json.hpp"
 #include "io/vtk_writer.hpp"
 #include "tillage/tillage_pass.hpp"
@@ -185,7 +184,7 @@ int run_tillage_file(const std::string& path, const RunOptions& o) {
   j["wall_seconds"] = r.wall_seconds;
   j["vtk"] = spec.vtk_every > 0 ? "vtk/" + spec.name + ".pvd" : "";
   write_result_json(tmp / "summary.json", j);
-  make_figures("plot_tillage.py", tmp, "the PNG plots");
+  if (o.make_figures) o.make_figures(tmp, "plot_tillage.py", "the PNG plots");
   publish_output(folders);
   char ratio[32] = "-";
   if (r.reference.draft > 0)

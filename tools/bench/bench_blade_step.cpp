@@ -14,10 +14,10 @@
 //                                          (defaults 20000 1000 8000 1 3)
 //
 // Build: tools/bench/CMakeLists.txt has it (once the top level adds tools/bench); until then,
-// after the CMake build has made build/libterron_lib.a, from the repository root, one line:
+// after the CMake build has made build/libterron_engine.a, from the repository root, one line:
 //   g++ -std=c++17 -O3 -march=native -DEIGEN_MAX_STATIC_ALIGN_BYTES=16 -fno-math-errno
 //       -fopenmp -DTOML_EXCEPTIONS=1 -isystem /usr/include/eigen3 -I src
-//       tools/bench/bench_blade_step.cpp build/libterron_lib.a -lassimp -lfcl -lccd -lgmp
+//       tools/bench/bench_blade_step.cpp build/libterron_engine.a -lassimp -lfcl -lccd -lgmp
 //       -lmpfr -o build/bench_blade_step
 #include <omp.h>
 

@@ -7,11 +7,11 @@
 // machine inflate it less than wall time. Each mesh is run with the centres in random order
 // and sorted along the blade (as the engine's cell-sorted particles would query it).
 //
-// Build (after the CMake build has made build/libterron_lib.a), from the repository root, as
+// Build (after the CMake build has made build/libterron_engine.a), from the repository root, as
 // one line:
 //   g++ -std=c++17 -O2 -march=native -DEIGEN_MAX_STATIC_ALIGN_BYTES=16 -fno-math-errno
 //       -frounding-math -isystem /usr/include/eigen3 -I src tools/bench/bench_mesh_search.cpp
-//       build/libterron_lib.a -lassimp -lfcl -lccd -lgmp -lmpfr -fopenmp
+//       build/libterron_engine.a -lassimp -lfcl -lccd -lgmp -lmpfr -fopenmp
 //       -o build/bench_mesh_search
 // Run: build/bench_mesh_search [queries]   (default 200000)
 #include <time.h>

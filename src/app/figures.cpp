@@ -1,4 +1,4 @@
-#include "io/figures.hpp"
+#include "app/figures.hpp"
 
 #include <sys/wait.h>
 
@@ -16,7 +16,7 @@ constexpr int kWriteFailed = 75;  // tools/plot_common.py WRITE_FAILED
 
 }  // namespace
 
-void make_figures(const std::string& script, const fs::path& folder, const std::string& what) {
+void make_figures(const fs::path& folder, const std::string& script, const std::string& what) {
   // Debian's python3-matplotlib belongs to /usr/bin/python3, which may not be
   // the python3 first on PATH.
   const std::string python = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";

@@ -1,4 +1,6 @@
-// The PNG figures of a result folder, made by a tools/plot_*.py script.
+// The PNG figures of a result folder, made by a tools/plot_*.py script. The
+// CLI's own: the library is handed it as RunOptions::make_figures, so only
+// the terron binary knows where the source tree's tools/ folder is.
 #pragma once
 #include <filesystem>
 #include <string>
@@ -10,7 +12,7 @@ namespace terron {
 // could not be written (the script's exit status 75: a full disk) is an
 // error like any other result file: throws terron::Error with the script's
 // message, which names the file.
-void make_figures(const std::string& script, const std::filesystem::path& folder,
+void make_figures(const std::filesystem::path& folder, const std::string& script,
                   const std::string& what);
 
 }  // namespace terron

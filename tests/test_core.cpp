@@ -1,0 +1,126 @@
+// src/core: the random generator and the state hash against their authors'
+// published values (not against our own output), and their determinism.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "core/hash.hpp"
+#include "core/rng.hpp"
+
+namespace {
+
+using terron::Fnv1a;
+using terron::Rng;
+
+// xoshiro256** from the state {1, 2, 3, 4}: the first outputs of Blackman and
+// Vigna's reference C code (as quoted in rand_xoshiro's reference test).
+TEST(Rng, Xoshiro256StarStarMatchesTheReferenceOutputs) {
+  Rng r;
+  r.state = {1, 2, 3, 4};
+  const std::array<std::uint64_t, 5> want = {11520ull, 0ull, 1509978240ull,
+                                             1215971899390074240ull, 1216172134540287360ull};
+  for (std::size_t k = 0; k < want.size(); ++k) EXPECT_EQ(r.next(), want[k]) << "output " << k;
+}
+
+// The seed is spread by splitmix64 (Vigna): from 0, its first outputs are
+// 0xe220a8397b1dcdaf, 0x6e789e6aa1b965f4, 0x06c45d188009454f, 0xf88bb8a8724c81ec.
+TEST(Rng, SeedingIsSplitMix64) {
+  const Rng r(0);
+  EXPECT_EQ(r.state[0], 0xe220a8397b1dcdafull);
+  EXPECT_EQ(r.state[1], 0x6e789e6aa1b965f4ull);
+  EXPECT_EQ(r.state[2], 0x06c45d188009454full);
+  EXPECT_EQ(r.state[3], 0xf88bb8a8724c81ecull);
+}
+
+TEST(Rng, SameSeedSameSequenceAndReseedRestartsIt) {
+  Rng a(42), b(42), c(43);
+  std::vector<std::uint64_t> first;
+  bool differs = false;
+  for (int i = 0; i < 1000; ++i) {
+    const std::uint64_t x = a.next();
+    first.push_back(x);
+    EXPECT_EQ(x, b.next());
+    differs = differs || x != c.next();
+  }
+  EXPECT_TRUE(differs) << "seeds 42 and 43 drew the same 1000 numbers";
+  a.reseed(42);
+  for (int i = 0; i < 1000; ++i) ASSERT_EQ(a.next(), first[i]) << "draw " << i;
+  // The state alone carries the sequence (what a checkpoint stores).
+  Rng copy;
+  copy.state = b.state;
+  for (int i = 0; i < 100; ++i) ASSERT_EQ(copy.next(), b.next());
+}
+
+// uniform() is in [0, 1) with mean 1/2 and variance 1/12; uniform(lo, hi) in [lo, hi).
+TEST(Rng, UniformHasTheMomentsOfTheUnitInterval) {
+  Rng r(7);
+  const int n = 200000;
+  double sum = 0, sum2 = 0;
+  for (int i = 0; i < n; ++i) {
+    const double u = r.uniform();
+    ASSERT_GE(u, 0.0);
+    ASSERT_LT(u, 1.0);
+    sum += u;
+    sum2 += u * u;
+  }
+  const double mean = sum / n, var = sum2 / n - mean * mean;
+  // Standard error of the mean: sqrt(1/12 / n) = 6.5e-4; 5 of them.
+  EXPECT_NEAR(mean, 0.5, 5 * std::sqrt(1.0 / 12 / n));
+  EXPECT_NEAR(var, 1.0 / 12, 2e-3);
+  for (int i = 0; i < 1000; ++i) {
+    const double u = r.uniform(-2.0, 3.0);
+    ASSERT_GE(u, -2.0);
+    ASSERT_LT(u, 3.0);
+  }
+}
+
+// FNV-1a's step (xor a byte, multiply by the 64-bit FNV prime) against the
+// published 64-bit FNV-1a values, started from FNV's offset basis.
+TEST(Fnv1a, StepMatchesThePublishedFnv1a64Values) {
+  const auto fnv = [](const std::string& s) {
+    Fnv1a h;
+    h.h = 14695981039346656037ull;  // FNV-1a 64's offset basis
+    h.bytes(s.data(), s.size());
+    return h.h;
+  };
+  EXPECT_EQ(fnv(""), 0xcbf29ce484222325ull);
+  EXPECT_EQ(fnv("a"), 0xaf63dc4c8601ec8cull);
+  EXPECT_EQ(fnv("foobar"), 0x85944171f73967e8ull);
+}
+
+// The state hash starts from 1469598103934665603, not FNV's basis
+// 14695981039346656037 (a digit short): every behaviour hash in
+// tests/behaviour_hashes.json depends on it, so it is pinned here rather than
+// corrected.
+TEST(Fnv1a, StartsFromItsOwnOffset) { EXPECT_EQ(Fnv1a{}.h, 1469598103934665603ull); }
+
+TEST(Fnv1a, AnyBitFlipOrByteSwapChangesTheHash) {
+  std::vector<double> v = {1.0, -2.5, 3.25, 1e-300, 0.0, 7.0};
+  Fnv1a base;
+  base.vec(v);
+  Fnv1a raw;
+  raw.bytes(v.data(), v.size() * sizeof(double));
+  EXPECT_EQ(base.h, raw.h) << "vec() hashes the vector's bytes";
+  unsigned char bytes[sizeof(double) * 6];
+  std::memcpy(bytes, v.data(), sizeof bytes);
+  for (std::size_t i = 0; i < sizeof bytes; ++i)
+    for (int bit = 0; bit < 8; ++bit) {
+      unsigned char flipped[sizeof bytes];
+      std::memcpy(flipped, bytes, sizeof bytes);
+      flipped[i] ^= static_cast<unsigned char>(1u << bit);
+      Fnv1a h;
+      h.bytes(flipped, sizeof flipped);
+      ASSERT_NE(h.h, base.h) << "byte " << i << " bit " << bit;
+    }
+  std::swap(v[0], v[1]);
+  Fnv1a swapped;
+  swapped.vec(v);
+  EXPECT_NE(swapped.h, base.h) << "the hash depends on the order";
+}
+
+}  // namespace
