@@ -26,6 +26,8 @@ set(TERRON_CALIBRATE_TESTS test_calibration_fits)
 set(TERRON_TILLAGE_TESTS test_soil_wedge)
 # The layering check reads the sources as text: it links no layer.
 set(TERRON_SOURCE_ONLY_TESTS test_layering)
+# Tests that write or damage HDF5 files themselves (the library keeps HDF5 private).
+set(TERRON_HDF5_TESTS test_checkpoint test_hostile_input)
 file(GLOB TERRON_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 foreach(src ${TERRON_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
@@ -40,6 +42,9 @@ foreach(src ${TERRON_TEST_SOURCES})
     set(layer "")
   endif()
   target_link_libraries(${name} PRIVATE ${layer} GTest::gtest_main)
+  if(name IN_LIST TERRON_HDF5_TESTS)
+    target_link_libraries(${name} PRIVATE hdf5::hdf5)
+  endif()
   target_compile_definitions(${name} PRIVATE TERRON_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                                              TERRON_BINARY="$<TARGET_FILE:terron>")
   add_dependencies(${name} terron)
