@@ -29,6 +29,11 @@ find_package(nlohmann_json 3 REQUIRED)
 # -march=native would change (docs/model.md), so static alignment is pinned to 16.
 add_compile_options(-Wall -Wextra -fno-math-errno)
 add_compile_definitions(EIGEN_MAX_STATIC_ALIGN_BYTES=16)
+# CGAL needs -frounding-math (its target adds it to the files that use CGAL).
+# Every file is built with it, as when CGAL was linked PUBLIC to one library
+# for all: the code gcc generates, and so every result, stays the same
+# whichever library a file is in.
+add_compile_options(-frounding-math)
 if(TERRON_NATIVE)
   add_compile_options(-march=native)
 endif()
