@@ -12,7 +12,6 @@
 #include "io/scenario_checks.hpp"
 #include "io/strict_toml.hpp"
 #include "io/tool_keys.hpp"
-#include "lab/lab_reader.hpp"
 
 namespace terron {
 

@@ -8,7 +8,6 @@
 
 #include "core/error.hpp"
 #include "io/checked_file.hpp"
-#include "io/figures.hpp"
 #include "io/result_json.hpp"
 #include "io/vtk_writer.hpp"
 #include "tillage/tillage_pass.hpp"
@@ -248,7 +247,7 @@ int run_tillage_file(const std::string& path, const RunOptions& o) {
   write_furrow(tmp / "furrow.csv", passes.main);
   add_finished_summary(j, spec, bin, passes);
   write_result_json(tmp / "summary.json", j);
-  make_figures("plot_tillage.py", tmp, "the PNG plots");
+  if (o.make_figures) o.make_figures(tmp, "plot_tillage.py", "the PNG plots");
   publish_output(folders);
   print_result(spec, passes);
   if (!o.quiet) std::fprintf(stderr, "terron: results in %s\n", out.string().c_str());
