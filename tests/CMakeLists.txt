@@ -27,7 +27,7 @@ set(TERRON_TILLAGE_TESTS test_soil_wedge)
 # The layering check reads the sources as text: it links no layer.
 set(TERRON_SOURCE_ONLY_TESTS test_layering)
 # Tests that write or damage HDF5 files themselves (the library keeps HDF5 private).
-set(TERRON_HDF5_TESTS test_checkpoint test_hostile_input)
+set(TERRON_HDF5_TESTS test_checkpoint test_checkpoint_compat test_hostile_input)
 file(GLOB TERRON_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 foreach(src ${TERRON_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
