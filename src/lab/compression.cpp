@@ -48,6 +48,21 @@ void PeakTracker::add(double strain, double stress) {
   failed = largest > floor && lowest_after <= (1 - drop) * largest;
 }
 
+double failure_floor(const World& w, double area) {
+  double weight = 0;
+  for (std::size_t i = 0; i < w.p.size(); ++i) weight += w.p.m[i] * 9.81;
+  double floor = 2 * weight / area;
+  // Bonded: the platen seats on the top grains first, with peaks of ~1.4 kPa
+  // at 0.09 % strain that fall by more than 10 % (measured on the Table 1
+  // specimen, for every bond strength alike); the first failures measured on
+  // that specimen came at 0.10-0.20 of the weaker bond strength (9 sets of
+  // c_mu and t). A tenth of that, 0.02 min(c_mu, t), parts the two.
+  const Material& soil = w.materials.at(0);
+  const double bond = std::min(soil.cohesion, soil.tensile_strength);
+  if (w.model.cohesion == CohesionModel::bond && bond > 0) floor = std::max(floor, 0.02 * bond);
+  return floor;
+}
+
 CompressionResult run_unconfined_compression(World w, double D, const CompressionSpec& spec) {
   const auto t_start = std::chrono::steady_clock::now();
   const double R = 0.5 * D, area = M_PI * R * R;
@@ -85,9 +100,7 @@ CompressionResult run_unconfined_compression(World w, double D, const Compressio
   std::int64_t steps = 0;
   PeakTracker peak;
   peak.drop = spec.peak_drop;
-  double weight = 0;
-  for (std::size_t i = 0; i < w.p.size(); ++i) weight += w.p.m[i] * 9.81;
-  peak.floor = 2 * weight / area;
+  peak.floor = failure_floor(w, area);
   const double max_strain =
       std::max(spec.final_strain, spec.max_strain > 0 ? spec.max_strain : 2 * spec.final_strain);
   for (;;) {

@@ -63,7 +63,8 @@ bool past_the_peak(const std::vector<CompressionPoint>& curve, double ucs, doubl
 // 174 kPa at 1.08 % strain, falling 28 %, then 240 kPa and rising at 1.5 %),
 // and they hardly depend on the bonds' tensile strength, which the first
 // failure does. A peak below `floor` (the column's own weight on its base,
-// twice over) is the first grain the platen meets, not a failure.
+// twice over, and for bonds a fiftieth of their strength: failure_floor) is the
+// platen seating on the top grains, not a failure.
 struct PeakTracker {
   double drop = 0.1, floor = 0;
   double largest = 0, strain_at_largest = 0;
@@ -72,6 +73,11 @@ struct PeakTracker {
   void add(double strain, double stress);
   bool passed() const { return failed; }
 };
+
+// The stress a peak must exceed to count as the specimen's failure: twice the
+// column's weight on its base, and for a bonded soil 0.02 of its weaker bond
+// strength (the platen's seating peaks lie below it).
+double failure_floor(const World& specimen, double area);
 
 CompressionResult run_unconfined_compression(World specimen, double diameter,
                                              const CompressionSpec& spec);
