@@ -140,10 +140,21 @@ TEST(Layering, FoldersIncludeOnlyLowerLayers) {
   }
 }
 
+// A header included only by its own folder's files is that folder's private
+// implementation (io/checkpoint_hdf5.hpp behind checkpoint.cpp): it may name
+// the library the folder links privately.
+bool private_to_its_folder(const fs::path& header) {
+  const std::string name = fs::relative(header, kSrc).string();
+  for (const auto& p : sources())
+    for (const auto& inc : includes(p))
+      if (inc == name && folder_of(p) != folder_of(header)) return false;
+  return true;
+}
+
 TEST(Layering, LibraryHeadersIncludeNoHeavyLibrary) {
   static const std::regex heavy(R"(^(H5|hdf5|assimp/|fcl/|CGAL/|vtk))");
   for (const auto& p : sources()) {
-    if (p.extension() != ".hpp") continue;
+    if (p.extension() != ".hpp" || private_to_its_folder(p)) continue;
     for (const auto& inc : includes(p))
       EXPECT_FALSE(std::regex_search(inc, heavy))
           << fs::relative(p, kSrc).string() << " includes <" << inc
