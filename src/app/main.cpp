@@ -24,33 +24,15 @@
 #include "run/setup.hpp"
 #include "app/figures.hpp"
 #include "app/thread_choice.hpp"
+#include "io/file_kind.hpp"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-// Which reader a file is for, from its top-level key (see scenarios/README.md).
-enum class Kind { scenario, lab, tillage, calibration };
-
-Kind kind_of(const std::string& path) {
-  if (terron::is_calibration_file(path)) return Kind::calibration;
-  if (terron::is_tillage_file(path)) return Kind::tillage;
-  if (terron::is_lab_file(path)) return Kind::lab;
-  return Kind::scenario;
-}
-
-const char* kind_name(Kind k) {
-  switch (k) {
-    case Kind::calibration:
-      return "a calibration file (top-level `calibrate = ...`)";
-    case Kind::tillage:
-      return "a tillage file (top-level `till = ...`)";
-    case Kind::lab:
-      return "a lab file (top-level `test = ...`)";
-    default:
-      return "a scenario file";
-  }
-}
+using Kind = terron::FileKind;
+Kind kind_of(const std::string& path) { return terron::file_kind(path); }
+const char* kind_name(Kind k) { return terron::file_kind_name(k); }
 
 // An output folder that cannot be one is refused before anything is read or
 // made, naming the path (not as a filesystem exception later).

@@ -27,10 +27,6 @@ void check_grid(StrictTable& t, const std::string& key, const std::vector<double
 
 }  // namespace
 
-bool is_calibration_file(const std::string& path) {
-  return parse_toml(slurp_file(path, "file"), path).contains("calibrate");
-}
-
 CalibrationSpec read_calibration_file(const std::string& path) {
   const std::string text = slurp_file(path, "calibration file");
   const toml::table root = parse_toml(text, path);

@@ -53,7 +53,6 @@ struct CalibrationSpec {
   bool verify_shear_with_inverted_cohesion = false;
 };
 
-bool is_calibration_file(const std::string& path);
 // Reads and validates; throws terron::Error naming file, line, key and value.
 CalibrationSpec read_calibration_file(const std::string& path);
 // What `terron check` prints for a calibration file.

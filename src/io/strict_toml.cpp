@@ -268,4 +268,13 @@ std::string slurp_file(const std::string& path, const char* what) {
   return ss.str();
 }
 
+toml::table parse_toml(const std::string& text, const std::string& path) {
+  try {
+    return toml::parse(text, path);
+  } catch (const toml::parse_error& e) {
+    throw Error(path + ":" + std::to_string(e.source().begin.line) +
+                ": not valid TOML: " + std::string(e.description()));
+  }
+}
+
 }  // namespace terron

@@ -63,6 +63,8 @@ class StrictTable {
 // The whole of the file at path, read as the `what` (e.g. "lab file") it should be:
 // throws terron::Error naming it when it is a folder, missing or unreadable.
 std::string slurp_file(const std::string& path, const char* what);
+// The TOML text parsed; a syntax error is terron::Error "path:line: not valid TOML: ...".
+toml::table parse_toml(const std::string& text, const std::string& path);
 
 // " (did you mean 'x'?)" for the nearest of `known` within a few edits, else "".
 std::string did_you_mean(const std::string& key, const std::vector<std::string>& known);

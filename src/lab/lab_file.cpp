@@ -111,11 +111,6 @@ std::string check_lab_file(const std::string& path) {
   return os.str();
 }
 
-bool is_lab_file(const std::string& path) {
-  const std::string text = slurp_file(path, "lab file");
-  return parse_toml(text, path).contains("test");
-}
-
 int run_lab_file(const std::string& path, const RunOptions& o) {
   const std::string text = slurp_file(path, "lab file");
   const LabFile f = read_lab(path, text);

@@ -9,8 +9,6 @@
 
 namespace terron {
 
-// True when the TOML file has a top-level `test` key.
-bool is_lab_file(const std::string& path);
 int run_lab_file(const std::string& path, const RunOptions& o);
 // Validates a lab file and describes what it would run, without running.
 std::string check_lab_file(const std::string& path);

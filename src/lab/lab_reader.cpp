@@ -25,15 +25,6 @@ constexpr double kMinPlatenVelocity = 1e-5;  // m/s
 
 }  // namespace
 
-toml::table parse_toml(const std::string& text, const std::string& path) {
-  try {
-    return toml::parse(text, path);
-  } catch (const toml::parse_error& e) {
-    throw Error(path + ":" + std::to_string(e.source().begin.line) +
-                ": not valid TOML: " + std::string(e.description()));
-  }
-}
-
 double positive_number(StrictTable& t, const std::string& key, double fallback, const char* unit) {
   const double v = t.number(key, fallback);
   if (!(v > 0)) t.fail(key, std::string("must be > 0 ") + unit);

@@ -15,7 +15,6 @@
 
 namespace terron {
 
-toml::table parse_toml(const std::string& text, const std::string& path);
 double positive_number(StrictTable& t, const std::string& key, double fallback, const char* unit);
 // A non-empty array of numbers > 0 (or >= 0 with allow_zero) under key.
 std::vector<double> positive_numbers(StrictTable& t, const toml::node_view<const toml::node>& node,

@@ -199,10 +199,6 @@ void read_output(StrictTable& o, const toml::table& root, TillageSpec& t) {
 
 }  // namespace
 
-bool is_tillage_file(const std::string& path) {
-  return parse_toml(slurp_file(path, "file"), path).contains("till");
-}
-
 TillageSpec read_tillage_file(const std::string& path) {
   const toml::table root = parse_toml(slurp_file(path, "tillage file"), path);
   const fs::path folder = fs::path(path).parent_path();

@@ -70,7 +70,6 @@ struct TillageSpec {
   double active_ahead = 0;   // m; > 0: particles further ahead are frozen
 };
 
-bool is_tillage_file(const std::string& path);
 TillageSpec read_tillage_file(const std::string& path);
 std::string describe_tillage(const TillageSpec& spec);
 
