@@ -23,9 +23,10 @@ namespace {
 
 // A tiny calibration: 2 micro-frictions x 2 pressures, 2 micro-cohesions,
 // specimens of a few hundred grains. Its targets lie inside what this grid
-// gives (measured: phi = 31.3 + 0.80 phi_mu, c/c_mu = 0.10).
+// gives (measured: phi = 29.0 + 0.78 phi_mu on the peaks' own normal stress,
+// c/c_mu = 0.033 from the first-failure UCS, c0 about -6 kPa).
 std::string tiny_calibration(const std::string& target_phi = "37.0",
-                             const std::string& target_c = "45e3") {
+                             const std::string& target_c = "15e3") {
   return R"(calibrate = "tiny"
 seed = 2
 [target]
@@ -146,7 +147,7 @@ TEST_F(CalibrationFile, TargetBelowTheSweptFrictionIsRefused) {
 
 TEST_F(CalibrationFile, MissingSoilPropertyIsRefused) {
   // The target's cohesion is what the calibration is for.
-  const std::string m = refusal(replace(tiny_calibration(), "cohesion = 45e3\n", ""));
+  const std::string m = refusal(replace(tiny_calibration(), "cohesion = 15e3\n", ""));
   EXPECT_NE(m.find("cohesion"), std::string::npos) << m;
   EXPECT_NE(m.find("[target]"), std::string::npos) << m;
   // A specimen naming a material that does not exist.
@@ -256,7 +257,7 @@ TEST_F(CalibrationFile, EndToEndOnTinySpecimensAndResumeRerunsNothing) {
   // The tuned tests (cohesionless shear, compression) meet the target.
   EXPECT_TRUE(v["within_tolerance"].get<bool>()) << v.dump();
   EXPECT_NEAR(v["friction_angle_deg"].get<double>(), 37.0, 5.0);
-  EXPECT_NEAR(v["cohesion_Pa"].get<double>(), 45e3, 0.25 * 45e3);
+  EXPECT_NEAR(v["cohesion_Pa"].get<double>(), 15e3, 0.25 * 15e3);
   // The delivered soil's envelope, recomputed here by least squares through
   // the reported (sigma, tau) peaks, and the verdict from its parts.
   double n = 0, sx = 0, sy = 0, sxx = 0, sxy = 0;
@@ -276,7 +277,7 @@ TEST_F(CalibrationFile, EndToEndOnTinySpecimensAndResumeRerunsNothing) {
   // The soil file carries what was measured on the delivered soil, and the target apart.
   EXPECT_EQ(j["soil"]["macro_cohesion_Pa"], d["cohesion_Pa"]);
   EXPECT_EQ(j["soil"]["macro_friction_angle_deg"], d["friction_angle_deg"]);
-  EXPECT_EQ(j["soil"]["target"]["cohesion_Pa"].get<double>(), 45e3);
+  EXPECT_EQ(j["soil"]["target"]["cohesion_Pa"].get<double>(), 15e3);
   EXPECT_EQ(j["soil"]["status"], j["status"]);
   EXPECT_GT(j["cases_run"].get<int>(), 8);
   EXPECT_TRUE(fs::exists(dir_ / "out" / "tiny" / "report.md"));

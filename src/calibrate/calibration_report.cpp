@@ -151,6 +151,7 @@ std::string delivered_section(const json& j) {
   const json& d = j["delivered_soil_check"];
   const json& t = j["target"];
   auto interval = [](const json& a, double scale, int digits) {
+    if (!a.is_array()) return std::string("undefined (2 points)");
     return "[" + num(json(a[0].get<double>() * scale), digits) + ", " +
            num(json(a[1].get<double>() * scale), digits) + "]";
   };

@@ -57,7 +57,6 @@ json delivered_soil_record(const CalibrationStages& s, const std::string& status
   const CalibrationSpec& spec = s.spec;
   const VerificationRun& r = s.runs[s.chosen];
   const MohrCoulombFit& e = s.delivered.envelope;
-  const double t = student_t_95(s.delivered.dof);
   const Material& base = spec.shear_specimen.soil;
   Material soil = base;
   soil.name = "soil_" + spec.name;
@@ -65,7 +64,14 @@ json delivered_soil_record(const CalibrationStages& s, const std::string& status
   soil.friction_angle_deg = r.phi_mu;
   soil.cohesion = r.c_mu;
   soil.tensile_strength = spec.tensile_to_cohesion * r.c_mu;
-  json j = material_to_json(soil);  // the one writer; tillage reads it back with material_from_json
+  json j = material_to_json(soil);
+  json measured = {{"friction_angle_deg", e.phi_deg},
+                   {"cohesion_Pa", e.cohesion_pa},
+                   {"cohesion_from_ucs_Pa", s.delivered.c_from_ucs},
+                   {"ucs_Pa", s.delivered.ucs},
+                   {"youngs_modulus_Pa", r.E}};
+  put_interval90(measured, "friction_angle_interval90_deg", e.phi_deg, e.se_phi_deg, s.delivered.dof);
+  put_interval90(measured, "cohesion_interval90_Pa", e.cohesion_pa, e.se_cohesion_pa, s.delivered.dof);  // the one writer; tillage reads it back with material_from_json
   j.update(json{
           {"radius_min", spec.shear_specimen.radius_min},
           {"radius_max", spec.shear_specimen.radius_max},
@@ -75,16 +81,7 @@ json delivered_soil_record(const CalibrationStages& s, const std::string& status
           {"macro_cohesion_Pa", e.cohesion_pa},
           {"macro_properties_are",
            "measured: the envelope of the delivered soil's own direct shear tests"},
-          {"measured",
-           {{"friction_angle_deg", e.phi_deg},
-            {"friction_angle_interval90_deg",
-             {e.phi_deg - t * e.se_phi_deg, e.phi_deg + t * e.se_phi_deg}},
-            {"cohesion_Pa", e.cohesion_pa},
-            {"cohesion_interval90_Pa",
-             {e.cohesion_pa - t * e.se_cohesion_pa, e.cohesion_pa + t * e.se_cohesion_pa}},
-            {"cohesion_from_ucs_Pa", s.delivered.c_from_ucs},
-            {"ucs_Pa", s.delivered.ucs},
-            {"youngs_modulus_Pa", r.E}}},
+          {"measured", measured},
           {"target",
            {{"friction_angle_deg", spec.target.friction_angle_deg},
             {"cohesion_Pa", spec.target.cohesion},

@@ -76,21 +76,29 @@ DeliveredSoilCheck check_delivered_soil(const CalibrationSpec& spec, CaseRunner&
   return d;
 }
 
+void put_interval90(json& j, const std::string& key, double value, double se, double dof) {
+  const double t = student_t_95(dof);
+  if (std::isfinite(t) && std::isfinite(se)) {
+    j[key] = {value - t * se, value + t * se};
+  } else {
+    j[key] = nullptr;
+    j[key + "_undefined"] =
+        "no degrees of freedom left (" + std::to_string(int(dof + 2)) +
+        " points for 2 parameters): more pressures or specimens ([verification] replicates)";
+  }
+}
+
 json delivered_soil_json(const CalibrationSpec& spec, const DeliveredSoilCheck& d) {
   const MohrCoulombFit& e = d.envelope;
-  const double t = student_t_95(d.dof);
-  return {{"what",
+  json j = {{"what",
            "the delivered (bonded) soil sheared at the sweep's pressures on the verification "
            "specimens; the envelope through every peak, stresses on the overlap area"},
           {"peak_shear_stress_Pa", d.peaks},
           {"normal_stress_at_peak_Pa", d.sigma},
           {"friction_angle_deg", e.phi_deg},
           {"se_friction_angle_deg", e.se_phi_deg},
-          {"friction_angle_interval90_deg", {e.phi_deg - t * e.se_phi_deg, e.phi_deg + t * e.se_phi_deg}},
           {"cohesion_Pa", e.cohesion_pa},
           {"se_cohesion_Pa", e.se_cohesion_pa},
-          {"cohesion_interval90_Pa",
-           {e.cohesion_pa - t * e.se_cohesion_pa, e.cohesion_pa + t * e.se_cohesion_pa}},
           {"degrees_of_freedom", d.dof},
           {"r2", e.r2},
           {"ucs_Pa", d.ucs},
@@ -109,6 +117,9 @@ json delivered_soil_json(const CalibrationSpec& spec, const DeliveredSoilCheck& 
            "c from the UCS within the cohesion tolerance of the envelope's c"},
           {"target_cohesion_Pa", spec.target.cohesion},
           {"verdict", d.verdict}};
+  put_interval90(j, "friction_angle_interval90_deg", e.phi_deg, e.se_phi_deg, d.dof);
+  put_interval90(j, "cohesion_interval90_Pa", e.cohesion_pa, e.se_cohesion_pa, d.dof);
+  return j;
 }
 
 }  // namespace terron

@@ -60,6 +60,10 @@ DeliveredSoilCheck check_delivered_soil(const CalibrationSpec& spec, CaseRunner&
                                         const VerificationRun& chosen, bool quiet);
 
 nlohmann::json verification_json(const VerificationRun& r);
+// Adds `key`: [value - t se, value + t se], the 90 % interval with Student's t
+// at dof, to j; with no degrees of freedom left (a line through two points)
+// the interval is null and `key`_undefined says why.
+void put_interval90(nlohmann::json& j, const std::string& key, double value, double se, double dof);
 nlohmann::json delivered_soil_json(const CalibrationSpec& spec, const DeliveredSoilCheck& d);
 
 }  // namespace terron
