@@ -44,19 +44,22 @@ def main(folder):
     panels_per_friction(folder, [c for c in sweep if c["test"] == "shear"], phis,
                         ("displacement_m", 1e3, "shear displacement [mm]"),
                         ("shear_stress_Pa", 1e-3, "shear stress [kPa]"),
-                        lambda c: f'{c["normal_pressure_Pa"] / 1e3:.0f} kPa', "shear_curves.png")
+                        lambda c: f'{c["normal_pressure_Pa"] / 1e3:.0f} kPa, c_mu '
+                                  f'{c["micro_cohesion_Pa"] / 1e3:g} kPa', "shear_curves.png")
 
     # Figure 4: Mohr-Coulomb envelopes.
     fig, ax = plt.subplots(figsize=(5, 4))
     for e in j["fits"]["envelopes"]:
-        pts = [s for s in j["sweep"]["shear"] if s["micro_friction_deg"] == e["micro_friction_deg"]]
-        x = [s["normal_pressure_Pa"] / 1e3 for s in pts]
+        pts = [s for s in j["sweep"]["shear"] if s["micro_friction_deg"] == e["micro_friction_deg"]
+               and s["micro_cohesion_Pa"] == e.get("micro_cohesion_Pa", s["micro_cohesion_Pa"])]
+        x = [s["normal_stress_at_peak_Pa"] / 1e3 for s in pts]
         y = [s["peak_shear_stress_Pa"] / 1e3 for s in pts]
         line = ax.plot(x, y, "o")[0]
         xs = [0, max(x)]
         t = math.tan(math.radians(e["friction_angle_deg"]))
         ax.plot(xs, [e["cohesion_Pa"] / 1e3 + t * v for v in xs], "-", color=line.get_color(),
-                label=f'phi_mu {e["micro_friction_deg"]:g}: phi {e["friction_angle_deg"]:.1f} deg')
+                label=f'phi_mu {e["micro_friction_deg"]:g}, c_mu '
+                      f'{e.get("micro_cohesion_Pa", 0) / 1e3:g} kPa: phi {e["friction_angle_deg"]:.1f} deg')
     ax.set_xlabel("normal stress [kPa]")
     ax.set_ylabel("peak shear stress [kPa]")
     ax.legend(fontsize=7)
@@ -89,9 +92,16 @@ def main(folder):
     # Figure 7: macro against micro cohesion.
     fig, ax = plt.subplots(figsize=(5, 4))
     for l in j["fits"]["cohesion_lines"]:
-        pts = [s for s in j["sweep"]["compression"] if s["micro_friction_deg"] == l["micro_friction_deg"]]
-        x = [s["micro_cohesion_Pa"] / 1e3 for s in pts]
-        y = [s["macro_cohesion_Pa"] / 1e3 for s in pts]
+        if j["sweep"]["compression"]:  # c from the UCS
+            pts = [s for s in j["sweep"]["compression"]
+                   if s["micro_friction_deg"] == l["micro_friction_deg"]]
+            x = [s["micro_cohesion_Pa"] / 1e3 for s in pts]
+            y = [s["macro_cohesion_Pa"] / 1e3 for s in pts]
+        else:  # c from the bonded direct-shear envelopes
+            pts = [e for e in j["fits"]["envelopes"]
+                   if e["micro_friction_deg"] == l["micro_friction_deg"]]
+            x = [e["micro_cohesion_Pa"] / 1e3 for e in pts]
+            y = [e["cohesion_Pa"] / 1e3 for e in pts]
         line = ax.plot(x, y, "o")[0]
         xs = [0, max(x)]
         ax.plot(xs, [l["intercept"] / 1e3 + l["slope"] * v for v in xs], "-", color=line.get_color(),

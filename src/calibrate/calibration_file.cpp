@@ -89,6 +89,14 @@ CalibrationSpec read_calibration_file(const std::string& path) {
   c.micro_cohesion = positive_numbers(sw, root["sweep"], "micro_cohesion", "Pa");
   check_grid(sw, "micro_cohesion", c.micro_cohesion, 2, "a line c(c_mu)");
   const double cmax = *std::max_element(c.micro_cohesion.begin(), c.micro_cohesion.end());
+  const std::string route = sw.string("cohesion_from", "compression");
+  if (route == "direct_shear") c.cohesion_test = CohesionTest::direct_shear;
+  else if (route != "compression")
+    sw.fail("cohesion_from", "got \"" + route + "\"; allowed: \"compression\" (the paper's: c "
+            "from the UCS) or \"direct_shear\" (c and phi from the bonded soil's envelope)");
+  if (c.cohesion_from_shear() && sw.has("shear_micro_cohesion"))
+    sw.fail("shear_micro_cohesion", "not used with cohesion_from = \"direct_shear\": the shear "
+            "sweep runs at every micro_cohesion");
   c.shear_micro_cohesion = sw.number("shear_micro_cohesion", 0.0);
   if (!(c.shear_micro_cohesion >= 0)) sw.fail("shear_micro_cohesion", "must be >= 0 Pa");
   c.tensile_to_cohesion = positive_number(sw, "tensile_to_cohesion", 1.0, "");
@@ -127,6 +135,9 @@ CalibrationSpec read_calibration_file(const std::string& path) {
         positive_number(v, "youngs_modulus_tolerance", 0.10, "(a fraction)");
     c.max_iterations = int(v.integer("max_iterations", 3));
     c.verify_shear_with_inverted_cohesion = v.boolean("shear_with_inverted_cohesion", false);
+    if (c.cohesion_from_shear() && v.has("shear_with_inverted_cohesion"))
+      v.fail("shear_with_inverted_cohesion",
+             "not used with [sweep] cohesion_from = \"direct_shear\" (the shear is always bonded)");
     if (c.max_iterations < 1 || c.max_iterations > 10) v.fail("max_iterations", "allowed: 1 to 10");
     c.verification_replicates = int(v.integer("replicates", 1));
     if (c.verification_replicates < 1 || c.verification_replicates > 10)
@@ -138,6 +149,7 @@ CalibrationSpec read_calibration_file(const std::string& path) {
     v.finish();
   }
   top.finish();
+  if (c.cohesion_from_shear()) c.verify_shear_with_inverted_cohesion = true;
   return c;
 }
 
@@ -156,10 +168,16 @@ std::string describe_calibration(const CalibrationSpec& c) {
      << "\n"
      << "  micro-friction       " << list(c.micro_friction_deg, 1) << " deg\n"
      << "  normal pressures     " << list(c.normal_pressures, 1e-3) << " kPa\n"
-     << "  micro-cohesion       " << list(c.micro_cohesion, 1e-3) << " kPa (shear sweep at "
-     << c.shear_micro_cohesion * 1e-3 << " kPa; tensile = " << c.tensile_to_cohesion << " c_mu)\n"
+     << "  micro-cohesion       " << list(c.micro_cohesion, 1e-3) << " kPa ("
+     << (c.cohesion_from_shear()
+             ? std::string("c and phi from the bonded direct shear at each")
+             : "shear sweep at " + std::to_string(c.shear_micro_cohesion * 1e-3) +
+                   " kPa, c from the UCS")
+     << "; tensile = " << c.tensile_to_cohesion << " c_mu)\n"
      << "  cases                "
-     << c.micro_friction_deg.size() * (c.normal_pressures.size() + c.micro_cohesion.size())
+     << c.micro_friction_deg.size() *
+            (c.normal_pressures.size() * c.shear_envelopes_per_friction() +
+             (c.cohesion_from_shear() ? 0 : c.micro_cohesion.size()))
      << " in the sweep, up to "
      << c.max_iterations *
             (c.verification_replicates * c.normal_pressures.size() + c.compression_replicates())

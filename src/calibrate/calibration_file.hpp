@@ -21,12 +21,20 @@ struct CalibrationTarget {
   double soil_metal_friction_deg = 0;  // delta (for the tillage soil file)
 };
 
+// Which test the macro cohesion is calibrated on. `compression`: the paper's
+// route (c from the UCS through Mohr-Coulomb, friction on the shear sweep at
+// shear_micro_cohesion). `direct_shear`: both phi and c from the envelope of
+// the bonded soil sheared at every swept c_mu (the test Table 1 was measured
+// with); the UCS is then reported against that envelope, not tuned.
+enum class CohesionTest { compression, direct_shear };
+
 struct CalibrationSpec {
   std::string name, path;
   std::uint64_t seed = 1;
   CalibrationTarget target;
   std::vector<double> micro_friction_deg, normal_pressures, micro_cohesion;
-  double shear_micro_cohesion = 0;   // Pa, c_mu of the shear sweep (docs/model.md: open)
+  CohesionTest cohesion_test = CohesionTest::compression;
+  double shear_micro_cohesion = 0;   // Pa, c_mu of the shear sweep (compression route only)
   double tensile_to_cohesion = 1.0;  // bond tensile strength / c_mu (docs/model.md: open)
   SpecimenSpec shear_specimen, compression_specimen;
   DirectShearSpec shear;
@@ -51,6 +59,12 @@ struct CalibrationSpec {
   // Shear verification with the inverted c_mu instead of the sweep's
   // shear_micro_cohesion (off: friction is verified as it was calibrated).
   bool verify_shear_with_inverted_cohesion = false;
+  bool cohesion_from_shear() const { return cohesion_test == CohesionTest::direct_shear; }
+  // Shear sweep cases per micro-friction: one envelope (compression route) or
+  // one per swept c_mu (direct-shear route).
+  std::size_t shear_envelopes_per_friction() const {
+    return cohesion_from_shear() ? micro_cohesion.size() : 1;
+  }
 };
 
 // Reads and validates; throws terron::Error naming file, line, key and value.

@@ -201,8 +201,12 @@ void write_calibration_report(const fs::path& dir, const json& j, const FigureMa
     << delivered_section(j) << "## Verification runs\n\nEach shear test on " << v["replicates"]
     << " specimen(s), each compression test on "
     << (v.contains("compression_replicates") ? v["compression_replicates"] : v["replicates"])
-    << "; phi from one envelope through all their peaks, c from their mean UCS "
-       "(± standard errors). A shear test's peak is its largest mean over "
+    << "; phi from one envelope through all their peaks, c "
+    << (j["settings"].value("cohesion_from", "compression") == "direct_shear"
+            ? "that envelope's intercept (the calibration's route: [sweep] cohesion_from = "
+              "\"direct_shear\"; the UCS beside it)"
+            : "from their mean UCS")
+    << " (± standard errors). A shear test's peak is its largest mean over "
     << num(j["settings"]["peak_window_m"]) << " m of displacement (0: its largest point)."
     << "\n\n| run | phi_mu [deg] | c_mu [Pa] | phi [deg] | c [Pa] | UCS [Pa] "
        "| within |\n|---|---|---|---|---|---|---|\n";
@@ -215,9 +219,11 @@ void write_calibration_report(const fs::path& dir, const json& j, const FigureMa
   const json& f = j["fits"];
   o << "\n## Fits (each coefficient ± its standard error)\n\n"
     << "Mohr-Coulomb envelopes of the direct shear sweep (figure `envelopes.png`, curves in "
-       "`shear_curves.png`):\n\n| phi_mu [deg] | c [Pa] | phi [deg] | R^2 |\n|---|---|---|---|\n";
+       "`shear_curves.png`):\n\n| phi_mu [deg] | c_mu [Pa] | c [Pa] | phi [deg] | R^2 "
+       "|\n|---|---|---|---|---|\n";
   for (const auto& e : f["envelopes"])
-    o << "| " << num(e["micro_friction_deg"]) << " | " << pm(e["cohesion_Pa"], e["se_cohesion_Pa"])
+    o << "| " << num(e["micro_friction_deg"]) << " | " << num(e.value("micro_cohesion_Pa", 0.0), 5)
+      << " | " << pm(e["cohesion_Pa"], e["se_cohesion_Pa"])
       << " | " << pm(e["friction_angle_deg"], e["se_friction_angle_deg"]) << " | " << num(e["r2"])
       << " |\n";
   const json& fl = f["friction_line"];

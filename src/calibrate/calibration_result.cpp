@@ -24,9 +24,11 @@ json settings_json(const CalibrationSpec& spec) {
   return {{"shear_velocity_m_s", spec.shear.shear_velocity},
           {"shear_distance_m", spec.shear.shear_distance},
           {"peak_window_m", spec.shear.peak_window},
+          {"bond_after_consolidation", spec.shear.bond_after_consolidation},
           {"platen_velocity_m_s", spec.compression.platen_velocity},
           {"final_strain", spec.compression.final_strain},
           {"peak_drop", spec.compression.peak_drop},
+          {"cohesion_from", spec.cohesion_from_shear() ? "direct_shear" : "compression"},
           {"shear_micro_cohesion_Pa", spec.shear_micro_cohesion},
           {"tensile_to_cohesion", spec.tensile_to_cohesion},
           {"bond_distance_factor", spec.shear_specimen.model.bond_distance_factor},
@@ -122,10 +124,20 @@ json calibration_result_json(const std::string& path, const CalibrationStages& s
   j["result"]["chosen_as"] =
       "the verification run closest to the targets, in units of the tolerances";
   j["delivered_soil_check"] = delivered_soil_json(spec, s.delivered);
+  // The compression sweep's moduli, or (direct-shear route: no compression
+  // sweep) the verification runs' mean moduli.
+  std::vector<double> ratios = s.fits.youngs_modulus_ratios;
+  if (ratios.empty())
+    for (const VerificationRun& r : s.runs)
+      if (r.E > 0 && r.contact_E > 0) ratios.push_back(r.E / r.contact_E);
+  double ratio_mean = 0;
+  for (double r : ratios) ratio_mean += r / double(ratios.size());
   j["youngs_modulus_check"] = {
       {"contact_youngs_modulus_Pa", spec.shear_specimen.soil.youngs_modulus},
-      {"macro_to_contact_ratio_mean", s.fits.youngs_modulus_ratio_mean},
-      {"ratios", s.fits.youngs_modulus_ratios},
+      {"macro_to_contact_ratio_mean", ratio_mean},
+      {"ratios", ratios},
+      {"from", s.fits.youngs_modulus_ratios.empty() ? "the verification runs' compression tests"
+                                                      : "the compression sweep"},
       {"note",
        "initial modulus of the compression tests (10-50 % of the peak) over the contacts' E"}};
   j["soil"] = delivered_soil_record(s, status);

@@ -35,7 +35,10 @@ std::string verdict_text(const CalibrationSpec& spec, const DeliveredSoilCheck& 
     << 100 * (d.c_from_ucs - e.cohesion_pa) / c_t << " % of the target from the envelope's c";
   part(d.friction_ok, a.str());
   part(d.cohesion_ok, b.str());
-  part(d.ucs_consistent, c.str());
+  if (d.ucs_required) part(d.ucs_consistent, c.str());
+  else
+    os << "; calibrated on direct shear, so reported, not tuned: " << c.str()
+       << (d.ucs_consistent ? " (within the cohesion tolerance)" : "");
   return os.str();
 }
 
@@ -69,6 +72,7 @@ DeliveredSoilCheck check_delivered_soil(const CalibrationSpec& spec, CaseRunner&
   d.cohesion_ok =
       interval_within(d.envelope.cohesion_pa, d.envelope.se_cohesion_pa, d.dof, c_t, tol_c);
   d.ucs_consistent = std::abs(d.c_from_ucs - d.envelope.cohesion_pa) <= tol_c;
+  d.ucs_required = !spec.cohesion_from_shear();
   if (spec.calibrate_youngs_modulus)
     d.modulus_ok = std::abs(chosen.youngs_modulus_error) <= spec.youngs_modulus_tolerance;
   d.verdict = verdict_text(spec, d);
@@ -110,11 +114,16 @@ json delivered_soil_json(const CalibrationSpec& spec, const DeliveredSoilCheck& 
           {"friction_within_tolerance", d.friction_ok},
           {"cohesion_within_tolerance", d.cohesion_ok},
           {"ucs_consistent_with_envelope", d.ucs_consistent},
+          {"ucs_consistency_required", d.ucs_required},
           {"youngs_modulus_within_tolerance", d.modulus_ok},
           {"rule",
-           "verified: the 90 % interval (t quantile) of the envelope's phi within +- "
-           "friction_tolerance_deg and of its c within +- cohesion_tolerance of the target, and "
-           "c from the UCS within the cohesion tolerance of the envelope's c"},
+           std::string("verified: the 90 % interval (t quantile) of the envelope's phi within +- "
+                       "friction_tolerance_deg and of its c within +- cohesion_tolerance of the "
+                       "target") +
+               (d.ucs_required ? ", and c from the UCS within the cohesion tolerance of the "
+                                 "envelope's c"
+                               : " (c calibrated on direct shear: the UCS is reported against "
+                                 "the envelope, not required to agree)")},
           {"target_cohesion_Pa", spec.target.cohesion},
           {"verdict", d.verdict}};
   put_interval90(j, "friction_angle_interval90_deg", e.phi_deg, e.se_phi_deg, d.dof);

@@ -14,15 +14,23 @@
 namespace terron {
 
 struct SweepResults {
-  std::vector<std::vector<LabCaseResult>> shear;        // [micro-friction][pressure]
-  std::vector<std::vector<LabCaseResult>> compression;  // [micro-friction][micro-cohesion]
+  // [envelope][pressure]: one envelope per micro-friction (compression route)
+  // or per micro-friction x micro-cohesion, micro-cohesion fastest
+  // (direct-shear route); the micro parameters of each envelope beside it.
+  std::vector<std::vector<LabCaseResult>> shear;
+  std::vector<double> shear_phi_mu, shear_c_mu;  // per envelope, deg and Pa
+  // [micro-friction][micro-cohesion]; empty on the direct-shear route.
+  std::vector<std::vector<LabCaseResult>> compression;
 };
 SweepResults run_sweep(const CalibrationSpec& spec, CaseRunner& runner, double contact_E,
                        bool quiet);
 
 struct SweepFits {
-  std::vector<MohrCoulombFit> envelopes;  // per micro-friction, on (sigma, tau) at the peaks
-  std::vector<LinearFit> cohesion_lines;  // c from the UCS against c_mu, per micro-friction
+  std::vector<MohrCoulombFit> envelopes;  // per sweep envelope, on (sigma, tau) at the peaks
+  std::vector<double> envelope_phi_mu, envelope_c_mu;  // each envelope's micro parameters
+  // c against c_mu per micro-friction: c from the UCS (compression route) or
+  // the bonded envelopes' intercepts (direct-shear route).
+  std::vector<LinearFit> cohesion_lines;
   std::vector<std::vector<double>> macro_cohesion;  // [micro-friction][micro-cohesion], Pa
   CalibrationRelations relations;
   std::vector<double> youngs_modulus_ratios;  // macro E / contact E, compression cases

@@ -30,6 +30,16 @@ bool outside(double v, double lo, double hi) {
   return v < lo - tol || v > hi + tol;
 }
 
+// On the direct-shear route c is the bonded envelope's intercept; the UCS's
+// Mohr-Coulomb c stays in the record beside it.
+void use_envelope_cohesion(VerificationRun& v) {
+  AchievedProperties& a = v.achieved;
+  v.notes["cohesion_source"] = "the bonded direct-shear envelope's intercept";
+  v.notes["cohesion_from_ucs_Pa"] = a.c_pa;
+  a.c_pa = a.envelope.cohesion_pa;
+  a.se_c_pa = a.envelope.se_cohesion_pa;
+}
+
 // One verification run at (phi_mu, c_mu): the tuned tests and what they gave.
 VerificationRun verification_run(const CalibrationSpec& spec, CaseRunner& runner, int it,
                                  double phi_mu, double c_mu, double E, bool quiet) {
@@ -66,6 +76,7 @@ VerificationRun verification_run(const CalibrationSpec& spec, CaseRunner& runner
                 ": no compression replicate passed a peak by [unconfined_compression] max_strain");
   if (n_moduli) v.E /= double(n_moduli);
   v.achieved = achieved_properties(v.sigma, v.peaks, v.ucs);
+  if (spec.cohesion_from_shear()) use_envelope_cohesion(v);
   const CalibrationTarget& t = spec.target;
   v.friction_error_deg = v.achieved.phi_deg - t.friction_angle_deg;
   v.cohesion_error = v.achieved.c_pa / t.cohesion - 1.0;
@@ -105,7 +116,7 @@ NextParameters next_parameters(const CalibrationSpec& spec, const SweepFits& fit
   const double target_phi = spec.target.friction_angle_deg, target_c = spec.target.cohesion;
   const SecantUpdate up = secant_correct(
       rel, {cur.phi_mu, cur.c_mu, cur.achieved.phi_deg, cur.achieved.c_pa}, target_phi, target_c);
-  std::vector<double> x = spec.micro_friction_deg, phi, w(x.size(), 1.0);
+  std::vector<double> x = fits.envelope_phi_mu, phi, w(x.size(), 1.0);
   for (const MohrCoulombFit& e : fits.envelopes) phi.push_back(e.phi_deg);
   for (const VerificationRun& r : runs)
     x.push_back(r.phi_mu), phi.push_back(r.achieved.phi_deg),
@@ -125,7 +136,7 @@ NextParameters next_parameters(const CalibrationSpec& spec, const SweepFits& fit
   double c0_sum = 0, c0_w = 0;
   for (const VerificationRun& r : runs)
     if (r.phi_mu == n.phi_mu) {
-      const double wt = double(r.ucs.size());
+      const double wt = double(spec.cohesion_from_shear() ? r.peaks.size() : r.ucs.size());
       c0_sum += wt * (r.achieved.c_pa - k * r.c_mu);
       c0_w += wt;
     }

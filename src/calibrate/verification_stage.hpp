@@ -53,7 +53,12 @@ struct DeliveredSoilCheck {
   double ucs = 0, se_ucs = 0, ucs_dof = 0;        // the chosen run's compression replicates
   double c_from_ucs = 0, se_c_from_ucs = 0;       // Mohr-Coulomb with the envelope's phi
   bool friction_ok = false, cohesion_ok = false, ucs_consistent = false, modulus_ok = true;
-  bool verified() const { return friction_ok && cohesion_ok && ucs_consistent && modulus_ok; }
+  // The compression route tunes c on the UCS, so the UCS must agree with the
+  // envelope; the direct-shear route reports it beside the envelope.
+  bool ucs_required = true;
+  bool verified() const {
+    return friction_ok && cohesion_ok && (ucs_consistent || !ucs_required) && modulus_ok;
+  }
   std::string verdict;  // what matched and by how much the rest is off
 };
 DeliveredSoilCheck check_delivered_soil(const CalibrationSpec& spec, CaseRunner& runner,

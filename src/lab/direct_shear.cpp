@@ -253,9 +253,13 @@ DirectShearResult run_direct_shear(World w, double D, double H, const DirectShea
   w.servos = {servo};
   DirectShearResult res;
   res.particles = w.p.size();
+  res.bonds_before_consolidation = w.bond_count();
   consolidate(w, spec, res);
+  if (spec.bond_after_consolidation) w.form_bonds_under_load();
+  res.bonds_at_shear_start = w.bond_count();
   const auto t_shear = std::chrono::steady_clock::now();
   shear(w, R, H, spec, res);
+  res.bonds_at_end = w.bond_count();
   take_peak_and_residual(spec, res);
   const auto t_end = std::chrono::steady_clock::now();
   res.wall_seconds = std::chrono::duration<double>(t_end - t_start).count();

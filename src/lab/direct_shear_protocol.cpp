@@ -65,7 +65,10 @@ class DirectShearProtocol : public LabProtocol {
                        {"wall_seconds", r.wall_seconds},
                        {"shear_wall_seconds", r.shear_wall_seconds},
                        {"consolidation_steps", r.consolidation_steps},
-                       {"shear_steps", r.shear_steps}});
+                       {"shear_steps", r.shear_steps},
+                       {"bonds_before_consolidation", r.bonds_before_consolidation},
+                       {"bonds_at_shear_start", r.bonds_at_shear_start},
+                       {"bonds_at_end", r.bonds_at_end}});
     }
     LabOutcome o;
     json& j = o.summary;
@@ -76,6 +79,7 @@ class DirectShearProtocol : public LabProtocol {
                   {"deviation_window_m", shear_.record_every}};
     j["shear_distance_m"] = shear_.shear_distance;
     j["peak_window_m"] = shear_.peak_window;
+    j["bond_after_consolidation"] = shear_.bond_after_consolidation;
     j["peak"] =
         "largest mean shear stress over peak_window_m of displacement; its normal stress is the "
         "mean over the same window (both on the overlap area): the envelope's point";

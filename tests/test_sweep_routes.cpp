@@ -1,0 +1,176 @@
+// The sweep's fits on both cohesion routes (src/calibrate/sweep_stage.hpp):
+// synthetic lab results made from planted micro-macro relations, so the fits
+// and the inversion must give the planted numbers back (a closed form), and
+// the file reader's rules for the route.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "calibrate/calibration_file.hpp"
+#include "calibrate/sweep_stage.hpp"
+#include "core/error.hpp"
+
+namespace terron {
+namespace {
+
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+
+// Planted: phi = 15 + 2 phi_mu [deg]; c = c0 + (a phi_mu^2 + b) c_mu.
+struct Planted {
+  double phi0 = 15, dphi = 2, c0 = -20e3, a = 0.002, b = 0.1;
+  double phi(double phi_mu) const { return phi0 + dphi * phi_mu; }
+  double c(double phi_mu, double c_mu) const { return c0 + (a * phi_mu * phi_mu + b) * c_mu; }
+};
+
+CalibrationSpec spec_for(CohesionTest route) {
+  CalibrationSpec s;
+  s.path = "synthetic";
+  s.cohesion_test = route;
+  s.micro_friction_deg = {0.5, 2.0, 6.0};
+  s.micro_cohesion = {0.4e6, 0.8e6, 1.2e6};
+  s.normal_pressures = {30e3, 60e3, 90e3};
+  return s;
+}
+
+// One direct shear envelope's results exactly on tau = c + sigma tan(phi),
+// each peak's normal stress 10 % above its nominal pressure (as measured).
+std::vector<LabCaseResult> envelope(const CalibrationSpec& s, double phi_deg, double c) {
+  std::vector<LabCaseResult> out;
+  for (double p : s.normal_pressures) {
+    LabCaseResult r;
+    r.normal_stress_at_peak = 1.1 * p;
+    r.peak = c + r.normal_stress_at_peak * std::tan(phi_deg * kDeg);
+    out.push_back(r);
+  }
+  return out;
+}
+
+TEST(SweepRoutes, DirectShearRouteRecoversThePlantedRelationsAndInverts) {
+  const CalibrationSpec s = spec_for(CohesionTest::direct_shear);
+  const Planted pl;
+  SweepResults sw;
+  for (double f : s.micro_friction_deg)
+    for (double c : s.micro_cohesion) {
+      sw.shear.push_back(envelope(s, pl.phi(f), pl.c(f, c)));
+      sw.shear_phi_mu.push_back(f), sw.shear_c_mu.push_back(c);
+    }
+  const SweepFits fits = fit_sweep(s, sw, 50e6);
+  ASSERT_EQ(fits.envelopes.size(), 9u);
+  EXPECT_NEAR(fits.relations.phi_of_phimu.intercept, pl.phi0, 1e-9);
+  EXPECT_NEAR(fits.relations.phi_of_phimu.slope, pl.dphi, 1e-9);
+  EXPECT_NEAR(fits.relations.slope_of_phimu.a, pl.a, 1e-12);
+  EXPECT_NEAR(fits.relations.slope_of_phimu.b, pl.b, 1e-12);
+  EXPECT_NEAR(fits.relations.cohesion_intercept_pa, pl.c0, 1e-6);
+  EXPECT_NEAR(fits.macro_cohesion[1][2], pl.c(2.0, 1.2e6), 1e-6);
+  // The target made forward from phi_mu 3 deg, c_mu 0.9 MPa comes back.
+  const Inversion inv = invert(fits.relations, pl.phi(3.0), pl.c(3.0, 0.9e6));
+  EXPECT_NEAR(inv.phi_mu_deg, 3.0, 1e-9);
+  EXPECT_NEAR(inv.c_mu_pa, 0.9e6, 1e-3);
+  EXPECT_FALSE(inv.extrapolated);
+}
+
+TEST(SweepRoutes, CompressionRouteTakesCohesionFromTheUcsThroughMohrCoulomb) {
+  const CalibrationSpec s = spec_for(CohesionTest::compression);
+  const Planted pl;
+  SweepResults sw;
+  for (double f : s.micro_friction_deg) {
+    sw.shear.push_back(envelope(s, pl.phi(f), 0.0));
+    sw.shear_phi_mu.push_back(f), sw.shear_c_mu.push_back(0.0);
+    std::vector<LabCaseResult> comp;
+    for (double c : s.micro_cohesion) {
+      LabCaseResult r;
+      r.peak = ucs_from_cohesion(pl.c(f, c), pl.phi(f));  // the circle touching the envelope
+      comp.push_back(r);
+    }
+    sw.compression.push_back(comp);
+  }
+  const SweepFits fits = fit_sweep(s, sw, 50e6);
+  ASSERT_EQ(fits.envelopes.size(), 3u);
+  EXPECT_NEAR(fits.relations.slope_of_phimu.a, pl.a, 1e-12);
+  EXPECT_NEAR(fits.relations.slope_of_phimu.b, pl.b, 1e-12);
+  EXPECT_NEAR(fits.relations.cohesion_intercept_pa, pl.c0, 1e-6);
+}
+
+class RouteFile : public ::testing::Test {
+ protected:
+  std::string write(const std::string& extra_sweep, const std::string& extra_verification = "") {
+    const std::string path = (std::filesystem::path(::testing::TempDir()) / "route.toml").string();
+    std::ofstream(path) << R"(calibrate = "route"
+[target]
+friction_angle_deg = 22.2
+cohesion = 72.6e3
+[[materials]]
+name = "soil"
+density = 2650.0
+youngs_modulus = 53.9e6
+poisson_ratio = 0.28
+friction_angle_deg = 6.4
+[[materials]]
+name = "steel"
+density = 7850.0
+youngs_modulus = 210e9
+poisson_ratio = 0.3
+friction_angle_deg = 0.0
+[sweep]
+micro_friction_deg = [0.5, 3.0]
+normal_pressures = [30e3, 90e3]
+micro_cohesion = [0.4e6, 0.8e6]
+)" + extra_sweep + R"(
+[shear_specimen]
+soil = "soil"
+wall = "steel"
+diameter = 0.020
+height = 0.014
+radius_min = 1.0e-3
+radius_max = 1.5e-3
+[compression_specimen]
+soil = "soil"
+wall = "steel"
+diameter = 0.016
+height = 0.024
+radius_min = 1.0e-3
+radius_max = 1.5e-3
+[direct_shear]
+shear_velocity = 0.02
+shear_distance = 0.002
+[unconfined_compression]
+platen_velocity = 0.02
+final_strain = 0.03
+[verification]
+)" + extra_verification;
+    return path;
+  }
+  std::string error_of(const std::string& path) {
+    try {
+      read_calibration_file(path);
+    } catch (const Error& e) {
+      return e.what();
+    }
+    return "";
+  }
+};
+
+TEST_F(RouteFile, DirectShearRouteShearsEverySweptCohesion) {
+  const CalibrationSpec s = read_calibration_file(write("cohesion_from = \"direct_shear\"\n"));
+  EXPECT_TRUE(s.cohesion_from_shear());
+  EXPECT_TRUE(s.verify_shear_with_inverted_cohesion);
+  EXPECT_EQ(s.shear_envelopes_per_friction(), 2u);
+  const std::string d = describe_calibration(s);
+  EXPECT_NE(d.find("8 in the sweep"), std::string::npos) << d;  // 2 x 2 envelopes x 2 pressures
+}
+
+TEST_F(RouteFile, RouteKeysAreCheckedWithTheValueAndWhatIsAllowed) {
+  std::string e = error_of(write("cohesion_from = \"ucs\"\n"));
+  EXPECT_NE(e.find("cohesion_from"), std::string::npos) << e;
+  EXPECT_NE(e.find("\"ucs\""), std::string::npos) << e;
+  EXPECT_NE(e.find("direct_shear"), std::string::npos) << e;
+  e = error_of(write("cohesion_from = \"direct_shear\"\nshear_micro_cohesion = 0.0\n"));
+  EXPECT_NE(e.find("shear_micro_cohesion"), std::string::npos) << e;
+  e = error_of(write("cohesion_from = \"direct_shear\"\n", "shear_with_inverted_cohesion = true\n"));
+  EXPECT_NE(e.find("shear_with_inverted_cohesion"), std::string::npos) << e;
+}
+
+}  // namespace
+}  // namespace terron
