@@ -9,6 +9,7 @@
 #include <fstream>
 
 #include "calibrate/calibration_file.hpp"
+#include "calibrate/shear_route.hpp"
 #include "calibrate/sweep_stage.hpp"
 #include "core/error.hpp"
 
@@ -69,6 +70,64 @@ TEST(SweepRoutes, DirectShearRouteRecoversThePlantedRelationsAndInverts) {
   EXPECT_NEAR(inv.phi_mu_deg, 3.0, 1e-9);
   EXPECT_NEAR(inv.c_mu_pa, 0.9e6, 1e-3);
   EXPECT_FALSE(inv.extrapolated);
+}
+
+TEST(SweepRoutes, FrictionPlaneRecoversAPlantedPlaneAndRefusesALine) {
+  std::vector<double> f, c, phi;
+  for (double x : {0.5, 2.0, 6.0})
+    for (double y : {0.4e6, 0.8e6}) f.push_back(x), c.push_back(y), phi.push_back(12 + 1.5 * x + 3e-5 * y);
+  const FrictionPlane p = fit_friction_plane(f, c, phi);
+  EXPECT_NEAR(p.intercept, 12, 1e-9);
+  EXPECT_NEAR(p.per_phi_mu, 1.5, 1e-11);
+  EXPECT_NEAR(p.per_c_mu, 3e-5, 1e-15);
+  EXPECT_NEAR(p.r2, 1.0, 1e-12);
+  // All at one c_mu: the plane's c_mu slope is undefined.
+  EXPECT_THROW(fit_friction_plane({0.5, 1, 2, 3}, {1e6, 1e6, 1e6, 1e6}, {1, 2, 3, 4}),
+               std::invalid_argument);
+  EXPECT_THROW(fit_friction_plane({0.5, 1, 2}, {1e6, 2e6, 1e6}, {1, 2, 3}), std::invalid_argument);
+}
+
+// The relations of the planted model, with the box 0.5-6 deg x 0.4-1.2 MPa.
+CalibrationRelations planted_relations(const Planted& pl) {
+  CalibrationRelations rel;
+  rel.slope_of_phimu.a = pl.a, rel.slope_of_phimu.b = pl.b;
+  rel.cohesion_intercept_pa = pl.c0;
+  rel.phimu_min = 0.5, rel.phimu_max = 6.0, rel.cmu_min = 0.4e6, rel.cmu_max = 1.2e6;
+  return rel;
+}
+
+TEST(SweepRoutes, ClosestInversionSolvesAReachableTargetExactly) {
+  const Planted pl;
+  FrictionPlane plane;
+  plane.intercept = 10, plane.per_phi_mu = 2, plane.per_c_mu = 5e-6;  // phi rises with c_mu too
+  const CalibrationRelations rel = planted_relations(pl);
+  // Forward from (3 deg, 0.9 MPa): phi = 10 + 6 + 4.5 = 20.5, c = -20e3 + 0.118 * 0.9e6.
+  const double c_t = pl.c(3.0, 0.9e6);
+  const ClosestInversion r = invert_closest(plane, rel, 20.5, c_t, 1.0, 0.05 * c_t, false);
+  EXPECT_TRUE(r.reachable) << r.note;
+  EXPECT_NEAR(r.inversion.phi_mu_deg, 3.0, 2e-3);
+  EXPECT_NEAR(r.inversion.c_mu_pa, 0.9e6, 2e3);
+  EXPECT_LT(r.miss_in_tolerances, 0.01);
+  // Offsets shift the target: a run 2 deg above the plane asks 2 deg less of it.
+  const ClosestInversion o = invert_closest(plane, rel, 22.5, c_t, 1.0, 0.05 * c_t, false, 2.0);
+  EXPECT_NEAR(o.inversion.phi_mu_deg, 3.0, 2e-3);
+  EXPECT_NEAR(o.phi_predicted_deg, 22.5, 0.01);
+}
+
+TEST(SweepRoutes, ClosestInversionStaysInTheBoxAndSaysWhatIsOutOfReach) {
+  const Planted pl;
+  FrictionPlane plane;
+  plane.intercept = 30, plane.per_phi_mu = 1, plane.per_c_mu = 0;  // phi >= 30.5 in the box
+  const CalibrationRelations rel = planted_relations(pl);
+  const double c_t = pl.c(3.0, 0.9e6);
+  const ClosestInversion r = invert_closest(plane, rel, 22.2, c_t, 1.0, 0.05 * c_t, false);
+  EXPECT_FALSE(r.reachable);
+  EXPECT_FALSE(r.inversion.extrapolated);
+  // Closed form: phi_mu at the box's low end, c_mu giving c exactly there.
+  EXPECT_NEAR(r.inversion.phi_mu_deg, 0.5, 1e-9);
+  EXPECT_NEAR(r.inversion.c_mu_pa, (c_t - pl.c0) / (pl.a * 0.25 + pl.b), 2e3);
+  EXPECT_NEAR(r.miss_in_tolerances, 30.5 - 22.2, 1e-6);
+  EXPECT_NE(r.note.find("closest: phi 30.5"), std::string::npos) << r.note;
 }
 
 TEST(SweepRoutes, CompressionRouteTakesCohesionFromTheUcsThroughMohrCoulomb) {

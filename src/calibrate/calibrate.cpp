@@ -90,6 +90,8 @@ int run_calibration_file(const std::string& path, const CalibrateOptions& opt) {
     std::fprintf(stderr, "terron: calibrate: inverted: phi_mu %.3f deg, c_mu %.0f Pa%s\n",
                  inversion.inversion.phi_mu_deg, inversion.inversion.c_mu_pa,
                  inversion.inversion.extrapolated ? " (extrapolated)" : "");
+  if (!quiet && inversion.shear_route && !inversion.closest.reachable)
+    std::fprintf(stderr, "terron: calibrate: %s\n", inversion.closest.note.c_str());
   const std::vector<VerificationRun> runs =
       run_verification(spec, runner, fits, inversion, quiet);
   const std::size_t chosen = closest_run(spec, runs);

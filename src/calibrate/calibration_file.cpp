@@ -25,6 +25,12 @@ void check_grid(StrictTable& t, const std::string& key, const std::vector<double
                     std::to_string(u.size()));
 }
 
+std::string number_text(double v) {
+  std::ostringstream os;
+  os << v;
+  return os.str();
+}
+
 }  // namespace
 
 CalibrationSpec read_calibration_file(const std::string& path) {
@@ -163,7 +169,7 @@ std::string describe_calibration(const CalibrationSpec& c) {
   os << "calibration " << c.name << " (" << c.path << ")\n"
      << "  target               phi " << c.target.friction_angle_deg << " deg, c "
      << c.target.cohesion << " Pa"
-     << (c.target.youngs_modulus > 0 ? ", E " + std::to_string(c.target.youngs_modulus) + " Pa"
+     << (c.target.youngs_modulus > 0 ? ", E " + number_text(c.target.youngs_modulus) + " Pa"
                                      : std::string())
      << "\n"
      << "  micro-friction       " << list(c.micro_friction_deg, 1) << " deg\n"
@@ -171,7 +177,7 @@ std::string describe_calibration(const CalibrationSpec& c) {
      << "  micro-cohesion       " << list(c.micro_cohesion, 1e-3) << " kPa ("
      << (c.cohesion_from_shear()
              ? std::string("c and phi from the bonded direct shear at each")
-             : "shear sweep at " + std::to_string(c.shear_micro_cohesion * 1e-3) +
+             : "shear sweep at " + number_text(c.shear_micro_cohesion * 1e-3) +
                    " kPa, c from the UCS")
      << "; tensile = " << c.tensile_to_cohesion << " c_mu)\n"
      << "  cases                "

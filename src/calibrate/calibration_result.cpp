@@ -24,7 +24,6 @@ json settings_json(const CalibrationSpec& spec) {
   return {{"shear_velocity_m_s", spec.shear.shear_velocity},
           {"shear_distance_m", spec.shear.shear_distance},
           {"peak_window_m", spec.shear.peak_window},
-          {"bond_after_consolidation", spec.shear.bond_after_consolidation},
           {"platen_velocity_m_s", spec.compression.platen_velocity},
           {"final_strain", spec.compression.final_strain},
           {"peak_drop", spec.compression.peak_drop},
@@ -39,7 +38,7 @@ json settings_json(const CalibrationSpec& spec) {
 
 json inversion_json(const CalibrationStages& s) {
   const Inversion& inv = s.inversion.inversion;
-  return {{"micro_friction_deg", inv.phi_mu_deg},
+  json j = {{"micro_friction_deg", inv.phi_mu_deg},
           {"micro_cohesion_Pa", inv.c_mu_pa},
           {"micro_cohesion_through_origin_Pa", s.inversion.c_mu_through_origin},
           {"cohesion_intercept_mean_Pa", s.fits.relations.cohesion_intercept_pa},
@@ -51,6 +50,20 @@ json inversion_json(const CalibrationStages& s) {
            "8's slope and the mean offset c - k c_mu of the runs at that phi_mu; both clamped "
            "to the swept ranges unless allow_extrapolation"},
           {"extrapolated", inv.extrapolated}};
+  if (s.inversion.shear_route) {
+    const ClosestInversion& c = s.inversion.closest;
+    j["rule"] =
+        "direct-shear route: the point of the swept box closest to the target in units of the "
+        "tolerances, on phi = plane(phi_mu, c_mu) and c = c0 + (a phi_mu^2 + b) c_mu";
+    j["iteration_rule"] =
+        "the same search on the relations shifted by the verification runs' mean residuals";
+    j["phi_predicted_deg"] = c.phi_predicted_deg;
+    j["c_predicted_Pa"] = c.c_predicted_pa;
+    j["miss_in_tolerances"] = c.miss_in_tolerances;
+    j["target_reachable"] = c.reachable;
+    if (!c.reachable) j["not_reachable"] = c.note;
+  }
+  return j;
 }
 
 }  // namespace

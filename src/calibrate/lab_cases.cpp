@@ -158,10 +158,7 @@ std::string lab_case_hash(const LabCase& c, const LabCaseSetup& s) {
     const DirectShearSpec& d = s.shear;
     os << specimen_hash(s.shear_specs.at(std::size_t(c.replicate))) << ' ' << d.shear_velocity
        << ' ' << d.shear_distance << ' ' << d.consolidation_max_time << ' ' << d.servo_gain << ' '
-       << d.servo_integral_gain << ' ' << d.servo_max_speed << ' ' << d.record_every;
-    // Named only when on, so the keys of the cases made before it stay valid.
-    if (d.bond_after_consolidation) os << " bond_after_consolidation";
-    os << '\n';
+       << d.servo_integral_gain << ' ' << d.servo_max_speed << ' ' << d.record_every << '\n';
   } else {
     const CompressionSpec& u = s.compression;
     os << specimen_hash(s.compression_specs.at(std::size_t(c.replicate))) << ' '

@@ -120,6 +120,8 @@ SweepFits fit_sweep(const CalibrationSpec& spec, const SweepResults& sweep, doub
   // -10 to -33 kPa: bonds of a low strength break before they carry): the
   // inversion uses their mean intercept.
   rel.cohesion_intercept_pa = c0;
+  if (spec.cohesion_from_shear())
+    f.friction_plane = fit_friction_plane(f.envelope_phi_mu, f.envelope_c_mu, phi_macro);
   return f;
 }
 
@@ -185,6 +187,16 @@ json fits_json(const CalibrationSpec& spec, const SweepFits& f) {
            "(normal stress, shear stress) at each peak, both on the halves' overlap area"},
           {"friction_line", line_json(f.relations.phi_of_phimu)},
           {"friction_line_form", "phi [deg] = intercept + slope * phi_mu [deg] (paper eq. 7)"},
+          {"friction_plane",
+           spec.cohesion_from_shear()
+               ? json{{"intercept_deg", f.friction_plane.intercept},
+                      {"per_micro_friction", f.friction_plane.per_phi_mu},
+                      {"per_micro_cohesion_deg_per_Pa", f.friction_plane.per_c_mu},
+                      {"r2", f.friction_plane.r2},
+                      {"residuals_deg", f.friction_plane.residuals},
+                      {"form", "phi = intercept + a phi_mu + b c_mu, what the direct-shear "
+                               "route inverts (a bonded envelope steepens with c_mu)"}}
+               : json(nullptr)},
           {"cohesion_lines", clines},
           {"cohesion_lines_form",
            spec.cohesion_from_shear()

@@ -10,6 +10,7 @@
 #include "calibrate/calibration_file.hpp"
 #include "calibrate/case_runner.hpp"
 #include "calibrate/fits.hpp"
+#include "calibrate/shear_route.hpp"
 
 namespace terron {
 
@@ -33,6 +34,8 @@ struct SweepFits {
   std::vector<LinearFit> cohesion_lines;
   std::vector<std::vector<double>> macro_cohesion;  // [micro-friction][micro-cohesion], Pa
   CalibrationRelations relations;
+  // Direct-shear route only: phi on both micro parameters (shear_route.hpp).
+  FrictionPlane friction_plane;
   std::vector<double> youngs_modulus_ratios;  // macro E / contact E, compression cases
   double youngs_modulus_ratio_mean = 0;
   std::size_t ucs_not_passed = 0;  // compression cases left out: no peak passed

@@ -14,6 +14,16 @@ namespace terron {
 InversionStage invert_for_target(const CalibrationSpec& spec, const SweepFits& fits) {
   const CalibrationRelations& rel = fits.relations;
   InversionStage s;
+  if (spec.cohesion_from_shear()) {
+    s.shear_route = true;
+    s.closest = invert_closest(fits.friction_plane, rel, spec.target.friction_angle_deg,
+                               spec.target.cohesion, spec.friction_tolerance_deg,
+                               spec.cohesion_tolerance * spec.target.cohesion,
+                               spec.allow_extrapolation);
+    s.inversion = s.closest.inversion;
+    s.c_mu_through_origin = spec.target.cohesion / rel.slope_of_phimu.eval(s.inversion.phi_mu_deg);
+    return s;
+  }
   s.inversion = invert(rel, spec.target.friction_angle_deg, spec.target.cohesion,
                        spec.allow_extrapolation);
   const double k = rel.slope_of_phimu.eval(s.inversion.phi_mu_deg);
@@ -109,8 +119,33 @@ struct NextParameters {
 // phi_mu, weighed by its compression specimens: a Newton step on one run's
 // UCS alone (scattering by 5-10 %) sends the next run as far off the other
 // way. Both stay inside the swept ranges unless extrapolation is allowed.
+// The direct-shear route's correction: the relations shifted by the runs'
+// mean residuals against them (each run weighs the same: all have the same
+// specimens), and the closest point to the target of the shifted relations.
+NextParameters next_on_shear_route(const CalibrationSpec& spec, const SweepFits& fits,
+                                   std::vector<VerificationRun>& runs) {
+  double dphi = 0, dc = 0;
+  for (const VerificationRun& r : runs) {
+    dphi += (r.achieved.phi_deg - fits.friction_plane.eval(r.phi_mu, r.c_mu)) / double(runs.size());
+    dc += (r.achieved.c_pa - cohesion_of(fits.relations, r.phi_mu, r.c_mu)) / double(runs.size());
+  }
+  const ClosestInversion c = invert_closest(
+      fits.friction_plane, fits.relations, spec.target.friction_angle_deg, spec.target.cohesion,
+      spec.friction_tolerance_deg, spec.cohesion_tolerance * spec.target.cohesion,
+      spec.allow_extrapolation, dphi, dc);
+  VerificationRun& cur = runs.back();
+  cur.notes["correction"] = {{"friction_offset_deg", dphi},
+                             {"cohesion_offset_Pa", dc},
+                             {"next_phi_predicted_deg", c.phi_predicted_deg},
+                             {"next_c_predicted_Pa", c.c_predicted_pa},
+                             {"reachable", c.reachable},
+                             {"note", c.note}};
+  return {c.inversion.phi_mu_deg, c.inversion.c_mu_pa};
+}
+
 NextParameters next_parameters(const CalibrationSpec& spec, const SweepFits& fits,
                                std::vector<VerificationRun>& runs) {
+  if (spec.cohesion_from_shear()) return next_on_shear_route(spec, fits, runs);
   const CalibrationRelations& rel = fits.relations;
   VerificationRun& cur = runs.back();
   const double target_phi = spec.target.friction_angle_deg, target_c = spec.target.cohesion;
@@ -166,6 +201,10 @@ std::vector<VerificationRun> run_verification(const CalibrationSpec& spec, CaseR
     if (r.within_tolerance || it == spec.max_iterations) break;
     try {
       const NextParameters n = next_parameters(spec, fits, runs);
+      if (n.phi_mu == phi_mu && n.c_mu == c_mu) {  // a rerun would repeat the same cases
+        runs.back().notes["stopped"] = "the correction gives the same micro parameters";
+        break;
+      }
       phi_mu = n.phi_mu, c_mu = n.c_mu;
     } catch (const std::exception& e) {
       runs.back().notes["correction_refused"] = e.what();

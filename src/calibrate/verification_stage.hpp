@@ -21,6 +21,10 @@ struct InversionStage {
   Inversion inversion;                    // c_mu with the c lines' intercept (what is used)
   double c_mu_through_origin = 0;         // c / (a phi_mu^2 + b): for the record
   double friction_line_se_at_phi_mu = 0;  // how well the sweep knows phi there, deg
+  // Direct-shear route: the closest point of the relations to the target
+  // (reachable or not, with the values they predict there).
+  bool shear_route = false;
+  ClosestInversion closest;
 };
 // Throws std::exception (domain_error / invalid_argument) with the reason.
 InversionStage invert_for_target(const CalibrationSpec& spec, const SweepFits& fits);

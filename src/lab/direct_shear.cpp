@@ -255,7 +255,6 @@ DirectShearResult run_direct_shear(World w, double D, double H, const DirectShea
   res.particles = w.p.size();
   res.bonds_before_consolidation = w.bond_count();
   consolidate(w, spec, res);
-  if (spec.bond_after_consolidation) w.form_bonds_under_load();
   res.bonds_at_shear_start = w.bond_count();
   const auto t_shear = std::chrono::steady_clock::now();
   shear(w, R, H, spec, res);

@@ -24,11 +24,6 @@ struct DirectShearSpec {
   // the largest point). A small box's curve rattles by a third of its level
   // as single force chains form and buckle; its raw maximum is that rattle.
   double peak_window = 0.0;  // m
-  // Bond the grains in contact once the normal pressure holds (true), rather
-  // than use the specimen's bonds made at rest: a loose bonded packing loses
-  // bonds while it consolidates, more at a higher pressure (counted in the
-  // result), which bends the envelope (BENCHMARKS.md, bond study).
-  bool bond_after_consolidation = false;
   bool progress = false;     // a progress line on stderr every 10 s
 };
 
@@ -69,7 +64,9 @@ struct DirectShearResult {
   std::int64_t consolidation_steps = 0, shear_steps = 0;
   double consolidation_seconds = 0;  // simulated time the servo took to reach the pressure
   std::size_t particles = 0;
-  // Intact bonds: at the start of consolidation, at the start of shear, at the end.
+  // Intact bonds at the start of consolidation, at the start of shear and at
+  // the end (measured: consolidation to 30-90 kPa breaks at most 6 of ~1,500;
+  // the shear breaks 20-40 %).
   std::size_t bonds_before_consolidation = 0, bonds_at_shear_start = 0, bonds_at_end = 0;
 };
 

@@ -79,7 +79,6 @@ class DirectShearProtocol : public LabProtocol {
                   {"deviation_window_m", shear_.record_every}};
     j["shear_distance_m"] = shear_.shear_distance;
     j["peak_window_m"] = shear_.peak_window;
-    j["bond_after_consolidation"] = shear_.bond_after_consolidation;
     j["peak"] =
         "largest mean shear stress over peak_window_m of displacement; its normal stress is the "
         "mean over the same window (both on the overlap area): the envelope's point";

@@ -111,7 +111,6 @@ void read_direct_shear(StrictTable& d, DirectShearSpec& f) {
   f.peak_window = d.number("peak_window", f.peak_window);
   if (!(f.peak_window >= 0 && f.peak_window < f.shear_distance))
     d.fail("peak_window", "allowed: 0 <= peak_window < shear_distance (m)");
-  f.bond_after_consolidation = d.boolean("bond_after_consolidation", f.bond_after_consolidation);
 }
 
 void read_compression(StrictTable& c, CompressionSpec& f) {

@@ -304,24 +304,6 @@ std::size_t World::form_bonds() {
   return n;
 }
 
-std::size_t World::form_bonds_under_load() {
-  std::size_t n = 0;
-  if (model.cohesion != CohesionModel::bond) return 0;
-  for (std::size_t k = 0; k < nl.size(); ++k) {
-    if (nl.history.flags[k] & kBonded) continue;
-    const Index i = nl.pi[k], j = nl.pj[k];
-    const double s = p.r[i] + p.r[j];
-    const double d = branch(i, j).norm();
-    if (d < model.bond_distance_factor * s &&
-        pair_constants(p.material[i], p.material[j]).tensile > 0.0) {
-      ++n;
-      nl.history.flags[k] |= kBonded;
-      nl.history.delta0[k] = std::min(s - d, 0.0);
-    }
-  }
-  return n;
-}
-
 void World::remove_particles(const std::vector<char>& remove) {
   std::vector<Index> prev_of_new;
   std::vector<char> keep(p.size());

@@ -78,10 +78,6 @@ class World {
 
   // Bonds every listed pair with d < bond_distance_factor (r_i + r_j).
   std::size_t form_bonds();
-  // Bonds the unbonded pairs within that distance of a loaded packing: a
-  // touching pair keeps its contact force (rest overlap 0), one at a gap is
-  // bonded at rest; bonds already made are left as they are.
-  std::size_t form_bonds_under_load();
   // Removes the particles with remove[i] true, keeping all other history.
   void remove_particles(const std::vector<char>& remove);
   // Rebuilds the neighbour list now (after particles were moved by hand).
