@@ -125,8 +125,9 @@ vtk_every = 0
 )";
 }
 
-// 2 x 2 x 2 sweep and one verification round (tolerances wide open: only the
-// numbers' reproducibility is tested here, test_calibrate tests the method).
+// A 2 x 2 x 2 bonded shear sweep (the direct-shear route, as Table 1's file;
+// test_calibrate runs the compression route) and one verification round
+// (tolerances wide open: only the numbers' reproducibility is tested here).
 const std::string kCalibration = R"(calibrate = "cal"
 seed = 2
 [target]
@@ -138,6 +139,7 @@ allow_extrapolation = true
 cohesion = "bond"
 )" + kMaterials + specimen("shear_specimen", 0.012, 0.010) +
                                  specimen("compression_specimen", 0.016, 0.024) + R"([sweep]
+cohesion_from = "direct_shear"
 micro_friction_deg = [1.0, 15.0]
 normal_pressures = [30e3, 90e3]
 micro_cohesion = [0.2e6, 0.8e6]

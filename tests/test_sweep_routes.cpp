@@ -12,6 +12,7 @@
 #include "calibrate/shear_route.hpp"
 #include "calibrate/sweep_stage.hpp"
 #include "core/error.hpp"
+#include "scenario_text.hpp"
 
 namespace terron {
 namespace {
@@ -107,7 +108,7 @@ TEST(SweepRoutes, ClosestInversionSolvesAReachableTargetExactly) {
   EXPECT_TRUE(r.reachable) << r.note;
   EXPECT_NEAR(r.inversion.phi_mu_deg, 3.0, 2e-3);
   EXPECT_NEAR(r.inversion.c_mu_pa, 0.9e6, 2e3);
-  EXPECT_LT(r.miss_in_tolerances, 0.01);
+  EXPECT_LT(r.miss_in_tolerances, 0.01);  // the search resolves far below the 0.1 rule
   // Offsets shift the target: a run 2 deg above the plane asks 2 deg less of it.
   const ClosestInversion o = invert_closest(plane, rel, 22.5, c_t, 1.0, 0.05 * c_t, false, 2.0);
   EXPECT_NEAR(o.inversion.phi_mu_deg, 3.0, 2e-3);
@@ -160,19 +161,7 @@ class RouteFile : public ::testing::Test {
 [target]
 friction_angle_deg = 22.2
 cohesion = 72.6e3
-[[materials]]
-name = "soil"
-density = 2650.0
-youngs_modulus = 53.9e6
-poisson_ratio = 0.28
-friction_angle_deg = 6.4
-[[materials]]
-name = "steel"
-density = 7850.0
-youngs_modulus = 210e9
-poisson_ratio = 0.3
-friction_angle_deg = 0.0
-[sweep]
+)" + terron::testing::lab_materials() + R"([sweep]
 micro_friction_deg = [0.5, 3.0]
 normal_pressures = [30e3, 90e3]
 micro_cohesion = [0.4e6, 0.8e6]

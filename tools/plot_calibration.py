@@ -82,12 +82,15 @@ def main(folder):
     ax.legend(fontsize=7)
     save(fig, folder, "friction.png")
 
-    # Figure 6: stress-strain curves of the compression sweep.
-    panels_per_friction(folder, [c for c in sweep if c["test"] == "compression"], phis,
-                        ("strain", 100, "axial strain [%]"),
-                        ("axial_stress_Pa", 1e-3, "axial stress [kPa]"),
-                        lambda c: f'c_mu {c["micro_cohesion_Pa"] / 1e3:g} kPa',
-                        "compression_curves.png")
+    # Figure 6: stress-strain curves of the compression sweep (none on the
+    # direct-shear route, which compresses the delivered soil only).
+    compression = [c for c in sweep if c["test"] == "compression"]
+    if compression:
+        panels_per_friction(folder, compression, phis,
+                            ("strain", 100, "axial strain [%]"),
+                            ("axial_stress_Pa", 1e-3, "axial stress [kPa]"),
+                            lambda c: f'c_mu {c["micro_cohesion_Pa"] / 1e3:g} kPa',
+                            "compression_curves.png")
 
     # Figure 7: macro against micro cohesion.
     fig, ax = plt.subplots(figsize=(5, 4))

@@ -229,10 +229,17 @@ void write_calibration_report(const fs::path& dir, const json& j, const FigureMa
   const json& fl = f["friction_line"];
   o << "\nMacro against micro friction (paper eq. 7, `friction.png`): phi = "
     << pm(fl["intercept"], fl["se_intercept"]) << " + " << pm(fl["slope"], fl["se_slope"])
-    << " phi_mu, R^2 = " << num(fl["r2"]) << ".\n\n"
-    << "Macro against micro cohesion per phi_mu (`cohesion.png`, stress-strain curves in "
-       "`compression_curves.png`):\n\n| phi_mu [deg] | slope c/c_mu | intercept [Pa] | R^2 "
-       "|\n|---|---|---|---|\n";
+    << " phi_mu, R^2 = " << num(fl["r2"]) << ".\n\n";
+  const json& plane = f.value("friction_plane", json());
+  if (plane.is_object())
+    o << "What the direct-shear route inverts: phi = " << num(plane["intercept_deg"]) << " + "
+      << num(plane["per_micro_friction"]) << " phi_mu + "
+      << num(plane["per_micro_cohesion_deg_per_Pa"], 3) << " c_mu [Pa], R^2 = "
+      << num(plane["r2"]) << " (a bonded envelope steepens with c_mu).\n\n";
+  o << "Macro against micro cohesion per phi_mu (`cohesion.png`"
+    << (plane.is_object() ? ", c the bonded envelopes' intercepts"
+                          : ", stress-strain curves in `compression_curves.png`")
+    << "):\n\n| phi_mu [deg] | slope c/c_mu | intercept [Pa] | R^2 |\n|---|---|---|---|\n";
   for (const auto& l : f["cohesion_lines"])
     o << "| " << num(l["micro_friction_deg"]) << " | " << pm(l["slope"], l["se_slope"]) << " | "
       << pm(l["intercept"], l["se_intercept"]) << " | " << num(l["r2"]) << " |\n";

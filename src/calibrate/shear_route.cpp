@@ -104,9 +104,10 @@ ClosestInversion invert_closest(const FrictionPlane& plane, const CalibrationRel
   r.phi_predicted_deg = plane.eval(best_f, best_c) + phi_off;
   r.c_predicted_pa = cohesion_of(rel, best_f, best_c) + c_off;
   r.miss_in_tolerances = std::max(std::abs(mphi), std::abs(mc));
-  // A miss of a hundredth of a tolerance is the search's resolution, not a
-  // target out of reach.
-  r.reachable = r.miss_in_tolerances <= 0.01;
+  // Reachable: the relations give the target to a tenth of its tolerance
+  // (below what a verification run can resolve; the Table 1 grid's edge at
+  // phi_mu 0.1 deg gave a miss of 0.02).
+  r.reachable = r.miss_in_tolerances <= 0.1;
   if (!r.reachable)
     r.note = "the relations cannot give phi " + fmt(target_phi) + " deg and c " +
              fmt(target_c) + " Pa together inside phi_mu " + fmt(box.f0) + "-" + fmt(box.f1) +

@@ -45,7 +45,7 @@ struct ClosestInversion {
   // max(|phi - target| / friction tolerance, |c - target| / cohesion tolerance)
   // at the point: 0 where the relations meet the target exactly.
   double miss_in_tolerances = 0;
-  bool reachable = true;  // the relations meet the target inside the searched box
+  bool reachable = true;  // the relations meet the target inside the box, to 0.1 tolerance
   std::string note;       // what was not reachable, and the closest values
 };
 // The (phi_mu, c_mu) inside the swept box of rel (or, with
