@@ -92,4 +92,41 @@ friction_angle_deg = 15.3
 )";
 }
 
+// A lab specimen's keys (a [specimen], [shear_specimen] or
+// [compression_specimen] body) of the test files' soil and steel.
+inline std::string lab_specimen(const std::string& diameter, const std::string& height,
+                                const std::string& radii = "radius_min = 1.0e-3\nradius_max = 1.5e-3\n",
+                                const std::string& extra = "local_damping = 0.4\n") {
+  return "soil = \"soil\"\nwall = \"steel\"\ndiameter = " + diameter + "\nheight = " + height +
+         "\n" + radii + extra;
+}
+
+// The tiny calibrations of the end-to-end tests, section by section (each a
+// table's body), so that each test states only what it changes: 2
+// micro-frictions x 2 pressures x 2 micro-cohesions on specimens of a few
+// hundred grains. `sweep_extra` goes first in [sweep] (a route, say).
+struct TinyCalibration {
+  std::string name = "tiny", seed = "2";
+  std::string target = "friction_angle_deg = 37.0\ncohesion = 15e3\nyoungs_modulus = 53.9e6\n";
+  std::string materials = lab_materials();
+  std::string sweep_extra;
+  std::string sweep =
+      "micro_friction_deg = [1.0, 15.0]\nnormal_pressures = [30e3, 90e3]\n"
+      "micro_cohesion = [0.2e6, 0.8e6]\n";
+  std::string shear_specimen = lab_specimen("0.020", "0.014");
+  std::string compression_specimen = lab_specimen("0.016", "0.024");
+  std::string direct_shear = "shear_velocity = 0.02\nshear_distance = 0.002\n";
+  std::string compression = "platen_velocity = 0.02\nfinal_strain = 0.03\n";
+  std::string verification =
+      "friction_tolerance_deg = 5.0\ncohesion_tolerance = 0.25\nmax_iterations = 3\n";
+
+  std::string text() const {
+    return "calibrate = \"" + name + "\"\nseed = " + seed + "\n[target]\n" + target +
+           "[contact]\ncohesion = \"bond\"\n" + materials + "[sweep]\n" + sweep_extra + sweep +
+           "[shear_specimen]\n" + shear_specimen + "[compression_specimen]\n" +
+           compression_specimen + "[direct_shear]\n" + direct_shear +
+           "[unconfined_compression]\n" + compression + "[verification]\n" + verification;
+  }
+};
+
 }  // namespace terron::testing

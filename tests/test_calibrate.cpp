@@ -27,49 +27,10 @@ namespace {
 // c/c_mu = 0.033 from the first-failure UCS, c0 about -6 kPa).
 std::string tiny_calibration(const std::string& target_phi = "37.0",
                              const std::string& target_c = "15e3") {
-  return R"(calibrate = "tiny"
-seed = 2
-[target]
-friction_angle_deg = )" +
-         target_phi + R"(
-cohesion = )" +
-         target_c +
-         R"(
-youngs_modulus = 53.9e6
-[contact]
-cohesion = "bond"
-)" + terron::testing::lab_materials() +
-         R"([sweep]
-micro_friction_deg = [1.0, 15.0]
-normal_pressures = [30e3, 90e3]
-micro_cohesion = [0.2e6, 0.8e6]
-[shear_specimen]
-soil = "soil"
-wall = "steel"
-diameter = 0.020
-height = 0.014
-radius_min = 1.0e-3
-radius_max = 1.5e-3
-local_damping = 0.4
-[compression_specimen]
-soil = "soil"
-wall = "steel"
-diameter = 0.016
-height = 0.024
-radius_min = 1.0e-3
-radius_max = 1.5e-3
-local_damping = 0.4
-[direct_shear]
-shear_velocity = 0.02
-shear_distance = 0.002
-[unconfined_compression]
-platen_velocity = 0.02
-final_strain = 0.03
-[verification]
-friction_tolerance_deg = 5.0
-cohesion_tolerance = 0.25
-max_iterations = 3
-)";
+  terron::testing::TinyCalibration t;
+  t.target = "friction_angle_deg = " + target_phi + "\ncohesion = " + target_c +
+             "\nyoungs_modulus = 53.9e6\n";
+  return t.text();
 }
 
 class CalibrationFile : public ::testing::Test {

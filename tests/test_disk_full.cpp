@@ -167,51 +167,20 @@ vtk_every = 0.0
 // target may lie off the sweep (allow_extrapolation): the test needs results,
 // not a good calibration.
 std::string calibration_text() {
-  return R"(calibrate = "tiny"
-seed = 2
-[target]
-friction_angle_deg = 37.0
-cohesion = 45e3
-youngs_modulus = 53.9e6
-allow_extrapolation = true
-[contact]
-cohesion = "bond"
-)" + terron::testing::lab_materials() +
-         R"([sweep]
-micro_friction_deg = [1.0, 15.0]
-normal_pressures = [30e3, 90e3]
-micro_cohesion = [0.2e6, 0.8e6]
-[shear_specimen]
-soil = "soil"
-wall = "steel"
-diameter = 0.020
-height = 0.014
-radius_min = 1.5e-3
-radius_max = 2.0e-3
-local_damping = 0.4
-settle_kinetic_ratio = 1e-2
-settle_max_time = 0.05
-[compression_specimen]
-soil = "soil"
-wall = "steel"
-diameter = 0.016
-height = 0.024
-radius_min = 1.5e-3
-radius_max = 2.0e-3
-local_damping = 0.4
-settle_kinetic_ratio = 1e-3
-[direct_shear]
-shear_velocity = 0.1
-shear_distance = 0.001
-consolidation_max_time = 0.005
-[unconfined_compression]
-platen_velocity = 0.05
-final_strain = 0.03
-[verification]
-friction_tolerance_deg = 5.0
-cohesion_tolerance = 0.25
-max_iterations = 1
-)";
+  terron::testing::TinyCalibration t;
+  t.target = "friction_angle_deg = 37.0\ncohesion = 45e3\nyoungs_modulus = 53.9e6\n"
+             "allow_extrapolation = true\n";
+  const std::string radii = "radius_min = 1.5e-3\nradius_max = 2.0e-3\n";
+  t.shear_specimen = terron::testing::lab_specimen(
+      "0.020", "0.014", radii,
+      "local_damping = 0.4\nsettle_kinetic_ratio = 1e-2\nsettle_max_time = 0.05\n");
+  t.compression_specimen = terron::testing::lab_specimen(
+      "0.016", "0.024", radii, "local_damping = 0.4\nsettle_kinetic_ratio = 1e-3\n");
+  t.direct_shear =
+      "shear_velocity = 0.1\nshear_distance = 0.001\nconsolidation_max_time = 0.005\n";
+  t.compression = "platen_velocity = 0.05\nfinal_strain = 0.03\n";
+  t.verification = "friction_tolerance_deg = 5.0\ncohesion_tolerance = 0.25\nmax_iterations = 1\n";
+  return t.text();
 }
 
 }  // namespace

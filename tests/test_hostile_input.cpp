@@ -588,7 +588,7 @@ std::vector<Case> cases() {
        chk_c,
        {"unknown section 'swept'", "did you mean 'sweep'"}},
       {"CalibrationCohesionInf",
-       [] { return C(replaced(calibration(), "[0.3e6, 0.7e6, 1.4e6]", "[0.3e6, inf]")); },
+       [] { return C(replaced(calibration(), "[0.35e6, 0.55e6, 0.75e6]", "[0.35e6, inf]")); },
        chk_c,
        {"micro_cohesion", "finite"}},
       {"CalibrationUnknownTargetKey",

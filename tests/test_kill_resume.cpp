@@ -48,13 +48,16 @@ const std::string kMaterials =
     terron::testing::lab_materials("cohesion = 80e3\ntensile_strength = 80e3\n");
 
 // Settled loosely and quickly: the test is about the cache, not the packing.
+std::string specimen_body(double diameter, double height) {
+  std::ostringstream d, h;
+  d << diameter, h << height;
+  return terron::testing::lab_specimen(
+      d.str(), h.str(), "radius_min = 1.0e-3\nradius_max = 1.5e-3\n",
+      "local_damping = 0.4\nsettle_kinetic_ratio = 1e-2\nsettle_max_time = 0.1\n"
+      "safety_factor = 0.5\n");
+}
 std::string specimen(const char* table, double diameter, double height) {
-  std::ostringstream os;
-  os << "[" << table << "]\nsoil = \"soil\"\nwall = \"steel\"\ndiameter = " << diameter
-     << "\nheight = " << height
-     << "\nradius_min = 1.0e-3\nradius_max = 1.5e-3\nlocal_damping = 0.4\n"
-        "settle_kinetic_ratio = 1e-2\nsettle_max_time = 0.1\nsafety_factor = 0.5\n";
-  return os.str();
+  return "[" + std::string(table) + "]\n" + specimen_body(diameter, height);
 }
 
 const std::string kDirectShear = R"(test = "direct_shear"
@@ -128,33 +131,23 @@ vtk_every = 0
 // A 2 x 2 x 2 bonded shear sweep (the direct-shear route, as Table 1's file;
 // test_calibrate runs the compression route) and one verification round
 // (tolerances wide open: only the numbers' reproducibility is tested here).
-const std::string kCalibration = R"(calibrate = "cal"
-seed = 2
-[target]
-friction_angle_deg = 37.0
-cohesion = 20e3
-youngs_modulus = 53.9e6
-allow_extrapolation = true
-[contact]
-cohesion = "bond"
-)" + kMaterials + specimen("shear_specimen", 0.012, 0.010) +
-                                 specimen("compression_specimen", 0.016, 0.024) + R"([sweep]
-cohesion_from = "direct_shear"
-micro_friction_deg = [1.0, 15.0]
-normal_pressures = [30e3, 90e3]
-micro_cohesion = [0.2e6, 0.8e6]
-[direct_shear]
-shear_velocity = 0.02
-shear_distance = 0.0005
-consolidation_max_time = 0.02
-[unconfined_compression]
-platen_velocity = 0.05
-final_strain = 0.03
-[verification]
-friction_tolerance_deg = 60.0
-cohesion_tolerance = 10.0
-max_iterations = 1
-)";
+std::string calibration_text() {
+  terron::testing::TinyCalibration t;
+  t.name = "cal";
+  t.target = "friction_angle_deg = 37.0\ncohesion = 20e3\nyoungs_modulus = 53.9e6\n"
+             "allow_extrapolation = true\n";
+  t.materials = kMaterials;
+  t.sweep_extra = "cohesion_from = \"direct_shear\"\n";
+  t.shear_specimen = specimen_body(0.012, 0.010);
+  t.compression_specimen = specimen_body(0.016, 0.024);
+  t.direct_shear =
+      "shear_velocity = 0.02\nshear_distance = 0.0005\nconsolidation_max_time = 0.02\n";
+  t.compression = "platen_velocity = 0.05\nfinal_strain = 0.03\n";
+  t.verification =
+      "friction_tolerance_deg = 60.0\ncohesion_tolerance = 10.0\nmax_iterations = 1\n";
+  return t.text();
+}
+const std::string kCalibration = calibration_text();
 
 using Clock = std::chrono::steady_clock;
 

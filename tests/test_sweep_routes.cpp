@@ -157,37 +157,14 @@ class RouteFile : public ::testing::Test {
  protected:
   std::string write(const std::string& extra_sweep, const std::string& extra_verification = "") {
     const std::string path = (std::filesystem::path(::testing::TempDir()) / "route.toml").string();
-    std::ofstream(path) << R"(calibrate = "route"
-[target]
-friction_angle_deg = 22.2
-cohesion = 72.6e3
-)" + terron::testing::lab_materials() + R"([sweep]
-micro_friction_deg = [0.5, 3.0]
-normal_pressures = [30e3, 90e3]
-micro_cohesion = [0.4e6, 0.8e6]
-)" + extra_sweep + R"(
-[shear_specimen]
-soil = "soil"
-wall = "steel"
-diameter = 0.020
-height = 0.014
-radius_min = 1.0e-3
-radius_max = 1.5e-3
-[compression_specimen]
-soil = "soil"
-wall = "steel"
-diameter = 0.016
-height = 0.024
-radius_min = 1.0e-3
-radius_max = 1.5e-3
-[direct_shear]
-shear_velocity = 0.02
-shear_distance = 0.002
-[unconfined_compression]
-platen_velocity = 0.02
-final_strain = 0.03
-[verification]
-)" + extra_verification;
+    terron::testing::TinyCalibration t;
+    t.name = "route";
+    t.target = "friction_angle_deg = 22.2\ncohesion = 72.6e3\n";
+    t.sweep_extra = extra_sweep;
+    t.sweep = "micro_friction_deg = [0.5, 3.0]\nnormal_pressures = [30e3, 90e3]\n"
+              "micro_cohesion = [0.4e6, 0.8e6]\n";
+    t.verification += extra_verification;
+    std::ofstream(path) << t.text();
     return path;
   }
   std::string error_of(const std::string& path) {
