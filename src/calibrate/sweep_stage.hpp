@@ -1,8 +1,11 @@
-// Stages 1 and 2 of a calibration: the sweep (direct shear over micro-friction
-// x normal pressure, unconfined compression over micro-friction x
-// micro-cohesion) and its fits (a Mohr-Coulomb envelope per micro-friction,
-// eq. 7's line, a c(c_mu) line per micro-friction through Mohr-Coulomb,
-// eq. 8's slope fit), giving the relations the inversion solves.
+// Stages 1 and 2 of a calibration: the sweep and its fits, giving the
+// relations the inversion solves. Compression route: direct shear over
+// micro-friction x normal pressure and unconfined compression over
+// micro-friction x micro-cohesion; an envelope per micro-friction, eq. 7's
+// line, a c(c_mu) line per micro-friction from the UCS through Mohr-Coulomb,
+// eq. 8's slope fit. Direct-shear route: bonded direct shear over
+// micro-friction x micro-cohesion x pressure; an envelope per pair, the
+// friction plane, c(c_mu) lines from the envelopes' intercepts, eq. 8.
 #pragma once
 #include <nlohmann/json.hpp>
 #include <vector>

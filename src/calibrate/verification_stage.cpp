@@ -110,15 +110,6 @@ struct NextParameters {
   double phi_mu, c_mu;
 };
 
-// The correction after a run that missed. phi_mu comes from one line through
-// every envelope so far: the sweep's (one specimen each) and each
-// verification's (weighing its replicates). A run's envelope scatters by ~2
-// deg around the trend, so a lone run neither overrules the sweep nor is
-// ignored by it. c is affine in c_mu, c = c0 + k c_mu, with k from eq. 8 (the
-// sweep's wide c_mu range knows it well) and c0 from every run so far at this
-// phi_mu, weighed by its compression specimens: a Newton step on one run's
-// UCS alone (scattering by 5-10 %) sends the next run as far off the other
-// way. Both stay inside the swept ranges unless extrapolation is allowed.
 // The direct-shear route's correction: the relations shifted by the runs'
 // mean residuals against them (each run weighs the same: all have the same
 // specimens), and the closest point to the target of the shifted relations.
@@ -143,6 +134,15 @@ NextParameters next_on_shear_route(const CalibrationSpec& spec, const SweepFits&
   return {c.inversion.phi_mu_deg, c.inversion.c_mu_pa};
 }
 
+// The correction after a run that missed. phi_mu comes from one line through
+// every envelope so far: the sweep's (one specimen each) and each
+// verification's (weighing its replicates). A run's envelope scatters by ~2
+// deg around the trend, so a lone run neither overrules the sweep nor is
+// ignored by it. c is affine in c_mu, c = c0 + k c_mu, with k from eq. 8 (the
+// sweep's wide c_mu range knows it well) and c0 from every run so far at this
+// phi_mu, weighed by its compression specimens: a Newton step on one run's
+// UCS alone (scattering by 5-10 %) sends the next run as far off the other
+// way. Both stay inside the swept ranges unless extrapolation is allowed.
 NextParameters next_parameters(const CalibrationSpec& spec, const SweepFits& fits,
                                std::vector<VerificationRun>& runs) {
   if (spec.cohesion_from_shear()) return next_on_shear_route(spec, fits, runs);
@@ -171,7 +171,7 @@ NextParameters next_parameters(const CalibrationSpec& spec, const SweepFits& fit
   double c0_sum = 0, c0_w = 0;
   for (const VerificationRun& r : runs)
     if (r.phi_mu == n.phi_mu) {
-      const double wt = double(spec.cohesion_from_shear() ? r.peaks.size() : r.ucs.size());
+      const double wt = double(r.ucs.size());
       c0_sum += wt * (r.achieved.c_pa - k * r.c_mu);
       c0_w += wt;
     }

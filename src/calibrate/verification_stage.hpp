@@ -1,10 +1,11 @@
 // Stages 3 and 4 of a calibration: the inversion of the sweep's relations for
 // the target, and the verification runs that correct the micro parameters
-// until the tuned tests (cohesionless shear for friction, compression for c)
-// meet the target; then the check of the delivered soil itself: the bonded
-// soil sheared at the sweep's pressures, its envelope's phi and c, and its
-// UCS against that envelope through Mohr-Coulomb, each judged by its 90 %
-// interval.
+// until the tuned tests meet the target (the bonded direct shear for both on
+// the direct-shear route; shear at the sweep's c_mu for friction and the UCS
+// for c on the compression route); then the check of the delivered soil
+// itself: the bonded soil sheared at the sweep's pressures, its envelope's
+// phi and c judged by their 90 % intervals, and its UCS against that
+// envelope through Mohr-Coulomb (required on the compression route).
 #pragma once
 #include <nlohmann/json.hpp>
 #include <string>
