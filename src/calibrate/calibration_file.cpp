@@ -5,6 +5,7 @@
 
 #include "contact/registry.hpp"
 #include "core/error.hpp"
+#include "core/number_text.hpp"
 #include "io/material_io.hpp"
 #include "io/scenario.hpp"
 #include "io/strict_toml.hpp"
@@ -23,12 +24,6 @@ void check_grid(StrictTable& t, const std::string& key, const std::vector<double
   if (u.size() < min)
     t.fail(key, "needs at least " + std::to_string(min) + " different values (" + why + "), got " +
                     std::to_string(u.size()));
-}
-
-std::string number_text(double v) {
-  std::ostringstream os;
-  os << v;
-  return os.str();
 }
 
 }  // namespace

@@ -1,5 +1,7 @@
 #include "calibrate/shear_route.hpp"
 
+#include "core/number_text.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -53,12 +55,6 @@ struct Box {
   double f0, f1, c0, c1;
 };
 
-std::string fmt(double v) {
-  std::ostringstream os;
-  os.precision(4);
-  os << v;
-  return os.str();
-}
 
 }  // namespace
 
@@ -109,11 +105,11 @@ ClosestInversion invert_closest(const FrictionPlane& plane, const CalibrationRel
   // phi_mu 0.1 deg gave a miss of 0.02).
   r.reachable = r.miss_in_tolerances <= 0.1;
   if (!r.reachable)
-    r.note = "the relations cannot give phi " + fmt(target_phi) + " deg and c " +
-             fmt(target_c) + " Pa together inside phi_mu " + fmt(box.f0) + "-" + fmt(box.f1) +
-             " deg, c_mu " + fmt(box.c0) + "-" + fmt(box.c1) + " Pa; closest: phi " +
-             fmt(r.phi_predicted_deg) + " deg, c " + fmt(r.c_predicted_pa) + " Pa at phi_mu " +
-             fmt(best_f) + " deg, c_mu " + fmt(best_c) + " Pa";
+    r.note = "the relations cannot give phi " + number_text(target_phi) + " deg and c " +
+             number_text(target_c) + " Pa together inside phi_mu " + number_text(box.f0) + "-" + number_text(box.f1) +
+             " deg, c_mu " + number_text(box.c0) + "-" + number_text(box.c1) + " Pa; closest: phi " +
+             number_text(r.phi_predicted_deg) + " deg, c " + number_text(r.c_predicted_pa) + " Pa at phi_mu " +
+             number_text(best_f) + " deg, c_mu " + number_text(best_c) + " Pa";
   return r;
 }
 

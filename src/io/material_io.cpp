@@ -5,6 +5,7 @@
 
 #include "contact/registry.hpp"
 #include "core/error.hpp"
+#include "core/number_text.hpp"
 
 namespace terron {
 
@@ -14,12 +15,6 @@ namespace {
 // were part of the soil lack them: those take the Material defaults.
 bool optional_in_json(const std::string& key) {
   return key == "rolling_friction" || key == "stiffness_normal" || key == "stiffness_ratio";
-}
-
-std::string number_text(double v) {
-  std::ostringstream os;
-  os << v;
-  return os.str();
 }
 
 }  // namespace
