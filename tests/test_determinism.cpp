@@ -5,6 +5,7 @@
 
 #include "io/scenario.hpp"
 #include "scenario_text.hpp"
+#include "world_fixtures.hpp"
 #include "run/runner.hpp"
 #include "run/setup.hpp"
 
@@ -33,9 +34,49 @@ TEST(Determinism, SameScenarioTwiceGivesSameStateHash) {
 
 TEST(Determinism, OneAndTwoThreadsGiveTheSameBits) {
   // Large enough that every parallel loop runs on both threads (> kParallelMin items).
+  // (The falling cloud has few contacts: the dense lattice below covers the pair loops.)
   const int n = 6000;
   const auto one = run_small(1, n, 300);
   const auto two = run_small(2, n, 300);
+  EXPECT_EQ(one, two);
+  omp_set_num_threads(omp_get_num_procs());
+}
+
+// A bonded lattice squeezed 2 % below touching, so that every pair of neighbours
+// interacts from the first step: 8,000 grains, ~23,000 bonded pairs, far above kParallelMin,
+// so the pair law, the two-thread gather of the pair forces and the integration all run on
+// both threads. Random starting velocities break the lattice's symmetry.
+static std::uint64_t run_dense_lattice(int threads, std::size_t* contacts) {
+  omp_set_num_threads(threads);
+  Material m = soil(20.0, 0.3);
+  m.cohesion = 50e3;
+  m.tensile_strength = 50e3;
+  World w = world_with(m, Vec3(0, 0, -9.81), 2e-7, 2e-4);
+  w.model.cohesion = CohesionModel::bond;
+  const double r = 1.0e-3, a = 0.98 * 2 * r;
+  Rng rng(11);
+  std::uint32_t id = 0;
+  for (int iz = 0; iz < 20; ++iz)
+    for (int iy = 0; iy < 20; ++iy)
+      for (int ix = 0; ix < 20; ++ix) {
+        w.p.add(id++, Vec3(ix * a, iy * a, r + iz * a), r * (1.0 + 0.01 * rng.uniform()),
+                m.density, 0);
+        w.p.v.back() = 0.05 * Vec3(rng.uniform() - 0.5, rng.uniform() - 0.5, rng.uniform() - 0.5);
+      }
+  w.walls.push_back(floor_plane());
+  w.prepare();
+  w.form_bonds();
+  w.run_steps(200);
+  *contacts = w.contact_count();
+  return w.state_hash();
+}
+
+TEST(Determinism, DenseBondedLatticeOneAndTwoThreadsGiveTheSameBits) {
+  std::size_t c1 = 0, c2 = 0;
+  const auto one = run_dense_lattice(1, &c1);
+  const auto two = run_dense_lattice(2, &c2);
+  EXPECT_GT(c2, std::size_t(4 * kParallelMin));
+  EXPECT_EQ(c1, c2);
   EXPECT_EQ(one, two);
   omp_set_num_threads(omp_get_num_procs());
 }

@@ -6,6 +6,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "core/parallel.hpp"
+
 namespace terron {
 
 namespace {
@@ -91,15 +93,13 @@ Grid make_grid(const ParticleStore& p, double cutoff, const PeriodicAxis& per) {
 
 double NeighbourList::max_displacement(const std::vector<Vec3>& x) const {
   if (x_ref.size() != x.size()) return INFINITY;
-  double m2 = 0.0;
   const PeriodicAxis per = periodic;
   const bool is_periodic = per.on();
-#pragma omp parallel for reduction(max : m2) schedule(static) if (x.size() > kParallelMin)
-  for (std::size_t i = 0; i < x.size(); ++i) {
+  const double m2 = parallel_max(std::int64_t(x.size()), [&](std::int64_t i, double& m2) {
     Vec3 d = x[i] - x_ref[i];
     if (is_periodic) per.fold(d);
     m2 = std::max(m2, d.squaredNorm());
-  }
+  });
   return std::sqrt(m2);
 }
 

@@ -11,6 +11,7 @@
 #include "contact/interface.hpp"
 #include "contact/surface_dispatch.hpp"
 #include "core/error.hpp"
+#include "core/parallel.hpp"
 #include "world/world.hpp"
 
 namespace terron {
@@ -37,15 +38,17 @@ struct PairKernelArgs {
 // slower without any periodic axis, measured on a tillage pass).
 __attribute__((noinline)) void fold_periodic(Vec3& d, const PeriodicAxis& per) { per.fold(d); }
 
+// The law on the interacting pairs lo..hi-1; returns the largest overlap relative to the
+// smaller radius. Out of line on purpose, as the OpenMP loop it replaces was: inlined into
+// its caller the law's multiply-adds are fused differently and the bits change (measured on a
+// bonded direct shear).
 template <DampingModel D, TangentialModel T, CohesionModel C, RollingModel R>
-double pair_kernel(PairKernelArgs& a) {
+__attribute__((noinline)) double pair_range(PairKernelArgs& a, std::int64_t lo, std::int64_t hi) {
   const auto& p = a.p;
-  double worst = 0.0;  // largest overlap relative to the smaller radius
-  const std::int64_t n = std::int64_t(a.active.size());
   const PeriodicAxis per = a.nl.periodic;
   const bool periodic = per.on();
-#pragma omp parallel for schedule(static) reduction(max : worst) if (n > kParallelMin)
-  for (std::int64_t q = 0; q < n; ++q) {
+  double worst = 0.0;
+  for (std::int64_t q = lo; q < hi; ++q) {
     const Index k = a.active[q];
     const Index i = a.nl.pi[k], j = a.nl.pj[k];
     const PairConstants& pc = a.table[p.material[i] * a.nmat + p.material[j]];
@@ -92,6 +95,18 @@ double pair_kernel(PairKernelArgs& a) {
   return worst;
 }
 
+template <DampingModel D, TangentialModel T, CohesionModel C, RollingModel R>
+double pair_kernel(PairKernelArgs& a) {
+  const std::int64_t n = std::int64_t(a.active.size());
+  double worst = 0.0;
+  parallel_slabs(n, kParallelMin, [&](int t, int nt) {
+    const double w = pair_range<D, T, C, R>(a, n * t / nt, n * (t + 1) / nt);
+#pragma omp critical(pair_kernel_worst)
+    worst = std::max(worst, w);
+  });
+  return worst;
+}
+
 using PairKernelFn = double (*)(PairKernelArgs&);
 
 template <DampingModel D, TangentialModel T, CohesionModel C>
@@ -127,9 +142,9 @@ template <DampingModel D, TangentialModel T, CohesionModel C, RollingModel R>
 void wall_kernel(const ParticleStore& p, Wall& w, const std::vector<PairConstants>& table,
                  std::size_t nmat, NormalModel normal, double dt, std::vector<Vec3>& F,
                  std::vector<Vec3>& Tq, std::vector<double>& kn_out) {
-  const std::int64_t n = std::int64_t(w.cand.size());
-#pragma omp parallel for schedule(static) if (n > kParallelMin)
-  for (std::int64_t q = 0; q < n; ++q) {
+  // Out of line on purpose, as the OpenMP loop body it replaces was: inlined into a
+  // caller, the law's multiply-adds are fused differently and the bits change.
+  parallel_for(std::int64_t(w.cand.size()), [&](std::int64_t q) __attribute__((noinline)) {
     const Index i = w.cand[q];
     const WallGeometryHit h = w.hit(p.x[i], p.r[i]);
     F[q].setZero();
@@ -138,7 +153,7 @@ void wall_kernel(const ParticleStore& p, Wall& w, const std::vector<PairConstant
     if (h.delta <= 0.0) {
       w.flags[q] = 0;
       w.shear[q].setZero();
-      continue;
+      return;
     }
     const PairConstants& pc = table[p.material[i] * nmat + w.material];
     const double r = p.r[i];
@@ -160,7 +175,7 @@ void wall_kernel(const ParticleStore& p, Wall& w, const std::vector<PairConstant
     F[q] = out.force;
     Tq[q] = h.arm * out.torque_i_per_arm + out.rolling_torque;
     kn_out[q] = in.kn;
-  }
+  });
 }
 
 template <DampingModel D, TangentialModel T, CohesionModel C, RollingModel R>
@@ -179,10 +194,7 @@ void World::compute_pair_forces() {
   if (int(local.size()) < nth) local.resize(nth);
   const PeriodicAxis per = periodic;
   const bool is_periodic = per.on();
-#pragma omp parallel num_threads(nth) if (npairs > kParallelMin)
-  {
-    const int t = omp_get_thread_num();
-    const int nt = omp_get_num_threads();
+  parallel_slabs(npairs, kParallelMin, [&](int t, int nt) {
     const std::int64_t lo = npairs * t / nt, hi = npairs * (t + 1) / nt;
     auto& out = local[t];
     out.clear();
@@ -203,7 +215,7 @@ void World::compute_pair_forces() {
         nl.history.shear[k].setZero();
       }
     }
-  }
+  });
   active_.clear();
   for (auto& l : local) {
     active_.insert(active_.end(), l.begin(), l.end());
@@ -229,15 +241,8 @@ void World::compute_pair_forces() {
   const double worst = pick_pair_kernel(model)(args);
   timer.stop(Phase::pair_forces);
 
-  // Pass 3: scatter in list order.
-  for (std::size_t q = 0; q < active_.size(); ++q) {
-    const Index k = active_[q];
-    const Index i = nl.pi[k], j = nl.pj[k];
-    p.f[i] += pair_force_[q];
-    p.f[j] -= pair_force_[q];
-    p.t[i] += pair_torque_i_[q];
-    p.t[j] += pair_torque_j_[q];
-  }
+  // Pass 3: onto the particles, in list order (world/pair_scatter.cpp).
+  scatter_pair_forces();
   timer.stop(Phase::scatter);
   if (worst > 0.5) {
     std::size_t bad = 0;

@@ -14,6 +14,7 @@
 
 #include "contact/interface.hpp"
 #include "contact/surface_dispatch.hpp"
+#include "core/parallel.hpp"
 #include "world/world.hpp"
 
 namespace terron {
@@ -40,9 +41,7 @@ void tool_kernel(ToolKernelArgs& a) {
   const Tool& tool = a.tool;
   const ToolShape& shape = *tool.shape;
   const std::int64_t n = std::int64_t(tool.cand.size());
-#pragma omp parallel if (n > kToolParallelMin)
-  {
-    const int th = omp_get_thread_num(), nth = omp_get_num_threads();
+  parallel_slabs(n, kToolParallelMin, [&](int th, int nth) {
     const std::int64_t lo = n * th / nth, hi = n * (th + 1) / nth;
     std::vector<ToolContactOut>& out = a.out[th];
     out.clear();
@@ -102,7 +101,7 @@ void tool_kernel(ToolKernelArgs& a) {
         out.push_back(t);
       }
     }
-  }
+  });
 }
 
 using ToolKernelFn = void (*)(ToolKernelArgs&);

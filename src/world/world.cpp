@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "core/parallel.hpp"
 #include "core/hash.hpp"
 
 namespace terron {
@@ -188,9 +189,7 @@ double World::first_half_kick_drift() {
   const bool have_ref = nl.x_ref.size() == p.size();
   const PeriodicAxis per = periodic;
   const bool is_periodic = per.on();
-  double m2 = 0.0;
-#pragma omp parallel for schedule(static) reduction(max : m2) if (n > kParallelMin)
-  for (std::int64_t i = 0; i < n; ++i) {
+  const double m2 = parallel_max(n, [&](std::int64_t i, double& m2) {
     if (p.mobility[i] != Mobility::fixed) {
       p.v[i] += h * p.inv_m[i] * p.f[i];
       p.w[i] += h * p.inv_I[i] * p.t[i];
@@ -204,7 +203,7 @@ double World::first_half_kick_drift() {
       if (is_periodic) per.fold(d);
       m2 = std::max(m2, d.squaredNorm());
     }
-  }
+  });
   return have_ref ? std::sqrt(m2) : INFINITY;
 }
 
@@ -212,10 +211,8 @@ void World::second_half_kick() {
   const std::int64_t n = std::int64_t(p.size());
   const double h = 0.5 * dt;
   const double alpha = local_damping;
-  double vmax2 = 0.0;
-#pragma omp parallel for schedule(static) reduction(max : vmax2) if (n > kParallelMin)
-  for (std::int64_t i = 0; i < n; ++i) {
-    if (p.mobility[i] == Mobility::fixed) continue;
+  const double vmax2 = parallel_max(n, [&](std::int64_t i, double& vmax2) {
+    if (p.mobility[i] == Mobility::fixed) return;
     Vec3 f = p.f[i] + p.m[i] * gravity;
     Vec3 t = p.t[i];
     if (alpha > 0.0) {
@@ -235,7 +232,7 @@ void World::second_half_kick() {
     const double v2 = p.v[i].squaredNorm();
     // NaN propagates through max as "not less than": keep it visible.
     if (!(v2 <= vmax2)) vmax2 = std::isnan(v2) ? INFINITY : v2;
-  }
+  });
   // A particle that moves more than a quarter of the smallest radius per step
   // can no longer be resolved by the contact law.
   const double limit = 0.25 * min_radius_ / dt;

@@ -125,6 +125,13 @@ class World {
   std::vector<Vec3> wall_force_, wall_torque_;
   std::vector<double> wall_kn_;
   std::vector<std::vector<Index>> active_per_thread_;
+  // Per particle, its listed pairs in list order (2 k + 1 where it is the pair's second end),
+  // for a scatter shared among threads (world/pair_scatter.cpp); rebuilt with the list.
+  std::vector<Index> pairs_of_particle_start_, pairs_of_particle_;
+  std::size_t pairs_of_particle_build_ = std::size_t(-1);
+  std::vector<Index> active_slot_;  // per listed pair: its index in active_, or -1
+  void build_pairs_of_particle();
+  void scatter_pair_forces();
   double wall_max_displacement() const;
   void build_neighbours(const std::vector<Index>& prev_of_new);
   void build_wall_candidates(const std::vector<Index>& new_of_prev);
