@@ -124,3 +124,39 @@ TEST(Fnv1a, AnyBitFlipOrByteSwapChangesTheHash) {
 }
 
 }  // namespace
+
+// The thread governor (core/thread_governor.hpp): the rule from the load to a thread count,
+// and the two /proc readings it takes the load from.
+#include <omp.h>
+
+#include <chrono>
+
+#include "core/thread_governor.hpp"
+
+TEST(ThreadGovernor, ThreadsAreTheCoresOtherProcessesLeave) {
+  using terron::ThreadGovernor;
+  EXPECT_EQ(ThreadGovernor::threads_for(0.0, 2, 2), 2);
+  EXPECT_EQ(ThreadGovernor::threads_for(0.4, 2, 2), 2);  // a light neighbour leaves the core
+  EXPECT_EQ(ThreadGovernor::threads_for(0.6, 2, 2), 1);  // a busy one takes it
+  EXPECT_EQ(ThreadGovernor::threads_for(1.0, 2, 2), 1);
+  EXPECT_EQ(ThreadGovernor::threads_for(5.0, 2, 2), 1);   // never fewer than one
+  EXPECT_EQ(ThreadGovernor::threads_for(-0.2, 2, 2), 2);  // jiffy rounding: never more than max
+  EXPECT_EQ(ThreadGovernor::threads_for(1.0, 16, 8), 8);
+  EXPECT_EQ(ThreadGovernor::threads_for(3.0, 16, 16), 13);
+}
+
+TEST(ThreadGovernor, ReadsTheMachineAndItsOwnCpuTime) {
+  long long total0 = 0, idle0 = 0, own0 = 0;
+  ASSERT_TRUE(terron::read_machine_cpu(total0, idle0));
+  ASSERT_TRUE(terron::read_own_cpu(own0));
+  EXPECT_GE(total0, idle0);
+  // 0.3 s of busy work on this thread: at least 0.2 s (20 jiffies of 10 ms) more of our own.
+  const auto t0 = std::chrono::steady_clock::now();
+  volatile double x = 0;
+  while (std::chrono::steady_clock::now() - t0 < std::chrono::milliseconds(300)) x = x + 1.0;
+  long long total1 = 0, idle1 = 0, own1 = 0;
+  ASSERT_TRUE(terron::read_machine_cpu(total1, idle1));
+  ASSERT_TRUE(terron::read_own_cpu(own1));
+  EXPECT_GE(own1 - own0, 20);
+  EXPECT_GE(total1 - total0, own1 - own0);  // the machine's count includes ours
+}

@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
+#include <memory>
 
 #include "calibrate/calibrate.hpp"
 #include "calibrate/calibration_file.hpp"
@@ -24,6 +25,7 @@
 #include "run/setup.hpp"
 #include "app/figures.hpp"
 #include "app/thread_choice.hpp"
+#include "core/thread_governor.hpp"
 #include "io/file_kind.hpp"
 
 namespace fs = std::filesystem;
@@ -212,6 +214,9 @@ int main(int argc, char** argv) {
                      "terron: other processes keep %.1f of %d cores busy: running on %d "
                      "thread%s (--threads N to choose)\n",
                      busy, omp_get_num_procs(), threads, threads == 1 ? "" : "s");
+      // ... and keep following the load while the run goes on.
+      terron::set_thread_governor(
+          std::make_unique<terron::ThreadGovernor>(omp_get_num_procs(), !opts.quiet));
     }
     if (threads > 0) omp_set_num_threads(threads);
     if (*check) return check_file(check_path, check_restart, check_reference);

@@ -6,29 +6,11 @@
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
-#include <fstream>
-#include <sstream>
 #include <thread>
 
+#include "core/thread_governor.hpp"
+
 namespace terron {
-
-namespace {
-
-// Total and idle jiffies of all cores together (the first line of /proc/stat).
-bool read_cpu_times(long long& total, long long& idle) {
-  std::ifstream in("/proc/stat");
-  std::string label;
-  if (!(in >> label) || label != "cpu") return false;
-  total = idle = 0;
-  long long v = 0;
-  for (int field = 0; field < 8 && in >> v; ++field) {
-    total += v;
-    if (field == 3 || field == 4) idle += v;  // idle and iowait
-  }
-  return total > 0;
-}
-
-}  // namespace
 
 void bound_openmp_spin(char** argv) {
   if (std::getenv("OMP_WAIT_POLICY") || std::getenv("GOMP_SPINCOUNT")) return;
@@ -41,9 +23,9 @@ int idle_core_count(double& busy_cores) {
   const int cores = omp_get_num_procs();
   long long t0 = 0, i0 = 0, t1 = 0, i1 = 0;
   busy_cores = 0;
-  if (!read_cpu_times(t0, i0)) return cores;
+  if (!read_machine_cpu(t0, i0)) return cores;
   std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  if (!read_cpu_times(t1, i1) || t1 <= t0) return cores;
+  if (!read_machine_cpu(t1, i1) || t1 <= t0) return cores;
   const double busy = 1.0 - double(i1 - i0) / double(t1 - t0);
   busy_cores = busy * cores;
   // A neighbour that holds a whole core removes it; a core half-used by a short job stays.

@@ -7,6 +7,7 @@
 
 #include "core/error.hpp"
 #include "core/parallel.hpp"
+#include "core/thread_governor.hpp"
 #include "core/hash.hpp"
 
 namespace terron {
@@ -262,6 +263,7 @@ void World::check_stability() const {
 }
 
 void World::step() {
+  thread_governor_tick();  // the thread count may follow the machine's load between steps
   timer.start();
   move_walls_and_servos();
   move_tools();

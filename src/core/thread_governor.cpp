@@ -1,0 +1,92 @@
+#include "core/thread_governor.hpp"
+
+#include <omp.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace terron {
+
+namespace {
+thread_local std::unique_ptr<ThreadGovernor> current_governor;
+// Two samples apart at least this long: /proc/stat counts in 10 ms jiffies.
+constexpr double kSampleSeconds = 0.5;
+}  // namespace
+
+ThreadGovernor* thread_governor() { return current_governor.get(); }
+void set_thread_governor(std::unique_ptr<ThreadGovernor> g) { current_governor = std::move(g); }
+
+bool read_machine_cpu(long long& total, long long& idle) {
+  std::ifstream in("/proc/stat");
+  std::string label;
+  if (!(in >> label) || label != "cpu") return false;
+  total = idle = 0;
+  long long v = 0;
+  for (int field = 0; field < 8 && in >> v; ++field) {
+    total += v;
+    if (field == 3 || field == 4) idle += v;  // idle and iowait
+  }
+  return total > 0;
+}
+
+bool read_own_cpu(long long& own) {
+  std::ifstream in("/proc/self/stat");
+  std::string line;
+  if (!std::getline(in, line)) return false;
+  // The command name (field 2) may hold spaces; the fields after it follow its ')'.
+  const std::size_t close = line.rfind(')');
+  if (close == std::string::npos) return false;
+  std::istringstream rest(line.substr(close + 1));
+  std::string field;
+  long long utime = 0, stime = 0;
+  for (int k = 3; k <= 15 && rest >> field; ++k) {
+    if (k == 14) utime = std::stoll(field);
+    if (k == 15) stime = std::stoll(field);
+  }
+  own = utime + stime;
+  return bool(rest);
+}
+
+ThreadGovernor::ThreadGovernor(int max_threads, bool report)
+    : max_threads_(max_threads < 1 ? 1 : max_threads),
+      threads_(omp_get_max_threads()),
+      report_(report),
+      last_(std::chrono::steady_clock::now()) {}
+
+int ThreadGovernor::threads_for(double others_busy, int cores, int max_threads) {
+  const int left = int(std::lround(cores - others_busy));
+  return left < 1 ? 1 : (left > max_threads ? max_threads : left);
+}
+
+void ThreadGovernor::sample_if_due() {
+  const auto now = std::chrono::steady_clock::now();
+  if (have_sample_ && std::chrono::duration<double>(now - last_).count() < kSampleSeconds) return;
+  long long total = 0, idle = 0, own = 0;
+  if (!read_machine_cpu(total, idle) || !read_own_cpu(own)) return;
+  const bool first = !have_sample_;
+  const long long dt = total - total0_, di = idle - idle0_, down = own - own0_;
+  total0_ = total, idle0_ = idle, own0_ = own, last_ = now, have_sample_ = true;
+  if (first || dt <= 0) return;
+  const int cores = omp_get_num_procs();
+  // Busy jiffies that are not ours, in cores.
+  const double others = double(dt - di - down) / (double(dt) / cores);
+  const int want = threads_for(others, cores, max_threads_);
+  // Two samples in a row (about a second) before a change: a short job does not flap it.
+  if (want == threads_) {
+    pending_count_ = 0;
+    return;
+  }
+  if (want != pending_) pending_ = want, pending_count_ = 0;
+  if (++pending_count_ < 2) return;
+  if (report_)
+    std::fprintf(stderr, "terron: other processes now keep %.1f of %d cores busy: %d thread%s\n",
+                 others < 0 ? 0.0 : others, cores, want, want == 1 ? "" : "s");
+  threads_ = want;
+  pending_count_ = 0;
+  omp_set_num_threads(want);
+}
+
+}  // namespace terron
