@@ -22,8 +22,8 @@ using terron::Rng;
 TEST(Rng, Xoshiro256StarStarMatchesTheReferenceOutputs) {
   Rng r;
   r.state = {1, 2, 3, 4};
-  const std::array<std::uint64_t, 5> want = {11520ull, 0ull, 1509978240ull,
-                                             1215971899390074240ull, 1216172134540287360ull};
+  const std::array<std::uint64_t, 5> want = {11520ull, 0ull, 1509978240ull, 1215971899390074240ull,
+                                             1216172134540287360ull};
   for (std::size_t k = 0; k < want.size(); ++k) EXPECT_EQ(r.next(), want[k]) << "output " << k;
 }
 

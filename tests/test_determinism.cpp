@@ -4,10 +4,10 @@
 #include <omp.h>
 
 #include "io/scenario.hpp"
-#include "scenario_text.hpp"
-#include "world_fixtures.hpp"
 #include "run/runner.hpp"
 #include "run/setup.hpp"
+#include "scenario_text.hpp"
+#include "world_fixtures.hpp"
 
 using namespace terron;
 using namespace terron::testing;
@@ -59,8 +59,8 @@ static std::uint64_t run_dense_lattice(int threads, std::size_t* contacts) {
   for (int iz = 0; iz < 20; ++iz)
     for (int iy = 0; iy < 20; ++iy)
       for (int ix = 0; ix < 20; ++ix) {
-        w.p.add(id++, Vec3(ix * a, iy * a, r + iz * a), r * (1.0 + 0.01 * rng.uniform()),
-                m.density, 0);
+        w.p.add(id++, Vec3(ix * a, iy * a, r + iz * a), r * (1.0 + 0.01 * rng.uniform()), m.density,
+                0);
         w.p.v.back() = 0.05 * Vec3(rng.uniform() - 0.5, rng.uniform() - 0.5, rng.uniform() - 0.5);
       }
   w.walls.push_back(floor_plane());

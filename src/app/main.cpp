@@ -11,22 +11,22 @@
 #include <iostream>
 #include <memory>
 
+#include "app/figures.hpp"
+#include "app/thread_choice.hpp"
 #include "calibrate/calibrate.hpp"
 #include "calibrate/calibration_file.hpp"
 #include "calibrate/calibration_report.hpp"
 #include "contact/registry.hpp"
 #include "core/error.hpp"
+#include "core/thread_governor.hpp"
 #include "io/checkpoint.hpp"
+#include "io/file_kind.hpp"
 #include "io/scenario.hpp"
 #include "lab/lab_file.hpp"
-#include "tillage/tillage_file.hpp"
-#include "tillage/tillage_pass.hpp"
 #include "run/runner.hpp"
 #include "run/setup.hpp"
-#include "app/figures.hpp"
-#include "app/thread_choice.hpp"
-#include "core/thread_governor.hpp"
-#include "io/file_kind.hpp"
+#include "tillage/tillage_file.hpp"
+#include "tillage/tillage_pass.hpp"
 
 namespace fs = std::filesystem;
 
@@ -167,7 +167,8 @@ int main(int argc, char** argv) {
   run->add_option("-o,--output", opts.output_dir, "output folder (default out/<name>)");
   run->add_flag("--force", opts.force, "replace an existing output folder once the run finished");
   run->add_flag("-q,--quiet", opts.quiet, "no progress on stderr");
-  run->add_option("--threads", threads, "OpenMP threads (default: the cores other processes leave idle)")
+  run->add_option("--threads", threads,
+                  "OpenMP threads (default: the cores other processes leave idle)")
       ->check(kPositiveCount);
   run->add_option("--restart", opts.restart, "continue from this checkpoint (.h5)");
   run->add_option("--stop-after", opts.stop_after,

@@ -7,6 +7,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "core/number_text.hpp"
+
 namespace terron {
 namespace {
 
@@ -14,24 +16,18 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr double kDegToRad = kPi / 180.0;
 constexpr double kRangeRelTol = 1e-9;
 
-std::string fmt(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.6g", v);
-  return buf;
-}
-
 bool finite(double v) { return std::isfinite(v); }
 
 void require_finite(double v, const char* what, const char* where) {
   if (!finite(v)) {
     throw std::invalid_argument(std::string(where) + ": " + what + " must be finite, got " +
-                                fmt(v));
+                                number_text(v));
   }
 }
 
 void require_angle(double phi_deg, const char* where) {
   if (!finite(phi_deg) || phi_deg < 0.0 || phi_deg >= 90.0) {
-    throw std::invalid_argument(std::string(where) + ": friction angle " + fmt(phi_deg) +
+    throw std::invalid_argument(std::string(where) + ": friction angle " + number_text(phi_deg) +
                                 " deg is outside [0, 90)");
   }
 }
@@ -46,7 +42,7 @@ bool outside(double v, double lo, double hi) {
 bool range_set(double lo, double hi) { return finite(lo) && finite(hi) && lo <= hi; }
 
 std::string range_str(double lo, double hi, const char* unit) {
-  return "[" + fmt(lo) + ", " + fmt(hi) + "] " + unit;
+  return "[" + number_text(lo) + ", " + number_text(hi) + "] " + unit;
 }
 
 }  // namespace
@@ -69,16 +65,16 @@ LinearFit fit_weighted_line(const std::vector<double>& x, const std::vector<doub
   }
   for (std::size_t i = 0; i < n; ++i) {
     if (!finite(x[i]) || !finite(y[i])) {
-      throw std::invalid_argument("fit_line: point " + std::to_string(i) + " (" + fmt(x[i]) + ", " +
-                                  fmt(y[i]) + ") is not finite");
+      throw std::invalid_argument("fit_line: point " + std::to_string(i) + " (" +
+                                  number_text(x[i]) + ", " + number_text(y[i]) + ") is not finite");
     }
     if (!finite(w[i]) || w[i] <= 0.0)
       throw std::invalid_argument("fit_line: point " + std::to_string(i) + " has weight " +
-                                  fmt(w[i]) + "; weights must be finite and > 0");
+                                  number_text(w[i]) + "; weights must be finite and > 0");
   }
   const auto [xmin, xmax] = std::minmax_element(x.begin(), x.end());
   if (*xmin == *xmax) {
-    throw std::invalid_argument("fit_line: all x are equal (" + fmt(*xmin) +
+    throw std::invalid_argument("fit_line: all x are equal (" + number_text(*xmin) +
                                 "), so the slope is undefined");
   }
 
@@ -152,7 +148,7 @@ static double ucs_factor(double stress_pa, double phi_deg, const char* where) {
   require_angle(phi_deg, where);
   if (!finite(stress_pa) || stress_pa < 0.0) {
     throw std::invalid_argument(std::string(where) + ": stress must be finite and >= 0 Pa, got " +
-                                fmt(stress_pa));
+                                number_text(stress_pa));
   }
   const double p = phi_deg * kDegToRad;
   return (1.0 - std::sin(p)) / (2.0 * std::cos(p));
@@ -269,7 +265,8 @@ Inversion invert(const CalibrationRelations& rel, double target_phi_deg, double 
   require_finite(target_phi_deg, "target phi", "invert");
   require_finite(target_c_pa, "target c", "invert");
   if (target_c_pa <= 0.0) {
-    throw std::invalid_argument("invert: target cohesion must be > 0 Pa, got " + fmt(target_c_pa));
+    throw std::invalid_argument("invert: target cohesion must be > 0 Pa, got " +
+                                number_text(target_c_pa));
   }
   if (!range_set(rel.phimu_min, rel.phimu_max) || !range_set(rel.cmu_min, rel.cmu_max)) {
     throw std::invalid_argument("invert: swept ranges are unset or reversed: phi_mu " +
@@ -278,7 +275,7 @@ Inversion invert(const CalibrationRelations& rel, double target_phi_deg, double 
   }
   const double s = rel.phi_of_phimu.slope;
   if (!finite(s) || s <= 0.0 || !finite(rel.phi_of_phimu.intercept)) {
-    throw std::invalid_argument("invert: the fitted phi(phi_mu) slope is " + fmt(s) +
+    throw std::invalid_argument("invert: the fitted phi(phi_mu) slope is " + number_text(s) +
                                 " deg/deg; it must be positive and finite, otherwise phi is not "
                                 "monotone in phi_mu and cannot be inverted");
   }
@@ -286,28 +283,31 @@ Inversion invert(const CalibrationRelations& rel, double target_phi_deg, double 
   inv.phi_mu_deg = (target_phi_deg - rel.phi_of_phimu.intercept) / s;
   const double k = rel.slope_of_phimu.eval(inv.phi_mu_deg);
   if (!finite(k) || k <= 0.0) {
-    throw std::domain_error("invert: at phi_mu = " + fmt(inv.phi_mu_deg) + " deg (for target phi " +
-                            fmt(target_phi_deg) + " deg) the fitted c/c_mu = " + fmt(k) +
-                            " is not positive, so no micro-cohesion gives c = " + fmt(target_c_pa) +
-                            " Pa");
+    throw std::domain_error(
+        "invert: at phi_mu = " + number_text(inv.phi_mu_deg) + " deg (for target phi " +
+        number_text(target_phi_deg) + " deg) the fitted c/c_mu = " + number_text(k) +
+        " is not positive, so no micro-cohesion gives c = " + number_text(target_c_pa) + " Pa");
   }
   const double c_above = target_c_pa - rel.cohesion_intercept_pa;
   if (!(c_above > 0.0)) {
-    throw std::domain_error("invert: target c = " + fmt(target_c_pa) +
+    throw std::domain_error("invert: target c = " + number_text(target_c_pa) +
                             " Pa is at or below the fitted c at zero micro-cohesion (" +
-                            fmt(rel.cohesion_intercept_pa) + " Pa): no positive c_mu gives it");
+                            number_text(rel.cohesion_intercept_pa) +
+                            " Pa): no positive c_mu gives it");
   }
   inv.c_mu_pa = c_above / k;
 
   std::string miss;
   if (outside(inv.phi_mu_deg, rel.phimu_min, rel.phimu_max)) {
-    miss += "target phi = " + fmt(target_phi_deg) + " deg needs phi_mu = " + fmt(inv.phi_mu_deg) +
+    miss += "target phi = " + number_text(target_phi_deg) +
+            " deg needs phi_mu = " + number_text(inv.phi_mu_deg) +
             " deg, outside the swept range " + range_str(rel.phimu_min, rel.phimu_max, "deg");
   }
   if (outside(inv.c_mu_pa, rel.cmu_min, rel.cmu_max)) {
     if (!miss.empty()) miss += "; ";
-    miss += "target c = " + fmt(target_c_pa) + " Pa needs c_mu = " + fmt(inv.c_mu_pa) +
-            " Pa, outside the swept range " + range_str(rel.cmu_min, rel.cmu_max, "Pa");
+    miss += "target c = " + number_text(target_c_pa) +
+            " Pa needs c_mu = " + number_text(inv.c_mu_pa) + " Pa, outside the swept range " +
+            range_str(rel.cmu_min, rel.cmu_max, "Pa");
   }
   inv.extrapolated = !miss.empty();
   if (inv.extrapolated && !allow_extrapolation) {
@@ -326,9 +326,10 @@ SecantUpdate secant_correct(const CalibrationRelations& rel, const CalibrationIt
     require_finite(v, "angle", where);
   for (double v : {target_c_pa, cur.c_mu_pa, cur.c_got_pa}) {
     if (!finite(v) || v <= 0.0) {
-      throw std::invalid_argument(
-          std::string(where) + ": target c, c_mu and c_got must be finite and > 0 Pa, got " +
-          fmt(target_c_pa) + ", " + fmt(cur.c_mu_pa) + ", " + fmt(cur.c_got_pa));
+      throw std::invalid_argument(std::string(where) +
+                                  ": target c, c_mu and c_got must be finite and > 0 Pa, got " +
+                                  number_text(target_c_pa) + ", " + number_text(cur.c_mu_pa) +
+                                  ", " + number_text(cur.c_got_pa));
     }
   }
 
@@ -349,7 +350,7 @@ SecantUpdate secant_correct(const CalibrationRelations& rel, const CalibrationIt
   }
   if (!finite(s) || s <= 0.0) {
     throw std::invalid_argument("secant_correct: no positive slope d phi / d phi_mu (fitted " +
-                                fmt(rel.phi_of_phimu.slope) + "), cannot correct phi_mu");
+                                number_text(rel.phi_of_phimu.slope) + "), cannot correct phi_mu");
   }
   u.dphi_dphimu = s;
   u.phi_mu_deg = cur.phi_mu_deg + (target_phi_deg - cur.phi_got_deg) / s;
@@ -368,9 +369,9 @@ SecantUpdate secant_correct(const CalibrationRelations& rel, const CalibrationIt
     const double g0 = rel.slope_of_phimu.eval(cur.phi_mu_deg);
     const double g1 = rel.slope_of_phimu.eval(u.phi_mu_deg);
     if (!(finite(g0) && finite(g1) && g0 > 0.0 && g1 > 0.0)) {
-      throw std::invalid_argument(
-          "secant_correct: fitted c/c_mu is not positive at phi_mu = " + fmt(cur.phi_mu_deg) +
-          " or " + fmt(u.phi_mu_deg) + " deg, cannot predict c_mu");
+      throw std::invalid_argument("secant_correct: fitted c/c_mu is not positive at phi_mu = " +
+                                  number_text(cur.phi_mu_deg) + " or " + number_text(u.phi_mu_deg) +
+                                  " deg, cannot predict c_mu");
     }
     k_hat = k * g1 / g0;
   }
@@ -384,35 +385,40 @@ SecantUpdate secant_correct(const CalibrationRelations& rel, const CalibrationIt
 }
 
 std::string LinearFit::to_string() const {
-  return "y = " + fmt(intercept) + " (se " + fmt(se_intercept) + ") + " + fmt(slope) + " (se " +
-         fmt(se_slope) + ") x, R^2 = " + fmt(r2) + ", n = " + std::to_string(n);
+  return "y = " + number_text(intercept) + " (se " + number_text(se_intercept) + ") + " +
+         number_text(slope) + " (se " + number_text(se_slope) + ") x, R^2 = " + number_text(r2) +
+         ", n = " + std::to_string(n);
 }
 
 std::string MohrCoulombFit::to_string() const {
-  return "c = " + fmt(cohesion_pa) + " Pa (se " + fmt(se_cohesion_pa) + "), phi = " + fmt(phi_deg) +
-         " deg (se " + fmt(se_phi_deg) + "), R^2 = " + fmt(r2) + ", n = " + std::to_string(n);
+  return "c = " + number_text(cohesion_pa) + " Pa (se " + number_text(se_cohesion_pa) +
+         "), phi = " + number_text(phi_deg) + " deg (se " + number_text(se_phi_deg) +
+         "), R^2 = " + number_text(r2) + ", n = " + std::to_string(n);
 }
 
 std::string QuadraticFit::to_string() const {
-  return "c/c_mu = " + fmt(a) + " (se " + fmt(se_a) + ") phi_mu^2 + " + fmt(b) + " (se " +
-         fmt(se_b) + "), R^2 = " + fmt(r2) + ", n = " + std::to_string(n);
+  return "c/c_mu = " + number_text(a) + " (se " + number_text(se_a) + ") phi_mu^2 + " +
+         number_text(b) + " (se " + number_text(se_b) + "), R^2 = " + number_text(r2) +
+         ", n = " + std::to_string(n);
 }
 
 std::string CalibrationRelations::to_string() const {
-  return "phi [deg] = " + fmt(phi_of_phimu.intercept) + " + " + fmt(phi_of_phimu.slope) +
-         " phi_mu; " + slope_of_phimu.to_string() + "; swept phi_mu " +
-         range_str(phimu_min, phimu_max, "deg") + ", c_mu " + range_str(cmu_min, cmu_max, "Pa");
+  return "phi [deg] = " + number_text(phi_of_phimu.intercept) + " + " +
+         number_text(phi_of_phimu.slope) + " phi_mu; " + slope_of_phimu.to_string() +
+         "; swept phi_mu " + range_str(phimu_min, phimu_max, "deg") + ", c_mu " +
+         range_str(cmu_min, cmu_max, "Pa");
 }
 
 std::string Inversion::to_string() const {
-  return "phi_mu = " + fmt(phi_mu_deg) + " deg, c_mu = " + fmt(c_mu_pa) + " Pa" +
+  return "phi_mu = " + number_text(phi_mu_deg) + " deg, c_mu = " + number_text(c_mu_pa) + " Pa" +
          (extrapolated ? " (extrapolated)" : "");
 }
 
 std::string SecantUpdate::to_string() const {
-  return "phi_mu = " + fmt(phi_mu_deg) + " deg, c_mu = " + fmt(c_mu_pa) + " Pa (d phi/d phi_mu " +
-         fmt(dphi_dphimu) + (secant_phi ? " secant" : " fitted") + ", c/c_mu " + fmt(k_predicted) +
-         (secant_c ? " secant" : " fitted") + ")" + (extrapolated ? " (extrapolated)" : "");
+  return "phi_mu = " + number_text(phi_mu_deg) + " deg, c_mu = " + number_text(c_mu_pa) +
+         " Pa (d phi/d phi_mu " + number_text(dphi_dphimu) + (secant_phi ? " secant" : " fitted") +
+         ", c/c_mu " + number_text(k_predicted) + (secant_c ? " secant" : " fitted") + ")" +
+         (extrapolated ? " (extrapolated)" : "");
 }
 
 }  // namespace terron

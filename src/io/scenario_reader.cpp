@@ -7,6 +7,7 @@
 #include "contact/registry.hpp"
 #include "core/error.hpp"
 #include "core/hash.hpp"
+#include "core/number_text.hpp"
 #include "io/material_io.hpp"
 #include "io/scenario.hpp"
 #include "io/scenario_checks.hpp"
@@ -15,15 +16,7 @@
 
 namespace terron {
 
-namespace {
-
-std::string fmt(double v) {
-  std::ostringstream os;
-  os << v;
-  return os.str();
-}
-
-}  // namespace
+namespace {}  // namespace
 
 void read_contact_model(StrictTable& c, ContactModel& model) {
   for (const char* mode : {"normal", "damping", "tangential", "cohesion", "rolling"}) {
@@ -104,7 +97,7 @@ GeneratorSpec read_generator(StrictTable& t, const Scenario& s) {
   const Vec3 extent =
       r.type == "box" ? Vec3(r.max - r.min) : Vec3(2 * r.radius, 2 * r.radius, r.height);
   if (!(extent.maxCoeff() / (2 * g.radius_max) < 1e6))
-    t.fail("region", "is " + fmt(extent.maxCoeff() / (2 * g.radius_max)) +
+    t.fail("region", "is " + number_text(extent.maxCoeff() / (2 * g.radius_max)) +
                          " grains (2 radius_max) across; allowed: fewer than 1e6 per axis");
   t.finish();
   return g;
@@ -169,8 +162,8 @@ std::vector<std::array<double, 4>> read_waypoints(const toml::node& n, const Str
       throw Error(where +
                   ": waypoint times (s after the motion starts) must be >= 0 and "
                   "strictly increasing; got " +
-                  fmt(w[0]) + " s" +
-                  (out.empty() ? std::string() : " after " + fmt(out.back()[0]) + " s"));
+                  number_text(w[0]) + " s" +
+                  (out.empty() ? std::string() : " after " + number_text(out.back()[0]) + " s"));
     out.push_back(w);
   }
   return out;
@@ -383,7 +376,7 @@ Scenario parse_scenario(const std::string& text, const std::string& path) {
       // Checked against the time step in build_world, once it is known (and
       // checked against the stability limit first).
       if (v > 0 && v < kMinOutputInterval)
-        o.fail(k, "must be 0 (default) or at least " + fmt(kMinOutputInterval) +
+        o.fail(k, "must be 0 (default) or at least " + number_text(kMinOutputInterval) +
                       " s: a shorter interval writes a file at every time step");
     }
     o.finish();

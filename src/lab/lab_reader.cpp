@@ -4,21 +4,15 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 
 #include "core/error.hpp"
 #include "core/memory_guard.hpp"
+#include "core/number_text.hpp"
 #include "io/scenario.hpp"
 
 namespace terron {
 
 namespace {
-
-std::string fmt(double v) {
-  std::ostringstream os;
-  os << v;
-  return os.str();
-}
 
 constexpr double kMaxLabSeconds = 1000.0;    // simulated time of one shear test
 constexpr double kMinPlatenVelocity = 1e-5;  // m/s
@@ -76,8 +70,8 @@ SpecimenSpec read_specimen(StrictTable& sp, const std::vector<Material>& mats,
       std::max(double(s.seeds), particles_in_volume(volume, s.radius_min, s.radius_max));
   if (const std::string why = memory_refusal(grains); !why.empty())
     sp.fail(s.seeds > 0 ? "seeds" : "radius_min",
-            "a specimen " + fmt(s.diameter) + " m across and " + fmt(s.height) + " m high: " + why +
-                "; use larger grains or a smaller specimen");
+            "a specimen " + number_text(s.diameter) + " m across and " + number_text(s.height) +
+                " m high: " + why + "; use larger grains or a smaller specimen");
   s.settle_kinetic_ratio = positive_number(sp, "settle_kinetic_ratio", s.settle_kinetic_ratio, "");
   s.settle_max_time = positive_number(sp, "settle_max_time", s.settle_max_time, "s");
   s.local_damping = sp.number("local_damping", s.local_damping);
@@ -104,9 +98,10 @@ void read_direct_shear(StrictTable& d, DirectShearSpec& f) {
   // A test that cannot end in any sensible time (the paper's 1.3 mm/s over
   // 20 mm is 15 s simulated, ~1e7 steps).
   if (!(f.shear_distance / f.shear_velocity <= kMaxLabSeconds))
-    d.fail("shear_velocity", "shears " + fmt(f.shear_distance) + " m in " +
-                                 fmt(f.shear_distance / f.shear_velocity) +
-                                 " s simulated; allowed: at most " + fmt(kMaxLabSeconds) + " s");
+    d.fail("shear_velocity", "shears " + number_text(f.shear_distance) + " m in " +
+                                 number_text(f.shear_distance / f.shear_velocity) +
+                                 " s simulated; allowed: at most " + number_text(kMaxLabSeconds) +
+                                 " s");
   f.record_every = positive_number(d, "record_every", f.record_every, "m");
   f.peak_window = d.number("peak_window", f.peak_window);
   if (!(f.peak_window >= 0 && f.peak_window < f.shear_distance))
@@ -125,7 +120,7 @@ void read_compression(StrictTable& c, CompressionSpec& f) {
     c.fail("max_strain", "allowed: 0 (twice final_strain) or final_strain <= max_strain < 1");
   // The strain rate is what bounds the test's length (the height is the specimen's).
   if (!(f.platen_velocity >= kMinPlatenVelocity))
-    c.fail("platen_velocity", "allowed: at least " + fmt(kMinPlatenVelocity) +
+    c.fail("platen_velocity", "allowed: at least " + number_text(kMinPlatenVelocity) +
                                   " m/s (slower tests would not end in any sensible time)");
 }
 

@@ -8,6 +8,7 @@
 
 #include "core/error.hpp"
 #include "core/memory_guard.hpp"
+#include "core/number_text.hpp"
 #include "io/material_io.hpp"
 #include "io/scenario.hpp"
 #include "io/strict_toml.hpp"
@@ -21,12 +22,6 @@ namespace fs = std::filesystem;
 namespace terron {
 
 namespace {
-
-std::string fmt(double v) {
-  std::ostringstream os;
-  os << v;
-  return os.str();
-}
 
 // The calibrated soil written by terron calibrate, checked as a scenario's
 // material is (a soil file is input like any other): its micro parameters go
@@ -227,9 +222,9 @@ TillageSpec read_tillage_file(const std::string& path) {
   if (const std::string why = memory_refusal(particles_in_volume(
           t.bin_length * t.bin_width * t.soil_depth, s.radius_min, s.radius_max));
       !why.empty())
-    so.fail("radius_min", "a bin of " + fmt(t.bin_length) + " x " + fmt(t.bin_width) + " x " +
-                              fmt(t.soil_depth) + " m: " + why +
-                              "; use larger grains or a smaller bin");
+    so.fail("radius_min", "a bin of " + number_text(t.bin_length) + " x " +
+                              number_text(t.bin_width) + " x " + number_text(t.soil_depth) +
+                              " m: " + why + "; use larger grains or a smaller bin");
 
   StrictTable tl = top.table("tool");
   read_tool(tl, t);

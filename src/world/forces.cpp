@@ -144,38 +144,39 @@ void wall_kernel(const ParticleStore& p, Wall& w, const std::vector<PairConstant
                  std::vector<Vec3>& Tq, std::vector<double>& kn_out) {
   // Out of line on purpose, as the OpenMP loop body it replaces was: inlined into a
   // caller, the law's multiply-adds are fused differently and the bits change.
-  parallel_for(std::int64_t(w.cand.size()), [&](std::int64_t q) __attribute__((noinline)) {
-    const Index i = w.cand[q];
-    const WallGeometryHit h = w.hit(p.x[i], p.r[i]);
-    F[q].setZero();
-    Tq[q].setZero();
-    kn_out[q] = 0.0;
-    if (h.delta <= 0.0) {
-      w.flags[q] = 0;
-      w.shear[q].setZero();
-      return;
-    }
-    const PairConstants& pc = table[p.material[i] * nmat + w.material];
-    const double r = p.r[i];
-    ContactInput in;
-    in.n = h.n;
-    in.delta = h.delta;
-    in.vc = p.v[i] + (h.arm * p.w[i]).cross(h.n) - w.velocity;
-    in.spin_n = 0.0;
-    in.w_rel = p.w[i];
-    in.area = surface_interface_area(r);
-    in.kn = surface_normal_stiffness(pc, normal, r);
-    in.m_eff = p.inv_m[i] > 0 ? p.m[i] : 0.0;
-    in.r_eff = r;
-    ContactOutput out;
-    std::uint8_t flags = w.flags[q] & kTouching;  // walls never bond
-    evaluate_contact<D, T, C == CohesionModel::bond ? CohesionModel::none : C, R>(
-        in, pc, dt, w.shear[q], flags, 0.0, out);
-    w.flags[q] = flags | kTouching;
-    F[q] = out.force;
-    Tq[q] = h.arm * out.torque_i_per_arm + out.rolling_torque;
-    kn_out[q] = in.kn;
-  });
+  parallel_for(
+      std::int64_t(w.cand.size()), [&](std::int64_t q) __attribute__((noinline)) {
+        const Index i = w.cand[q];
+        const WallGeometryHit h = w.hit(p.x[i], p.r[i]);
+        F[q].setZero();
+        Tq[q].setZero();
+        kn_out[q] = 0.0;
+        if (h.delta <= 0.0) {
+          w.flags[q] = 0;
+          w.shear[q].setZero();
+          return;
+        }
+        const PairConstants& pc = table[p.material[i] * nmat + w.material];
+        const double r = p.r[i];
+        ContactInput in;
+        in.n = h.n;
+        in.delta = h.delta;
+        in.vc = p.v[i] + (h.arm * p.w[i]).cross(h.n) - w.velocity;
+        in.spin_n = 0.0;
+        in.w_rel = p.w[i];
+        in.area = surface_interface_area(r);
+        in.kn = surface_normal_stiffness(pc, normal, r);
+        in.m_eff = p.inv_m[i] > 0 ? p.m[i] : 0.0;
+        in.r_eff = r;
+        ContactOutput out;
+        std::uint8_t flags = w.flags[q] & kTouching;  // walls never bond
+        evaluate_contact<D, T, C == CohesionModel::bond ? CohesionModel::none : C, R>(
+            in, pc, dt, w.shear[q], flags, 0.0, out);
+        w.flags[q] = flags | kTouching;
+        F[q] = out.force;
+        Tq[q] = h.arm * out.torque_i_per_arm + out.rolling_torque;
+        kn_out[q] = in.kn;
+      });
 }
 
 template <DampingModel D, TangentialModel T, CohesionModel C, RollingModel R>

@@ -17,7 +17,8 @@ void World::build_pairs_of_particle() {
     ++pairs_of_particle_start_[nl.pi[k] + 1];
     ++pairs_of_particle_start_[nl.pj[k] + 1];
   }
-  for (std::size_t i = 0; i < n; ++i) pairs_of_particle_start_[i + 1] += pairs_of_particle_start_[i];
+  for (std::size_t i = 0; i < n; ++i)
+    pairs_of_particle_start_[i + 1] += pairs_of_particle_start_[i];
   pairs_of_particle_.resize(2 * np);
   std::vector<Index> fill(pairs_of_particle_start_.begin(), pairs_of_particle_start_.end() - 1);
   for (std::size_t k = 0; k < np; ++k) {  // k ascending: each particle's row is in list order
@@ -40,8 +41,7 @@ void World::scatter_pair_forces() {
     }
     return;
   }
-  if (pairs_of_particle_build_ != nl.builds ||
-      pairs_of_particle_start_.size() != p.size() + 1 ||
+  if (pairs_of_particle_build_ != nl.builds || pairs_of_particle_start_.size() != p.size() + 1 ||
       pairs_of_particle_.size() != 2 * nl.size())
     build_pairs_of_particle();
   const std::int64_t np = std::int64_t(nl.size()), n = std::int64_t(p.size());

@@ -1,14 +1,14 @@
-#include "contact/interface.hpp"
 #include "world/world.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <sstream>
 
+#include "contact/interface.hpp"
 #include "core/error.hpp"
+#include "core/hash.hpp"
 #include "core/parallel.hpp"
 #include "core/thread_governor.hpp"
-#include "core/hash.hpp"
 
 namespace terron {
 
