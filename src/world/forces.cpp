@@ -38,17 +38,19 @@ struct PairKernelArgs {
 // slower without any periodic axis, measured on a tillage pass).
 __attribute__((noinline)) void fold_periodic(Vec3& d, const PeriodicAxis& per) { per.fold(d); }
 
-// The law on the interacting pairs lo..hi-1; returns the largest overlap relative to the
-// smaller radius. Out of line on purpose, as the OpenMP loop it replaces was: inlined into
-// its caller the law's multiply-adds are fused differently and the bits change (measured on a
-// bonded direct shear).
+// Still an OpenMP loop on one thread (a team of one costs a futex call per step): written any
+// other way (a plain loop for one thread, or the loop in a function of its own), GCC fuses the
+// law's multiply-adds differently for some sub-model combinations and the bits change
+// (measured: the cohesionless bed of tools/bench; the bonded lab tests kept theirs).
 template <DampingModel D, TangentialModel T, CohesionModel C, RollingModel R>
-__attribute__((noinline)) double pair_range(PairKernelArgs& a, std::int64_t lo, std::int64_t hi) {
+double pair_kernel(PairKernelArgs& a) {
   const auto& p = a.p;
+  double worst = 0.0;  // largest overlap relative to the smaller radius
+  const std::int64_t n = std::int64_t(a.active.size());
   const PeriodicAxis per = a.nl.periodic;
   const bool periodic = per.on();
-  double worst = 0.0;
-  for (std::int64_t q = lo; q < hi; ++q) {
+#pragma omp parallel for schedule(static) reduction(max : worst) if (n > kParallelMin)
+  for (std::int64_t q = 0; q < n; ++q) {
     const Index k = a.active[q];
     const Index i = a.nl.pi[k], j = a.nl.pj[k];
     const PairConstants& pc = a.table[p.material[i] * a.nmat + p.material[j]];
@@ -92,18 +94,6 @@ __attribute__((noinline)) double pair_range(PairKernelArgs& a, std::int64_t lo, 
       a.Tj[q].setZero();
     }
   }
-  return worst;
-}
-
-template <DampingModel D, TangentialModel T, CohesionModel C, RollingModel R>
-double pair_kernel(PairKernelArgs& a) {
-  const std::int64_t n = std::int64_t(a.active.size());
-  double worst = 0.0;
-  parallel_slabs(n, kParallelMin, [&](int t, int nt) {
-    const double w = pair_range<D, T, C, R>(a, n * t / nt, n * (t + 1) / nt);
-#pragma omp critical(pair_kernel_worst)
-    worst = std::max(worst, w);
-  });
   return worst;
 }
 

@@ -1,31 +1,33 @@
 // Pass 3 of the pair forces: each interacting pair's force and torques onto its
 // two particles. The sum on a particle is taken in list order, so that the
-// result is bitwise the same for any thread count. On one thread that is a loop
-// over the pairs; on several, each particle gathers its own pairs in list order
-// (the same additions in the same order, so the same bits), which needs no
-// lock and no serial pass (the serial scatter was ~27 % of a 2-thread step on
-// the 50,000-sphere bed, BENCHMARKS.md).
+// result is bitwise the same for any thread count. On one thread that is one
+// loop over the pairs. On several, thread t owns the particles of its slab
+// [n t/T, n (t+1)/T) and walks, in list order, the stretch of pairs that can
+// touch them, adding only to its own particles: each particle still receives
+// its contributions in list order (the same bits), with no lock and no
+// second pass. Pairs are listed row by row (pi ascending) over cell-sorted
+// particles, so a slab's stretch is its own rows plus the few rows below whose
+// partners reach into it.
+#include <algorithm>
+
 #include "core/parallel.hpp"
 #include "world/world.hpp"
 
 namespace terron {
 
-void World::build_pairs_of_particle() {
-  const std::size_t n = p.size(), np = nl.size();
-  pairs_of_particle_start_.assign(n + 1, 0);
-  for (std::size_t k = 0; k < np; ++k) {
-    ++pairs_of_particle_start_[nl.pi[k] + 1];
-    ++pairs_of_particle_start_[nl.pj[k] + 1];
+void World::find_scatter_rows(int threads) {
+  const std::size_t n = p.size();
+  scatter_first_row_.assign(std::size_t(threads) + 1, 0);
+  for (int t = 0; t <= threads; ++t) scatter_first_row_[t] = Index(n * std::size_t(t) / threads);
+  // first_row[t]: the lowest row holding a partner in slab t or above.
+  for (std::size_t k = 0; k < nl.size(); ++k) {
+    const Index i = nl.pi[k], j = nl.pj[k];
+    for (int t = 1; t < threads; ++t)
+      if (j >= Index(n * std::size_t(t) / threads) && i < scatter_first_row_[t])
+        scatter_first_row_[t] = i;
   }
-  for (std::size_t i = 0; i < n; ++i)
-    pairs_of_particle_start_[i + 1] += pairs_of_particle_start_[i];
-  pairs_of_particle_.resize(2 * np);
-  std::vector<Index> fill(pairs_of_particle_start_.begin(), pairs_of_particle_start_.end() - 1);
-  for (std::size_t k = 0; k < np; ++k) {  // k ascending: each particle's row is in list order
-    pairs_of_particle_[fill[nl.pi[k]]++] = Index(2 * k);
-    pairs_of_particle_[fill[nl.pj[k]]++] = Index(2 * k + 1);
-  }
-  pairs_of_particle_build_ = nl.builds;
+  scatter_rows_build_ = nl.builds;
+  scatter_rows_particles_ = n;
 }
 
 void World::scatter_pair_forces() {
@@ -41,34 +43,38 @@ void World::scatter_pair_forces() {
     }
     return;
   }
-  if (pairs_of_particle_build_ != nl.builds || pairs_of_particle_start_.size() != p.size() + 1 ||
-      pairs_of_particle_.size() != 2 * nl.size())
-    build_pairs_of_particle();
-  const std::int64_t np = std::int64_t(nl.size()), n = std::int64_t(p.size());
-  active_slot_.resize(std::size_t(np));
-#pragma omp parallel
+  const int threads = omp_get_max_threads();
+  if (scatter_rows_build_ != nl.builds || scatter_rows_particles_ != p.size() ||
+      scatter_first_row_.size() != std::size_t(threads) + 1)
+    find_scatter_rows(threads);
+  const std::size_t n = p.size();
+  // The first interacting pair whose row is at least `row` (active_ is in list order).
+  auto first_pair_of_row = [&](Index row) {
+    return std::partition_point(active_.begin(), active_.end(),
+                                [&](Index k) { return nl.pi[k] < row; }) -
+           active_.begin();
+  };
+#pragma omp parallel num_threads(threads)
   {
-#pragma omp for schedule(static)
-    for (std::int64_t k = 0; k < np; ++k) active_slot_[k] = -1;
-#pragma omp for schedule(static)
-    for (std::int64_t q = 0; q < na; ++q) active_slot_[active_[q]] = Index(q);
-#pragma omp for schedule(static)
-    for (std::int64_t i = 0; i < n; ++i) {
-      Vec3 f = p.f[i], t = p.t[i];
-      for (Index e = pairs_of_particle_start_[i]; e < pairs_of_particle_start_[i + 1]; ++e) {
-        const Index entry = pairs_of_particle_[e];
-        const Index q = active_slot_[entry >> 1];
-        if (q < 0) continue;
-        if (entry & 1) {
-          f -= pair_force_[q];
-          t += pair_torque_j_[q];
-        } else {
-          f += pair_force_[q];
-          t += pair_torque_i_[q];
+    const int t = omp_get_thread_num(), nt = omp_get_num_threads();
+    // A team smaller than asked for: the first thread does it all, in order.
+    const Index lo = nt == threads ? Index(n * std::size_t(t) / threads) : 0;
+    const Index hi = nt == threads ? Index(n * std::size_t(t + 1) / threads) : Index(n);
+    if (nt == threads || t == 0) {
+      const std::int64_t q0 = first_pair_of_row(nt == threads ? scatter_first_row_[t] : 0);
+      const std::int64_t q1 = first_pair_of_row(hi);
+      for (std::int64_t q = q0; q < q1; ++q) {
+        const Index k = active_[q];
+        const Index i = nl.pi[k], j = nl.pj[k];
+        if (i >= lo) {  // i < hi: rows beyond the slab are past q1
+          p.f[i] += pair_force_[q];
+          p.t[i] += pair_torque_i_[q];
+        }
+        if (j >= lo && j < hi) {
+          p.f[j] -= pair_force_[q];
+          p.t[j] += pair_torque_j_[q];
         }
       }
-      p.f[i] = f;
-      p.t[i] = t;
     }
   }
 }

@@ -125,12 +125,11 @@ class World {
   std::vector<Vec3> wall_force_, wall_torque_;
   std::vector<double> wall_kn_;
   std::vector<std::vector<Index>> active_per_thread_;
-  // Per particle, its listed pairs in list order (2 k + 1 where it is the pair's second end),
-  // for a scatter shared among threads (world/pair_scatter.cpp); rebuilt with the list.
-  std::vector<Index> pairs_of_particle_start_, pairs_of_particle_;
-  std::size_t pairs_of_particle_build_ = std::size_t(-1);
-  std::vector<Index> active_slot_;  // per listed pair: its index in active_, or -1
-  void build_pairs_of_particle();
+  // Per thread slab of particles, the lowest pair row with a partner in it, for a scatter
+  // shared among threads (world/pair_scatter.cpp); found again after each list build.
+  std::vector<Index> scatter_first_row_;
+  std::size_t scatter_rows_build_ = std::size_t(-1), scatter_rows_particles_ = 0;
+  void find_scatter_rows(int threads);
   void scatter_pair_forces();
   double wall_max_displacement() const;
   void build_neighbours(const std::vector<Index>& prev_of_new);

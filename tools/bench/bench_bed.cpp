@@ -17,6 +17,7 @@
 // per phase, and writes the numbers as key=value lines to
 // DIR/terron_threads<N>.txt.
 #include <omp.h>
+#include <sys/stat.h>
 
 #include <algorithm>
 #include <chrono>
@@ -30,7 +31,6 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
-#include <sys/stat.h>
 #include <vector>
 
 #include "core/error.hpp"
@@ -76,18 +76,30 @@ Options parse(int argc, char** argv) {
       return argv[++a];
     };
     try {
-      if (k == "--particles") o.particles = std::stoul(val());
-      else if (k == "--steps") o.steps = std::stoll(val());
-      else if (k == "--out") o.out = val();
-      else if (k == "--threads") o.threads = std::stoi(val());
-      else if (k == "--settle-only") o.settle_only = true;
-      else if (k == "--time-only") o.time_only = true;
-      else if (k == "--dt-factor") o.dt_factor = std::stod(val());
-      else if (k == "--settle-factor") o.settle_factor = std::stod(val());
-      else if (k == "--settle-max-time") o.settle_max_time = std::stod(val());
-      else if (k == "--settle-speed") o.settle_speed = std::stod(val());
-      else if (k == "-h" || k == "--help") usage("help");
-      else usage(("unknown option " + k).c_str());
+      if (k == "--particles")
+        o.particles = std::stoul(val());
+      else if (k == "--steps")
+        o.steps = std::stoll(val());
+      else if (k == "--out")
+        o.out = val();
+      else if (k == "--threads")
+        o.threads = std::stoi(val());
+      else if (k == "--settle-only")
+        o.settle_only = true;
+      else if (k == "--time-only")
+        o.time_only = true;
+      else if (k == "--dt-factor")
+        o.dt_factor = std::stod(val());
+      else if (k == "--settle-factor")
+        o.settle_factor = std::stod(val());
+      else if (k == "--settle-max-time")
+        o.settle_max_time = std::stod(val());
+      else if (k == "--settle-speed")
+        o.settle_speed = std::stod(val());
+      else if (k == "-h" || k == "--help")
+        usage("help");
+      else
+        usage(("unknown option " + k).c_str());
     } catch (const std::invalid_argument&) {
       usage(("bad value for " + k).c_str());
     }
@@ -170,8 +182,8 @@ Box make_lattice(World& w, std::size_t n) {
       for (int ix = 0; ix < m && k < n; ++ix, ++k) {
         const double r = rng.uniform(kRmin, kRmax);
         const double play = (0.5 * s - r) / std::sqrt(2.0);  // |shift| < s/2 - r
-        const Vec3 c(shift + ix * s + rng.uniform(-play, play), shift + iy * s + rng.uniform(-play, play),
-                     0.5 * s + iz * dz);
+        const Vec3 c(shift + ix * s + rng.uniform(-play, play),
+                     shift + iy * s + rng.uniform(-play, play), 0.5 * s + iz * dz);
         w.p.add(std::uint32_t(k), c, r, kDensity, 0);
       }
   }
@@ -209,7 +221,8 @@ ContactStats contact_stats(const World& w) {
     if ((p.x[j] - p.x[i]).squaredNorm() >= s * s) continue;
     ++c.pair;
     c.kn_sum += w.pair_kn(i, j);
-    c.kn_liggghts_c += liggghts_hooke_coef(p.r[i] * p.r[j] / s, p.m[i] * p.m[j] / (p.m[i] + p.m[j]));
+    c.kn_liggghts_c +=
+        liggghts_hooke_coef(p.r[i] * p.r[j] / s, p.m[i] * p.m[j] / (p.m[i] + p.m[j]));
   }
   for (const auto& wl : w.walls)
     for (Index i : wl.cand)
@@ -332,8 +345,8 @@ void write_liggghts(const std::string& dir, const World& w, const Box& b, double
   g << "particles=" << w.p.size() << "\ndt=" << dt << "\nskin=" << kSkin
     << "\ncontacts_per_particle=" << double(cs.pair) / double(w.p.size())
     << "\nwall_contacts=" << cs.wall << "\nkn_terron=" << kn_t << "\nks_terron=" << ks_ratio * kn_t
-    << "\nkn_liggghts=" << c_l * std::pow(vchar, 0.4) << "\nkt_liggghts=" << c_l * std::pow(vchar, 0.4)
-    << "\nkn_wall_terron=" << cs.wall_kn_sum / nw
+    << "\nkn_liggghts=" << c_l * std::pow(vchar, 0.4)
+    << "\nkt_liggghts=" << c_l * std::pow(vchar, 0.4) << "\nkn_wall_terron=" << cs.wall_kn_sum / nw
     << "\nkn_wall_liggghts=" << cs.wall_liggghts_c / nw * std::pow(vchar, 0.4)
     << "\ncharacteristic_velocity=" << vchar << "\nrestitution=" << e << '\n';
   if (!g) throw std::runtime_error("cannot write " + dir + "/bed_info.txt");
@@ -348,9 +361,10 @@ Box settle(World& w, const Options& o) {
   w.dt = o.settle_factor * w.critical_time_step();
   w.local_damping = 0.3;
   const double fall = std::sqrt(2.0 * b.h / kGravity);  // nothing settles sooner
-  std::printf("settling %zu spheres in a %.1f x %.1f x %.1f mm box, dt %.4g s (%.2f x critical), "
-              "local damping %.2f\n",
-              w.p.size(), b.lx * 1e3, b.ly * 1e3, b.h * 1e3, w.dt, o.settle_factor, w.local_damping);
+  std::printf(
+      "settling %zu spheres in a %.1f x %.1f x %.1f mm box, dt %.4g s (%.2f x critical), "
+      "local damping %.2f\n",
+      w.p.size(), b.lx * 1e3, b.ly * 1e3, b.h * 1e3, w.dt, o.settle_factor, w.local_damping);
   const auto t0 = std::chrono::steady_clock::now();
   const std::int64_t chunk = std::max<std::int64_t>(1, std::int64_t(0.005 / w.dt));
   double v = 0;
@@ -376,8 +390,9 @@ Box settle(World& w, const Options& o) {
   double ztop = 0;
   for (std::size_t i = 0; i < w.p.size(); ++i) ztop = std::max(ztop, w.p.x[i].z() + w.p.r[i]);
   b.h = std::min(b.h, ztop + 2.0 * kRmax);
-  std::printf("settled: t %.3f s, %lld steps, mean speed %.3g m/s, bed top %.2f mm, lid at %.2f mm\n",
-              w.time, (long long)w.step_count, v, ztop * 1e3, b.h * 1e3);
+  std::printf(
+      "settled: t %.3f s, %lld steps, mean speed %.3g m/s, bed top %.2f mm, lid at %.2f mm\n",
+      w.time, (long long)w.step_count, v, ztop * 1e3, b.h * 1e3);
   return b;
 }
 
@@ -414,8 +429,9 @@ int time_run(const Options& o, const std::string& bed) {
               w.critical_time_step());
   std::printf("  box                      %.2f x %.2f x %.2f mm, skin %.2f mm\n", b.lx * 1e3,
               b.ly * 1e3, b.h * 1e3, kSkin * 1e3);
-  std::printf("  contacts/particle        %.3f (start %.3f, end %.3f; particle-particle, each once)\n",
-              cpp, double(c0.pair) / n, double(c1.pair) / n);
+  std::printf(
+      "  contacts/particle        %.3f (start %.3f, end %.3f; particle-particle, each once)\n", cpp,
+      double(c0.pair) / n, double(c1.pair) / n);
   std::printf("  wall contacts            %zu -> %zu\n", c0.wall, c1.wall);
   std::printf("  neighbour pairs          %zu, list builds %zu\n", w.nl.size(), builds);
   std::printf("  mean k_n (pairs)         %.4g N/m, k_s %.4g N/m; walls %.4g N/m\n", kn_mean,
@@ -424,6 +440,8 @@ int time_run(const Options& o, const std::string& bed) {
   std::printf("  particle-steps/s         %.4g\n", psteps);
   std::printf("  ns per contact-step      %.2f (pair + wall contacts)\n", ns_contact);
   std::printf("  mean speed at end        %.3g m/s\n", mean_speed(w));
+  std::printf("  state hash at end        %016llx (the same for any thread count)\n",
+              (unsigned long long)w.state_hash());
   std::printf("  %-14s %10s %8s %12s\n", "phase", "seconds", "share", "us/step");
   const double total = w.timer.total();
   for (int ph = 0; ph < int(Phase::count); ++ph) {

@@ -8,7 +8,10 @@
 # core count.
 #
 #   tools/bench/run_bed_vs_liggghts.sh [--particles N] [--steps S] [--out DIR]
-#       [--bin PATH/TO/bench_bed] [--threads "1 2"] [--repeat R]
+#       [--bin PATH/TO/bench_bed] [--threads "1 2"] [--repeat R] [--before PATH/TO/bench_bed]
+#
+# --before adds an older bench_bed (a build of an earlier commit) to every
+# repetition, for a before/after in the same run, with its phase breakdown.
 #
 # Defaults: 50000 particles, 2000 steps, DIR build/bench_bed, bench_bed from
 # build/tools/bench/bench_bed, 3 repetitions. Builds nothing
@@ -25,6 +28,7 @@ out="$root/build/bench_bed"
 bin="$root/build/tools/bench/bench_bed"
 threads="1 2"
 repeat=3
+before=""
 settle_threads="${SETTLE_THREADS:-2}"
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -34,7 +38,8 @@ while [ $# -gt 0 ]; do
     --bin) bin="$2"; shift 2 ;;
     --threads) threads="$2"; shift 2 ;;
     --repeat) repeat="$2"; shift 2 ;;
-    -h|--help) sed -n '2,18p' "$0"; exit 0 ;;
+    --before) before="$2"; shift 2 ;;
+    -h|--help) sed -n '2,22p' "$0"; exit 0 ;;
     *) echo "run_bed_vs_liggghts.sh: unknown argument $1" >&2; exit 2 ;;
   esac
 done
@@ -61,15 +66,15 @@ echo "== settle (or reuse $out/bed.txt)"
 OMP_NUM_THREADS="$settle_threads" "$bin" --particles "$particles" --steps "$steps" --out "$out" \
   --settle-only 2>&1 | tee "$out/settle.log" || fail "bench_bed --settle-only"
 [ -f "$out/bed_info.txt" ] || { fail "no $out/bed_info.txt"; exit 1; }
-rm -f "$out"/terron_t*_r*.txt "$out"/liggghts_np*_r*.txt "$out"/liggghts_np*_r*.log
+rm -f "$out"/terron_t*_r*.txt "$out"/before_t*_r*.txt "$out"/liggghts_np*_r*.txt "$out"/liggghts_np*_r*.log
 
-run_terron() {  # threads rep
-  local t="$1" r="$2"
-  echo "== terron, $t thread(s), repetition $r"
+run_terron() {  # threads rep [binary tag]
+  local t="$1" r="$2" b="${3:-$bin}" tag="${4:-terron}"
+  echo "== $tag, $t thread(s), repetition $r"
   rm -f "$out/terron_threads$t.txt"
-  OMP_NUM_THREADS="$t" "$bin" --particles "$particles" --steps "$steps" --out "$out" --threads "$t" \
-    --time-only 2>&1 | tee "$out/terron_t${t}_r$r.log" || { fail "terron on $t thread(s)"; return; }
-  mv "$out/terron_threads$t.txt" "$out/terron_t${t}_r$r.txt" || fail "terron on $t thread(s) wrote no results"
+  OMP_NUM_THREADS="$t" "$b" --particles "$particles" --steps "$steps" --out "$out" --threads "$t" \
+    --time-only 2>&1 | tee "$out/${tag}_t${t}_r$r.log" || { fail "$tag on $t thread(s)"; return; }
+  mv "$out/terron_threads$t.txt" "$out/${tag}_t${t}_r$r.txt" || fail "$tag on $t thread(s) wrote no results"
 }
 
 # A LIGGGHTS log as key=value: loop time, contacts per particle at the first
@@ -100,6 +105,7 @@ run_liggghts() {  # np rep
 
 for r in $(seq 1 "$repeat"); do
   for t in $threads; do
+    [ -n "$before" ] && run_terron "$t" "$r" "$before" before
     run_terron "$t" "$r"
     if [ "$have_liggghts" = 1 ]; then
       if [ "$t" -gt 1 ] && [ "$have_mpirun" = 0 ]; then
@@ -143,5 +149,19 @@ for t in $threads; do
   printf '%-5s %22s %22s %12s %10s %10s %9s\n' "$t" "$tb ($tm)" "$lb ($lm)" "$ratio" "${tc:--}" "${lc:--}" "${tbld:--} / ${lbld:--}"
 done
 echo "(c/p: touching particle-particle contacts per particle, each counted once, mean of the first and last step)"
+if [ -n "$before" ]; then
+  echo "before: $before"
+  for t in $threads; do
+    read -r bb bm <<< "$(stats particle_steps_per_s "$out"/before_t"${t}"_r*.txt)"
+    read -r tb tm <<< "$(stats particle_steps_per_s "$out"/terron_t"${t}"_r*.txt)"
+    echo "$t thread(s): before $bb ($bm) psteps/s, after $tb ($tm): speed-up $(awk -v a="$tb" -v b="$bb" -v c="$tm" -v d="$bm" 'BEGIN { printf "%.2f (%.2f)", a / b, c / d }')"
+  done
+  for t in $threads; do
+    for who in before terron; do
+      echo "phases, $who, $t thread(s), repetition 1:"
+      sed -n '/^  phase /,/^  total /p' "$out/${who}_t${t}_r1.log"
+    done
+  done
+fi
 [ "$have_mpirun" = 1 ] || echo "(LIGGGHTS ran serial only: mpirun is not installed)"
 exit $failed
