@@ -190,6 +190,21 @@ Box make_lattice(World& w, std::size_t n) {
   return b;
 }
 
+// Peak resident memory of this process [bytes] (VmHWM of /proc/self/status), 0 if unknown.
+double peak_resident_bytes() {
+  std::ifstream in("/proc/self/status");
+  std::string key;
+  double kb = 0;
+  while (in >> key) {
+    if (key == "VmHWM:") {
+      in >> kb;
+      return kb * 1024.0;
+    }
+    in.ignore(1 << 16, '\n');
+  }
+  return 0;
+}
+
 double mean_speed(const World& w) {
   double s = 0;
   for (const auto& v : w.p.v) s += v.norm();
@@ -442,6 +457,8 @@ int time_run(const Options& o, const std::string& bed) {
   std::printf("  mean speed at end        %.3g m/s\n", mean_speed(w));
   std::printf("  state hash at end        %016llx (the same for any thread count)\n",
               (unsigned long long)w.state_hash());
+  std::printf("  peak resident memory     %.1f MB (%.0f bytes per particle, all included)\n",
+              peak_resident_bytes() / 1e6, peak_resident_bytes() / double(n));
   std::printf("  %-14s %10s %8s %12s\n", "phase", "seconds", "share", "us/step");
   const double total = w.timer.total();
   for (int ph = 0; ph < int(Phase::count); ++ph) {
