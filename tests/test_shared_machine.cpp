@@ -7,7 +7,10 @@
 // tools/bench/run_shared_machine.sh's): with the neighbour there first, the
 // default must keep half the speed of one thread (measured 1.0x: it takes the
 // idle core only); with a neighbour that starts once the run has chosen its
-// threads, a third (measured 0.6x with the bounded spin; the collapse was 0.1x).
+// threads, a third (measured 0.6x with the bounded spin; the collapse was 0.1x; the thread
+// governor, core/thread_governor.hpp, needs about a second to follow a late neighbour, so on
+// this short bed it changes little: its effect is measured by run_shared_machine.sh's longer
+// late case, 0.95x of one thread against 0.71x before it).
 // It runs alone (RUN_SERIAL).
 #include <gtest/gtest.h>
 #include <signal.h>
