@@ -207,7 +207,8 @@ int main(int argc, char** argv) {
       std::cout << terron::format_registry();
       return 0;
     }
-    if (*run && threads == 0 && !std::getenv("OMP_NUM_THREADS")) {
+    const bool default_threads = *run && threads == 0 && !std::getenv("OMP_NUM_THREADS");
+    if (default_threads) {
       double busy = 0;
       threads = terron::idle_core_count(busy);
       if (!opts.quiet && threads < omp_get_num_procs())
@@ -215,11 +216,12 @@ int main(int argc, char** argv) {
                      "terron: other processes keep %.1f of %d cores busy: running on %d "
                      "thread%s (--threads N to choose)\n",
                      busy, omp_get_num_procs(), threads, threads == 1 ? "" : "s");
-      // ... and keep following the load while the run goes on.
-      terron::set_thread_governor(
-          std::make_unique<terron::ThreadGovernor>(omp_get_num_procs(), !opts.quiet));
     }
     if (threads > 0) omp_set_num_threads(threads);
+    // A default count keeps following the load while the run goes on (from the count just set).
+    if (default_threads)
+      terron::set_thread_governor(
+          std::make_unique<terron::ThreadGovernor>(omp_get_num_procs(), !opts.quiet));
     if (*check) return check_file(check_path, check_restart, check_reference);
     if (*calibrate) return calibrate_file(calibration_path, cal);
     if (*run) return run_file(scenario_path, opts);

@@ -18,7 +18,7 @@ namespace terron {
 class ThreadGovernor {
  public:
   // max_threads: the most threads to use (the machine's cores); report: say on stderr when
-  // the count changes.
+  // the count changes. Starts from the calling thread's current count (omp_get_max_threads).
   ThreadGovernor(int max_threads, bool report);
   // Called once per step; samples the machine's load about twice a second.
   void tick() {
