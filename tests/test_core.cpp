@@ -145,6 +145,15 @@ TEST(ThreadGovernor, ThreadsAreTheCoresOtherProcessesLeave) {
   EXPECT_EQ(ThreadGovernor::threads_for(3.0, 16, 16), 13);
 }
 
+TEST(ThreadGovernor, StartsFromTheCountAlreadySet) {
+  // A run that started on 1 thread beside a busy neighbour must be able to go back to 2:
+  // the governor starts from the count set before it, not from the library's default.
+  const int before = omp_get_max_threads();
+  omp_set_num_threads(1);
+  EXPECT_EQ(terron::ThreadGovernor(2, false).threads(), 1);
+  omp_set_num_threads(before);
+}
+
 TEST(ThreadGovernor, ReadsTheMachineAndItsOwnCpuTime) {
   long long total0 = 0, idle0 = 0, own0 = 0;
   ASSERT_TRUE(terron::read_machine_cpu(total0, idle0));
