@@ -2,9 +2,12 @@
 // more than one thread and enough items to share. A team of one thread is not
 // free: libgomp still starts and ends it, with a futex call at its end
 // (measured: 2-3 futex calls per step of a one-thread lab test, 3-6 % of its
-// time, BENCHMARKS.md "Engine speed"). Either way each item is computed by the
-// same code in the same order within its slot, and the reductions used here
-// (max) do not depend on the order: the result is bitwise the same.
+// time, BENCHMARKS.md "Engine speed"). The reductions used here (max) do not
+// depend on the order. But the plain branch is compiled separately from the
+// OpenMP one, and GCC may fuse a body's multiply-adds differently there
+// (docs/model.md, "Same bits and the compiler"): a body with floating-point
+// results is kept out of line (as the wall law's is) or checked bit for bit
+// against the code it replaces (tools/bench/run_lab_cases.sh, bench_bed's hash).
 #pragma once
 #include <omp.h>
 

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -39,15 +40,21 @@ bool read_own_cpu(long long& own) {
   // The command name (field 2) may hold spaces; the fields after it follow its ')'.
   const std::size_t close = line.rfind(')');
   if (close == std::string::npos) return false;
+  // Read without exceptions: the governor runs inside a step, and a /proc line it cannot
+  // read must only leave the thread count as it is.
   std::istringstream rest(line.substr(close + 1));
   std::string field;
-  long long utime = 0, stime = 0;
+  long long utime = -1, stime = -1;
   for (int k = 3; k <= 15 && rest >> field; ++k) {
-    if (k == 14) utime = std::stoll(field);
-    if (k == 15) stime = std::stoll(field);
+    char* end = nullptr;
+    const long long v = std::strtoll(field.c_str(), &end, 10);
+    const bool number = end && *end == '\0';
+    if (k == 14 && number) utime = v;
+    if (k == 15 && number) stime = v;
   }
+  if (utime < 0 || stime < 0) return false;
   own = utime + stime;
-  return bool(rest);
+  return true;
 }
 
 ThreadGovernor::ThreadGovernor(int max_threads, bool report)
