@@ -12,6 +12,7 @@ option(TERRON_NATIVE "Tune for this machine's CPU (-march=native)" ON)
 option(TERRON_WITH_VTK "Build the tests that read our VTK files back with VTK's own reader (needs libvtk9-dev, which Debian's paraview package conflicts with)" ON)
 option(TERRON_BUILD_TESTS "Build the test suite" ON)
 option(TERRON_BUILD_BENCHMARKS "Build the benchmarks in tools/bench" ON)
+option(TERRON_WITH_MPI "Spread a calibration's cases over MPI ranks when MPI is found (libopenmpi-dev)" ON)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
@@ -22,6 +23,12 @@ find_package(CGAL REQUIRED)
 find_package(tomlplusplus 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
+# MPI is optional: without it (or with -DTERRON_WITH_MPI=OFF) terron builds and
+# runs as one process; with it, `mpirun -np N terron calibrate` spreads the
+# cases over the ranks (src/calibrate/case_team.hpp).
+if(TERRON_WITH_MPI)
+  find_package(MPI COMPONENTS C)
+endif()
 
 # Fast, IEEE-exact arithmetic: no -ffast-math (it would hide NaN checks and
 # make results depend on the compiler's reassociation). -fno-math-errno lets
@@ -45,7 +52,7 @@ endif()
 #   terron_io         io        (HDF5 checkpoints, TOML reading, JSON results)
 #   terron_run        run       (scenario runs, output folders)
 #   terron_lab        lab       (direct shear, unconfined compression)
-#   terron_calibrate  calibrate
+#   terron_calibrate  calibrate (MPI, when found, PRIVATE to it)
 #   terron_tillage    tillage
 #   terron            app       (the CLI: CLI11, the plot scripts)
 # HDF5, assimp, FCL and CGAL are PRIVATE to the target whose .cpp files include
@@ -82,6 +89,15 @@ target_link_libraries(terron_lab PUBLIC terron_run)
 
 terron_layer(terron_calibrate calibrate)
 target_link_libraries(terron_calibrate PUBLIC terron_lab)
+if(MPI_C_FOUND)
+  target_link_libraries(terron_calibrate PRIVATE MPI::MPI_C)
+  # The C API only: mpi.h would otherwise pull in the deprecated C++ bindings.
+  target_compile_definitions(terron_calibrate PRIVATE TERRON_HAVE_MPI=1 OMPI_SKIP_MPICXX=1
+                             MPICH_SKIP_MPICXX=1)
+  message(STATUS "terron: MPI found (version ${MPI_C_VERSION}): calibrate runs over ranks")
+else()
+  message(STATUS "terron: built without MPI: calibrate runs as one process")
+endif()
 
 terron_layer(terron_tillage tillage)
 target_link_libraries(terron_tillage PUBLIC terron_lab)

@@ -48,6 +48,10 @@ foreach(src ${TERRON_TEST_SOURCES})
   target_compile_definitions(${name} PRIVATE TERRON_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                                              TERRON_BINARY="$<TARGET_FILE:terron>")
   add_dependencies(${name} terron)
+  # The MPI test starts the CLI under mpirun when terron was built with MPI.
+  if(name STREQUAL "test_mpi_calibrate" AND MPI_C_FOUND AND MPIEXEC_EXECUTABLE)
+    target_compile_definitions(${name} PRIVATE TERRON_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+  endif()
   # The shared-machine guard times runs beside a busy process of its own: it must run alone.
   set(serial FALSE)
   if(name STREQUAL "test_shared_machine")

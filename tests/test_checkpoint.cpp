@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "core/error.hpp"
+#include "io/checked_file.hpp"
 #include "io/checkpoint.hpp"
 #include "world_fixtures.hpp"
 
@@ -485,16 +486,21 @@ TEST_F(Checkpoint, NamesAMissingDataset) {
 TEST_F(Checkpoint, SavesAtomically) {
   const World w = settled_box_world();
   const std::string path = file("run.h5");
-  const std::string suffix = ".tmp" + std::to_string(::getpid()), tmp = path + suffix;
   save_checkpoint(path, w, RunState{}, 1);
   save_checkpoint(path, w, some_run_state(), kScenarioHash);  // over the old one
-  EXPECT_FALSE(fs::exists(tmp));
+  for (const auto& e : fs::directory_iterator(fs::path(path).parent_path()))
+    EXPECT_EQ(e.path().string().find(".tmp"), std::string::npos) << "left behind: " << e.path();
   World loaded = box_world();
   EXPECT_EQ(load_error(path, loaded), "") << "the second save did not replace the first";
   const std::string good_bytes = read_bytes(path);
 
   // The temporary cannot be created (its name is taken by a directory): the
-  // save fails and the last good checkpoint is untouched.
+  // save fails and the last good checkpoint is untouched. The names count up
+  // ("..._<n>"): the save's is the one after this probe's.
+  const std::string probe = unique_temporary_suffix();
+  const std::size_t cut = probe.rfind('_');
+  const std::string tmp =
+      path + probe.substr(0, cut + 1) + std::to_string(std::stoul(probe.substr(cut + 1)) + 1);
   fs::create_directory(tmp);
   EXPECT_THROW(save_checkpoint(path, w, RunState{}, 99), Error);
   EXPECT_TRUE(fs::is_directory(tmp)) << "removed a .tmp the save did not create";
@@ -516,7 +522,9 @@ TEST_F(Checkpoint, SavesAtomically) {
   }
   EXPECT_TRUE(fs::is_directory(as_dir));
   EXPECT_EQ(read_bytes(fs::path(as_dir) / "keep.txt"), "keep");
-  EXPECT_FALSE(fs::exists(as_dir + suffix));
+  for (const auto& e : fs::directory_iterator(fs::path(as_dir).parent_path()))
+    EXPECT_EQ(e.path().filename().string().find("a_directory.tmp"), std::string::npos)
+        << "left behind: " << e.path();
 
   // The directory cannot be written (it is a regular file, so nothing can be
   // created under it, even by root): Error, and the file is unchanged.

@@ -130,6 +130,7 @@ TEST(Fnv1a, AnyBitFlipOrByteSwapChangesTheHash) {
 #include <omp.h>
 
 #include <chrono>
+#include <ctime>
 
 #include "core/thread_governor.hpp"
 
@@ -159,10 +160,22 @@ TEST(ThreadGovernor, ReadsTheMachineAndItsOwnCpuTime) {
   ASSERT_TRUE(terron::read_machine_cpu(total0, idle0));
   ASSERT_TRUE(terron::read_own_cpu(own0));
   EXPECT_GE(total0, idle0);
-  // 0.3 s of busy work on this thread: at least 0.2 s (20 jiffies of 10 ms) more of our own.
-  const auto t0 = std::chrono::steady_clock::now();
+  // Busy work until the kernel's own clock (CLOCK_PROCESS_CPUTIME_ID, an independent source)
+  // says this process has used 0.3 s more: /proc must then show at least 0.2 s (20 jiffies of
+  // 10 ms; one jiffy of rounding at each end). Timed by CPU, not wall, time: on a shared
+  // machine 0.3 s of wall time can be 0.15 s of CPU (CI once saw 15 jiffies).
+  const auto cpu_seconds = [] {
+    timespec t{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+    return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+  };
+  const double c0 = cpu_seconds();
+  const auto wall0 = std::chrono::steady_clock::now();
   volatile double x = 0;
-  while (std::chrono::steady_clock::now() - t0 < std::chrono::milliseconds(300)) x = x + 1.0;
+  while (cpu_seconds() - c0 < 0.3 &&
+         std::chrono::steady_clock::now() - wall0 < std::chrono::seconds(30))
+    x = x + 1.0;
+  ASSERT_GE(cpu_seconds() - c0, 0.3) << "the machine gave this test no CPU for 30 s";
   long long total1 = 0, idle1 = 0, own1 = 0;
   ASSERT_TRUE(terron::read_machine_cpu(total1, idle1));
   ASSERT_TRUE(terron::read_own_cpu(own1));

@@ -6,7 +6,7 @@
 # python3-vtk9), so where paraview is installed it is left out and those
 # tests are skipped: terron itself never links VTK.
 set -euo pipefail
-packages=(build-essential cmake pkg-config libeigen3-dev libcgal-dev libgmp-dev libmpfr-dev
+packages=(build-essential cmake pkg-config libopenmpi-dev openmpi-bin libeigen3-dev libcgal-dev libgmp-dev libmpfr-dev
   libassimp-dev libfcl-dev libhdf5-dev libtomlplusplus-dev libcli11-dev nlohmann-json3-dev
   libgtest-dev python3-matplotlib python3-numpy)
 if dpkg-query -W -f='${Status}' paraview 2>/dev/null | grep -q "install ok installed"; then

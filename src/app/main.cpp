@@ -16,6 +16,7 @@
 #include "calibrate/calibrate.hpp"
 #include "calibrate/calibration_file.hpp"
 #include "calibrate/calibration_report.hpp"
+#include "calibrate/case_team.hpp"
 #include "contact/registry.hpp"
 #include "core/error.hpp"
 #include "core/thread_governor.hpp"
@@ -120,11 +121,18 @@ int run_file(const std::string& path, const terron::RunOptions& opts) {
 }
 
 int calibrate_file(const std::string& path, const terron::CalibrateOptions& cal) {
-  const Kind kind = kind_of(path);
-  if (kind != Kind::calibration)
-    throw terron::Error(path + " is " + kind_name(kind) +
-                        ", not a calibration file: run it with `terron run " + path + "`");
-  check_output_path(cal.run.output_dir);
+  // In an MPI job the other ranks wait for rank 0's word: rank 0 alone checks.
+  if (!terron::team::is_root()) return terron::run_calibration_file(path, cal);
+  try {
+    const Kind kind = kind_of(path);
+    if (kind != Kind::calibration)
+      throw terron::Error(path + " is " + kind_name(kind) +
+                          ", not a calibration file: run it with `terron run " + path + "`");
+    check_output_path(cal.run.output_dir);
+  } catch (...) {
+    terron::stop_worker_ranks();
+    throw;
+  }
   return terron::run_calibration_file(path, cal);
 }
 
@@ -149,10 +157,21 @@ const CLI::Validator kPositiveCount(
     },
     "N");
 
+// "rank k: " in an MPI job of several ranks, else nothing.
+std::string rank_prefix() {
+  return terron::team::size() > 1 ? "rank " + std::to_string(terron::team::rank()) + ": " : "";
+}
+
+// A worker rank's own error cannot reach rank 0 through the collectives it
+// waits in: it ends the whole job (rank 0's errors release the workers).
+void end_worker_job(int code) {
+  if (terron::team::size() > 1 && !terron::team::is_root()) terron::team::abort_job(code);
+}
+
 }  // namespace
 
-int main(int argc, char** argv) {
-  terron::bound_openmp_spin(argv);
+// The CLI; main() wraps it in the MPI job's start and finish.
+int run_cli(int argc, char** argv) {
   CLI::App app{"terron: discrete element simulation of frictional-cohesive soil and tillage tools"};
   app.require_subcommand(0, 1);
   bool list_models = false;
@@ -222,22 +241,46 @@ int main(int argc, char** argv) {
     if (default_threads)
       terron::set_thread_governor(
           std::make_unique<terron::ThreadGovernor>(omp_get_num_procs(), !opts.quiet));
+    if (terron::team::size() > 1 && !*calibrate) {
+      if (!terron::team::is_root()) throw terron::TeamStopped("");
+      throw terron::Error("only `terron calibrate` runs over MPI ranks (its cases spread over "
+                          "them); run this without mpirun");
+    }
     if (*check) return check_file(check_path, check_restart, check_reference);
     if (*calibrate) return calibrate_file(calibration_path, cal);
     if (*run) return run_file(scenario_path, opts);
     std::cout << app.help();
     return 0;
+  } catch (const terron::TeamStopped&) {
+    return 0;  // a worker rank released by rank 0, which reports why
   } catch (const terron::Error& e) {
-    std::fprintf(stderr, "terron: error: %s\n", e.what());
+    std::fprintf(stderr, "terron: %serror: %s\n", rank_prefix().c_str(), e.what());
+    end_worker_job(2);
     return 2;
   } catch (const fs::filesystem_error& e) {
     // A folder that could not be made or moved (read-only, a file in the way):
     // the user's to fix, so named as such rather than as an internal error.
-    std::fprintf(stderr, "terron: error: %s%s%s: %s\n", e.path1().c_str(),
-                 e.path2().empty() ? "" : " -> ", e.path2().c_str(), e.code().message().c_str());
+    std::fprintf(stderr, "terron: %serror: %s%s%s: %s\n", rank_prefix().c_str(),
+                 e.path1().c_str(), e.path2().empty() ? "" : " -> ", e.path2().c_str(),
+                 e.code().message().c_str());
+    end_worker_job(2);
     return 2;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "terron: internal error: %s\n", e.what());
+    std::fprintf(stderr, "terron: %sinternal error: %s\n", rank_prefix().c_str(), e.what());
+    end_worker_job(1);
     return 1;
   }
+}
+
+int main(int argc, char** argv) {
+  terron::bound_openmp_spin(argv);  // may start this program again: before MPI
+  try {
+    terron::team::start(argc, argv);
+  } catch (const terron::Error& e) {
+    std::fprintf(stderr, "terron: error: %s\n", e.what());
+    return 2;
+  }
+  const int code = run_cli(argc, argv);
+  terron::team::finish();
+  return code;
 }

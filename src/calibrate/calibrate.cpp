@@ -8,6 +8,7 @@
 #include "calibrate/calibration_file.hpp"
 #include "calibrate/calibration_report.hpp"
 #include "calibrate/calibration_result.hpp"
+#include "calibrate/case_team.hpp"
 #include "core/error.hpp"
 #include "io/result_json.hpp"
 
@@ -23,8 +24,10 @@ namespace {
 // and the settings every case shares.
 LabCaseSetup make_setup(const CalibrationSpec& spec, const fs::path& cache,
                         const CalibrateOptions& opt, ReplicateSpecimens& specimens) {
-  if (!opt.run.quiet)
-    std::fprintf(stderr, "terron: calibrate %s: making the specimens\n", spec.name.c_str());
+  if (!opt.run.quiet && team::is_root())
+    std::fprintf(stderr, "terron: calibrate %s: making the specimens%s\n", spec.name.c_str(),
+                 team::size() > 1 ? (" over " + std::to_string(team::size()) + " ranks").c_str()
+                                  : "");
   LabCaseSetup setup;
   make_replicate_specimens(spec.shear_specimen, spec.compression_specimen,
                            spec.verification_replicates, spec.compression_replicates(),
@@ -59,11 +62,55 @@ LabCaseSetup make_setup(const CalibrationSpec& spec, const fs::path& cache,
               "\n  the sweep and its fits: " + kept);
 }
 
+// In an MPI job, rank 0 tells the other ranks whether to go on (with the
+// shared cache folder) once it has read the file and prepared the output
+// folder; after the specimens they serve cases until rank 0 ends the service.
+// However rank 0 leaves (a result, or an error it reports), the others are
+// released: stopped before the specimens, ended after them.
+class WorkerRanks {
+ public:
+  ~WorkerRanks() {
+    try {
+      if (state_ == State::waiting) stop_worker_ranks();
+      if (state_ == State::serving) end_lab_case_service();
+    } catch (...) {
+      // Releasing them failed (MPI itself): the job ends with rank 0's error.
+    }
+  }
+  void go(const fs::path& cache) {
+    team::broadcast(json({{"cache", cache.string()}}).dump());
+    state_ = State::making_specimens;
+  }
+  void serving() { state_ = State::serving; }
+
+ private:
+  // making_specimens: every rank meets the same verdict there, so nothing to release.
+  enum class State { waiting, making_specimens, serving } state_ = State::waiting;
+};
+
+// A worker rank: makes its share of the specimens, then runs the cases rank 0
+// hands out. Rank 0 reports every result and error.
+int serve_calibration(const std::string& path, const CalibrateOptions& opt) {
+  const json go = json::parse(team::broadcast(""));
+  if (!go.contains("cache")) throw TeamStopped("rank 0 stopped before the specimens");
+  const CalibrationSpec spec = read_calibration_file(path);
+  ReplicateSpecimens specimens;
+  const LabCaseSetup setup = make_setup(spec, go.at("cache").get<std::string>(), opt, specimens);
+  serve_lab_cases(setup);
+  return 0;
+}
+
 }  // namespace
+
+void stop_worker_ranks() {
+  if (team::is_root() && team::size() > 1) team::broadcast("{}");
+}
 
 // The stages in order: specimens -> sweep -> fits -> inversion ->
 // verification -> the delivered soil's check -> report.
 int run_calibration_file(const std::string& path, const CalibrateOptions& opt) {
+  if (!team::is_root()) return serve_calibration(path, opt);
+  WorkerRanks workers;
   const auto t_start = std::chrono::steady_clock::now();
   const CalibrationSpec spec = read_calibration_file(path);
   const json reference = opt.reference.empty() ? json() : read_reference_calibration(opt.reference);
@@ -76,7 +123,9 @@ int run_calibration_file(const std::string& path, const CalibrateOptions& opt) {
   const bool quiet = opt.run.quiet;
 
   ReplicateSpecimens specimens;
+  workers.go(out.parent_path());
   CaseRunner runner(make_setup(spec, out.parent_path(), opt, specimens), tmp);
+  workers.serving();
   const double E0 = spec.shear_specimen.soil.youngs_modulus;
   const SweepResults sweep = run_sweep(spec, runner, E0, quiet);
   const SweepFits fits = fit_sweep(spec, sweep, E0);

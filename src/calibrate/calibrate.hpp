@@ -28,6 +28,12 @@ struct CalibrateOptions {
 
 // Returns the exit code: 0 verified within tolerance, 3 finished but the
 // verification missed the tolerance (the report says by how much).
+// In an MPI job (calibrate/case_team.hpp) every rank calls it: rank 0 runs
+// the stages, the others run the cases it hands out.
 int run_calibration_file(const std::string& path, const CalibrateOptions& options);
+
+// Rank 0 of an MPI job that will not call run_calibration_file (its own
+// checks refused the command): releases the other ranks, which wait in it.
+void stop_worker_ranks();
 
 }  // namespace terron

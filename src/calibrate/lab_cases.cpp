@@ -12,6 +12,7 @@
 #include <sstream>
 #include <thread>
 
+#include "calibrate/case_team.hpp"
 #include "core/error.hpp"
 #include "core/hash.hpp"
 #include "io/checked_file.hpp"
@@ -40,12 +41,10 @@ nlohmann::json to_json(const LabCaseResult& r) {
           {"curve", r.curve}};
 }
 
-bool from_json(const fs::path& file, LabCaseResult& r) {
-  std::ifstream in(file);
-  if (!in) return false;
+// False when the entry is of another model version or damaged (it is then run
+// again, not trusted).
+bool from_json(const nlohmann::json& j, LabCaseResult& r) {
   try {
-    nlohmann::json j;
-    in >> j;
     // The version is in the file name's hash too; this guards against an
     // entry copied or renamed from an older cache.
     if (j.at("model_version").get<int>() != kLabCaseModelVersion) return false;
@@ -61,9 +60,21 @@ bool from_json(const fs::path& file, LabCaseResult& r) {
     r.wall_seconds = j.at("wall_seconds");
     r.curve = j.at("curve").get<std::vector<std::array<double, 4>>>();
   } catch (const std::exception&) {
-    return false;  // a damaged entry is run again, not trusted
+    return false;
   }
   return true;
+}
+
+bool from_json(const fs::path& file, LabCaseResult& r) {
+  std::ifstream in(file);
+  if (!in) return false;
+  try {
+    nlohmann::json j;
+    in >> j;
+    return from_json(j, r);
+  } catch (const std::exception&) {
+    return false;  // a damaged entry is run again, not trusted
+  }
 }
 
 LabCaseResult run_one(const LabCase& c, const LabCaseSetup& s) {
@@ -122,6 +133,15 @@ void take_shear_peak(LabCaseResult& r, double window) {
   r.peak_passed = true;
 }
 
+// Rank r's share of the cases to run: every size-th one from the r-th, so the
+// shear and compression cases (listed in runs) spread evenly.
+std::vector<std::size_t> share_of(const std::vector<std::size_t>& todo, int rank, int size) {
+  std::vector<std::size_t> mine;
+  for (std::size_t i = std::size_t(rank); i < todo.size(); i += std::size_t(size))
+    mine.push_back(todo[i]);
+  return mine;
+}
+
 std::string kpa(double p) {
   std::ostringstream os;
   os << p * 1e-3 << "kPa";
@@ -171,6 +191,78 @@ std::string lab_case_hash(const LabCase& c, const LabCaseSetup& s) {
   return rs_hash_hex(h.h);
 }
 
+namespace {
+
+using SpecimenOrder = std::vector<std::pair<bool, std::size_t>>;  // (shear?, seed offset)
+
+// Loads or makes the specimens of tasks `which` side by side, one core each.
+void make_specimen_tasks(const SpecimenOrder& order, const std::vector<std::size_t>& which,
+                         const LabCaseSetup& setup, const std::string& cache_dir, int jobs,
+                         ReplicateSpecimens& out, std::vector<SpecimenReport>& reports,
+                         std::vector<char>& reused) {
+  std::vector<std::string> errors(order.size());
+  std::atomic<std::size_t> next{0};
+  auto work = [&] {
+    omp_set_num_threads(1);
+    for (std::size_t i; (i = next++) < which.size();) {
+      const std::size_t q = which[i], k = order[q].second;
+      const bool shear = order[q].first;
+      bool r = false;
+      try {
+        World w = load_or_make_specimen(shear ? setup.shear_specs[k] : setup.compression_specs[k],
+                                        cache_dir, reports[q], &r);
+        (shear ? out.shear : out.compression)[k] = std::move(w);
+      } catch (const std::exception& e) {
+        errors[q] = e.what();
+      }
+      reused[q] = r;
+    }
+  };
+  const int cores = team::cores_per_rank();
+  const int n = std::max(1, std::min<int>(jobs > 0 ? jobs : cores, int(which.size())));
+  std::vector<std::thread> pool;
+  for (int t = 1; t < n; ++t) pool.emplace_back(work);
+  work();
+  for (auto& t : pool) t.join();
+  for (const auto& e : errors)
+    if (!e.empty()) throw Error(e);
+}
+
+// Over MPI: each rank makes its share into the shared cache, then every rank
+// loads them all from it, so all ranks hold the same specimens. `reused` at
+// rank 0 says, as in a serial run, which ones this job found already made.
+void make_specimens_over_ranks(const SpecimenOrder& order, const std::vector<std::size_t>& all,
+                               const LabCaseSetup& setup, const std::string& cache_dir, int jobs,
+                               ReplicateSpecimens& out, std::vector<SpecimenReport>& reports,
+                               std::vector<char>& reused) {
+  if (cache_dir.empty()) throw Error("specimens over MPI ranks need a cache folder to share");
+  const std::vector<std::size_t> mine = share_of(all, team::rank(), team::size());
+  std::string error, found;
+  try {
+    make_specimen_tasks(order, mine, setup, cache_dir, jobs, out, reports, reused);
+    for (std::size_t q : mine) found += reused[q] ? '1' : '0';
+  } catch (const std::exception& e) {
+    error = "rank " + std::to_string(team::rank()) + ": " + e.what();
+  }
+  // Every rank learns whether all could make theirs (rank 0's verdict).
+  const std::vector<std::string> errors = team::gather(error), founds = team::gather(found);
+  std::string verdict;
+  for (const std::string& e : errors)
+    if (verdict.empty() && !e.empty()) verdict = e;
+  verdict = team::broadcast(verdict);
+  if (!verdict.empty()) {
+    if (team::is_root()) throw Error(verdict);
+    throw TeamStopped(verdict);
+  }
+  make_specimen_tasks(order, all, setup, cache_dir, jobs, out, reports, reused);
+  for (std::size_t r = 0; r < founds.size(); ++r) {
+    const std::vector<std::size_t> theirs = share_of(all, int(r), team::size());
+    for (std::size_t i = 0; i < theirs.size(); ++i) reused[theirs[i]] = founds[r].at(i) == '1';
+  }
+}
+
+}  // namespace
+
 void make_replicate_specimens(const SpecimenSpec& shear_spec, const SpecimenSpec& comp_spec,
                               int shear_replicates, int compression_replicates,
                               const std::string& cache_dir, int jobs, ReplicateSpecimens& out,
@@ -199,32 +291,13 @@ void make_replicate_specimens(const SpecimenSpec& shear_spec, const SpecimenSpec
   const std::size_t tasks = order.size();
   std::vector<SpecimenReport> reports(tasks);
   std::vector<char> reused(tasks, 0);
-  std::vector<std::string> errors(tasks);
-  std::atomic<std::size_t> next{0};
-  auto work = [&] {
-    omp_set_num_threads(1);
-    for (std::size_t q; (q = next++) < tasks;) {
-      const std::size_t k = order[q].second;
-      const bool shear = order[q].first;
-      bool r = false;
-      try {
-        World w = load_or_make_specimen(shear ? setup.shear_specs[k] : setup.compression_specs[k],
-                                        cache_dir, reports[q], &r);
-        (shear ? out.shear : out.compression)[k] = std::move(w);
-      } catch (const std::exception& e) {
-        errors[q] = e.what();
-      }
-      reused[q] = r;
-    }
-  };
-  const int cores = int(std::max(1u, std::thread::hardware_concurrency()));
-  const int n = std::max(1, std::min<int>(jobs > 0 ? jobs : cores, int(tasks)));
-  std::vector<std::thread> pool;
-  for (int t = 1; t < n; ++t) pool.emplace_back(work);
-  work();
-  for (auto& t : pool) t.join();
-  for (const auto& e : errors)
-    if (!e.empty()) throw Error(e);
+  std::vector<std::size_t> all(tasks);
+  for (std::size_t q = 0; q < tasks; ++q) all[q] = q;
+  if (team::size() > 1) {
+    make_specimens_over_ranks(order, all, setup, cache_dir, jobs, out, reports, reused);
+  } else {
+    make_specimen_tasks(order, all, setup, cache_dir, jobs, out, reports, reused);
+  }
   out.shear_report = reports[0], out.compression_report = reports[1];
   out.shear_reused = reused[0], out.compression_reused = reused[1];
   setup.shear_specimens.clear();
@@ -272,28 +345,20 @@ VerificationResults split_verification(const std::vector<LabCaseResult>& r, std:
   return v;
 }
 
-std::vector<LabCaseResult> run_lab_cases(const std::vector<LabCase>& cases, const LabCaseSetup& s) {
-  std::vector<LabCaseResult> out(cases.size());
-  std::vector<std::size_t> todo;
-  for (std::size_t k = 0; k < cases.size(); ++k) {
-    out[k].hash = lab_case_hash(cases[k], s);
-    if (!s.cache_dir.empty() && from_json(fs::path(s.cache_dir) / (out[k].hash + ".json"), out[k]))
-      out[k].reused = true;
-    else
-      todo.push_back(k);
-  }
-  auto take_peaks = [&] {
-    for (std::size_t k = 0; k < cases.size(); ++k)
-      if (cases[k].kind == LabCase::Kind::shear) take_shear_peak(out[k], s.shear.peak_window);
-  };
-  if (todo.empty()) {
-    take_peaks();
-    return out;
-  }
+namespace {
+
+// Runs cases[k] for each k of `mine` on this rank's cores, `jobs` at once,
+// keeping each result in the cache as it finishes; fills out[k] (whose hash
+// is set). Returns the first error ("" when every case ran).
+std::string run_here(const std::vector<LabCase>& cases, const std::vector<std::size_t>& mine,
+                     const LabCaseSetup& s, std::vector<LabCaseResult>& out) {
+  if (mine.empty()) return "";
   if (!s.cache_dir.empty()) fs::create_directories(s.cache_dir);
-  const int cores = int(std::max(1u, std::thread::hardware_concurrency()));
-  const int jobs = std::max(1, std::min<int>(s.jobs > 0 ? s.jobs : cores, int(todo.size())));
+  const int cores = team::cores_per_rank();
+  const int jobs = std::max(1, std::min<int>(s.jobs > 0 ? s.jobs : cores, int(mine.size())));
   const int threads_per_case = std::max(1, cores / jobs);
+  const std::string who =
+      team::size() > 1 ? "terron: rank " + std::to_string(team::rank()) + ": " : "terron: ";
   std::atomic<std::size_t> next{0};
   std::mutex mu;
   std::size_t done = 0;
@@ -303,15 +368,15 @@ std::vector<LabCaseResult> run_lab_cases(const std::vector<LabCase>& cases, cons
     omp_set_num_threads(threads_per_case);
     for (;;) {
       const std::size_t i = next++;
-      if (i >= todo.size()) return;
-      const std::size_t k = todo[i];
+      if (i >= mine.size()) return;
+      const std::size_t k = mine[i];
       LabCaseResult r;
       try {
         r = run_one(cases[k], s);
       } catch (const std::exception& e) {
         std::lock_guard<std::mutex> lock(mu);
         if (first_error.empty()) first_error = cases[k].label + ": " + e.what();
-        next = todo.size();  // stop handing out cases
+        next = mine.size();  // stop handing out cases
         return;
       }
       r.hash = out[k].hash;
@@ -325,7 +390,7 @@ std::vector<LabCaseResult> run_lab_cases(const std::vector<LabCase>& cases, cons
           std::lock_guard<std::mutex> lock(mu);
           if (first_error.empty())
             first_error = cases[k].label + ": cannot keep the result: " + e.what();
-          next = todo.size();
+          next = mine.size();
           return;
         }
       }
@@ -335,19 +400,122 @@ std::vector<LabCaseResult> run_lab_cases(const std::vector<LabCase>& cases, cons
       if (!s.quiet) {
         const double el =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        const double left = el / double(done) * double(todo.size() - done);
-        std::fprintf(stderr,
-                     "terron: case %zu/%zu done (%s, %.0f s); %.0f s elapsed, ~%.0f s left\n", done,
-                     todo.size(), cases[k].label.c_str(), out[k].wall_seconds, el, left);
+        const double left = el / double(done) * double(mine.size() - done);
+        std::fprintf(stderr, "%scase %zu/%zu done (%s, %.0f s); %.0f s elapsed, ~%.0f s left\n",
+                     who.c_str(), done, mine.size(), cases[k].label.c_str(), out[k].wall_seconds,
+                     el, left);
       }
     }
   };
   std::vector<std::thread> pool;
   for (int j = 0; j < jobs; ++j) pool.emplace_back(worker);
   for (auto& t : pool) t.join();
-  if (!first_error.empty()) throw Error("calibration case failed: " + first_error);
-  take_peaks();
+  return first_error;
+}
+
+nlohmann::json case_to_json(const LabCase& c) {
+  return {{"shear", c.kind == LabCase::Kind::shear}, {"phi_mu", c.micro_friction_deg},
+          {"c_mu", c.micro_cohesion},  {"t", c.tensile_strength},
+          {"E", c.youngs_modulus},     {"p", c.normal_pressure},
+          {"replicate", c.replicate},  {"label", c.label}};
+}
+
+LabCase case_from_json(const nlohmann::json& j) {
+  LabCase c;
+  c.kind = j.at("shear").get<bool>() ? LabCase::Kind::shear : LabCase::Kind::compression;
+  c.micro_friction_deg = j.at("phi_mu");
+  c.micro_cohesion = j.at("c_mu");
+  c.tensile_strength = j.at("t");
+  c.youngs_modulus = j.at("E");
+  c.normal_pressure = j.at("p");
+  c.replicate = j.at("replicate");
+  c.label = j.at("label");
+  return c;
+}
+
+// What a rank sends back: its results by case index, or its error.
+std::string results_text(const std::vector<LabCaseResult>& out,
+                         const std::vector<std::size_t>& mine, const std::string& error) {
+  nlohmann::json j = {{"error", error}, {"results", nlohmann::json::array()}};
+  if (error.empty())
+    for (std::size_t k : mine) j["results"].push_back({{"index", k}, {"result", to_json(out[k])}});
+  return j.dump();
+}
+
+// Rank 0: hands each rank its share (the cases, what to run, their hashes),
+// runs its own, and collects the others' results into `out`.
+std::string run_over_ranks(const std::vector<LabCase>& cases, const std::vector<std::size_t>& todo,
+                           const LabCaseSetup& s, std::vector<LabCaseResult>& out) {
+  nlohmann::json batch = {{"cases", nlohmann::json::array()}, {"todo", todo},
+                          {"hashes", nlohmann::json::array()}};
+  for (std::size_t k = 0; k < cases.size(); ++k) {
+    batch["cases"].push_back(case_to_json(cases[k]));
+    batch["hashes"].push_back(out[k].hash);
+  }
+  team::broadcast(batch.dump());
+  std::string error = run_here(cases, share_of(todo, 0, team::size()), s, out);
+  const std::vector<std::string> replies = team::gather(results_text(out, {}, error));
+  for (std::size_t r = 1; r < replies.size(); ++r) {
+    const nlohmann::json j = nlohmann::json::parse(replies[r]);
+    if (error.empty() && !j.at("error").get<std::string>().empty())
+      error = "rank " + std::to_string(r) + ": " + j.at("error").get<std::string>();
+    for (const auto& e : j.at("results")) {
+      const std::size_t k = e.at("index");
+      const std::string hash = out.at(k).hash;
+      if (!from_json(e.at("result"), out[k]))
+        throw Error("rank " + std::to_string(r) + " sent a result of another model version");
+      out[k].hash = hash;
+    }
+  }
+  return error;
+}
+
+}  // namespace
+
+std::vector<LabCaseResult> run_lab_cases(const std::vector<LabCase>& cases, const LabCaseSetup& s) {
+  std::vector<LabCaseResult> out(cases.size());
+  std::vector<std::size_t> todo;
+  for (std::size_t k = 0; k < cases.size(); ++k) {
+    out[k].hash = lab_case_hash(cases[k], s);
+    if (!s.cache_dir.empty() && from_json(fs::path(s.cache_dir) / (out[k].hash + ".json"), out[k]))
+      out[k].reused = true;
+    else
+      todo.push_back(k);
+  }
+  if (!todo.empty()) {
+    const std::string error =
+        team::size() > 1 ? run_over_ranks(cases, todo, s, out) : run_here(cases, todo, s, out);
+    if (!error.empty()) throw Error("calibration case failed: " + error);
+  }
+  for (std::size_t k = 0; k < cases.size(); ++k)
+    if (cases[k].kind == LabCase::Kind::shear) take_shear_peak(out[k], s.shear.peak_window);
   return out;
+}
+
+void serve_lab_cases(const LabCaseSetup& s) {
+  for (;;) {
+    const nlohmann::json batch = nlohmann::json::parse(team::broadcast(""));
+    if (batch.contains("end")) return;
+    std::vector<LabCase> cases;
+    for (const auto& c : batch.at("cases")) cases.push_back(case_from_json(c));
+    const std::vector<std::size_t> todo = batch.at("todo");
+    std::vector<LabCaseResult> out(cases.size());
+    const std::vector<std::size_t> mine = share_of(todo, team::rank(), team::size());
+    std::string error;
+    for (std::size_t k : mine) {
+      out[k].hash = lab_case_hash(cases[k], s);
+      // The hash covers the specimen and every setting: a rank whose setup
+      // differs from rank 0's would compute other cases under its names.
+      if (error.empty() && out[k].hash != batch.at("hashes").at(k).get<std::string>())
+        error = cases[k].label + ": this rank's specimen or settings differ from rank 0's";
+    }
+    if (error.empty()) error = run_here(cases, mine, s, out);
+    team::gather(results_text(out, mine, error));
+  }
+}
+
+void end_lab_case_service() {
+  if (team::is_root() && team::size() > 1) team::broadcast(R"({"end": true})");
 }
 
 }  // namespace terron

@@ -101,8 +101,15 @@ VerificationResults split_verification(const std::vector<LabCaseResult>& r, std:
                                        int shear_replicates, int compression_replicates);
 
 // Runs every case (or loads it from the cache); results in the cases' order.
+// In an MPI job (calibrate/case_team.hpp) this is rank 0's call: the cases to
+// run are spread over the ranks, each running its share on its own cores.
 std::vector<LabCaseResult> run_lab_cases(const std::vector<LabCase>& cases,
                                          const LabCaseSetup& setup);
+// The other ranks' side: runs the share of every batch rank 0 hands out until
+// rank 0 calls end_lab_case_service() (it does nothing without MPI or on
+// other ranks). The setup must be the same as rank 0's (checked by hash).
+void serve_lab_cases(const LabCaseSetup& setup);
+void end_lab_case_service();
 std::string lab_case_hash(const LabCase& c, const LabCaseSetup& setup);
 
 }  // namespace terron

@@ -7,10 +7,19 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <string>
 
 #include "core/error.hpp"
 
 namespace terron {
+
+std::string unique_temporary_suffix() {
+  static std::atomic<unsigned long> counter{0};
+  char host[256] = {0};
+  if (::gethostname(host, sizeof host - 1) != 0) host[0] = '\0';
+  return ".tmp" + std::string(host) + "-" + std::to_string(long(::getpid())) + "_" +
+         std::to_string(counter++);
+}
 
 namespace {
 
@@ -20,12 +29,8 @@ namespace fs = std::filesystem;
   throw Error(path.string() + ": cannot " + what + " (" + std::strerror(err) + ")");
 }
 
-// Unique per process and call: two threads writing the same file (two cases
-// with one hash) must not interleave in one temporary file.
 fs::path temporary_beside(const fs::path& path) {
-  static std::atomic<unsigned long> counter{0};
-  return path.string() + ".tmp" + std::to_string(long(::getpid())) + "_" +
-         std::to_string(counter++);
+  return path.string() + unique_temporary_suffix();
 }
 
 // write(2) may write less than asked (signals, large buffers): loop. Returns errno or 0.

@@ -16,4 +16,9 @@ namespace terron {
 // "<path>: cannot write ... (<strerror>)".
 void write_file_atomically(const std::filesystem::path& path, const std::string& text);
 
+// ".tmp<host>-<pid>_<n>": unique per call, process and machine, so writers on
+// several nodes publishing into one shared cache (an MPI job, two jobs) never
+// write one temporary file (a pid alone repeats across machines).
+std::string unique_temporary_suffix();
+
 }  // namespace terron

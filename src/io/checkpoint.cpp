@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "core/error.hpp"
+#include "io/checked_file.hpp"
 #include "io/checkpoint_check.hpp"
 #include "io/checkpoint_fields.hpp"
 #include "io/checkpoint_hdf5.hpp"
@@ -224,9 +225,9 @@ void commit(World& next, World& w) {
 void save_checkpoint(const std::string& path, const World& w, const RunState& rs,
                      std::uint64_t scenario_hash) {
   QuietHdf5 quiet;
-  // Named by the process: two runs that publish the same cache entry at once
-  // must not write (or HDF5-lock) one temporary file.
-  const std::string tmp = path + ".tmp" + std::to_string(::getpid());
+  // Unique per call, process and machine: two runs that publish the same cache
+  // entry at once must not write (or HDF5-lock) one temporary file.
+  const std::string tmp = path + unique_temporary_suffix();
   bool created = false;  // remove only a .tmp this call made
   auto discard_tmp = [&] {
     std::error_code ec;

@@ -1,0 +1,133 @@
+// `mpirun -np 2 terron calibrate FILE` against the serial run of the same
+// file: every number of calibration.json the same to the last bit (all but
+// the wall-clock times), the curves byte for byte, both ranks running cases;
+// a job that lost results reruns only those, and two jobs finishing them into
+// one shared cache at once both deliver the same result. The independent
+// value is the serial run, which never touches MPI.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+#include "scenario_text.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// A calibration small enough for the suite (about 40 s on 2 cores): the tiny
+// one with one verification run, faster loading and smaller specimens.
+std::string small_calibration() {
+  terron::testing::TinyCalibration t;
+  t.target = "friction_angle_deg = 40.0\ncohesion = 15e3\nyoungs_modulus = 53.9e6\n";
+  t.shear_specimen = terron::testing::lab_specimen("0.016", "0.012");
+  t.compression_specimen = terron::testing::lab_specimen("0.012", "0.018");
+  t.direct_shear = "shear_velocity = 0.05\nshear_distance = 0.002\n";
+  t.compression = "platen_velocity = 0.05\nfinal_strain = 0.03\n";
+  t.verification = "friction_tolerance_deg = 5.0\ncohesion_tolerance = 0.25\nmax_iterations = 1\n";
+  return t.text();
+}
+
+std::string read(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// calibration.json without what a clock or the cache decides: wall times,
+// the counts of cases run and reused, whether the specimens were reused.
+nlohmann::json physics_of(const fs::path& out) {
+  nlohmann::json j = nlohmann::json::parse(read(out / "calibration.json"));
+  std::function<void(nlohmann::json&)> strip = [&](nlohmann::json& v) {
+    if (v.is_object()) {
+      for (const char* k : {"wall_seconds", "seconds", "cases_run", "cases_reused", "reused"}) v.erase(k);
+      for (auto& [key, x] : v.items()) strip(x);
+    } else if (v.is_array()) {
+      for (auto& x : v) strip(x);
+    }
+  };
+  strip(j);
+  return j;
+}
+
+// The JSON patch from a to b ("[]" when they agree): short enough to print.
+std::string difference(const nlohmann::json& a, const nlohmann::json& b) {
+  return nlohmann::json::diff(a, b).dump();
+}
+
+int exit_code(int status) { return WIFEXITED(status) ? WEXITSTATUS(status) : -1; }
+
+#ifdef TERRON_MPIEXEC
+std::string mpirun(int ranks) {
+  // As root (CI), Open MPI refuses to start without these; --bind-to none:
+  // the test shares the machine with other tests, pinning would stack ranks.
+  return "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 " + std::string(TERRON_MPIEXEC) +
+         " --oversubscribe --bind-to none -np " + std::to_string(ranks) + " ";
+}
+#endif
+
+}  // namespace
+
+TEST(MpiCalibrate, TwoRanksGiveTheSerialResultToTheLastBitAndResumeRerunsOnlyWhatIsMissing) {
+#ifndef TERRON_MPIEXEC
+  GTEST_SKIP() << "built without MPI (install libopenmpi-dev openmpi-bin and reconfigure)";
+#else
+  const fs::path d = fs::temp_directory_path() / ("terron_mpi_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  const fs::path file = d / "small.toml";
+  std::ofstream(file) << small_calibration();
+  const std::string terron = std::string(TERRON_BINARY) + " calibrate " + file.string();
+
+  const int serial = exit_code(
+      std::system((terron + " -q -o " + (d / "serial" / "out").string() + " 2> " +
+                   (d / "serial.err").string()).c_str()));
+  ASSERT_TRUE(serial == 0 || serial == 3) << read(d / "serial.err");
+  const int ranks2 = exit_code(std::system((mpirun(2) + terron + " -o " +
+                                            (d / "mpi" / "out").string() + " > /dev/null 2> " +
+                                            (d / "mpi.err").string()).c_str()));
+  const std::string err = read(d / "mpi.err");
+  ASSERT_EQ(ranks2, serial) << err;
+  EXPECT_NE(err.find("terron: rank 0: case"), std::string::npos) << err;
+  EXPECT_NE(err.find("terron: rank 1: case"), std::string::npos) << "rank 1 ran no case:\n" << err;
+  EXPECT_EQ(difference(physics_of(d / "serial" / "out"), physics_of(d / "mpi" / "out")), "[]");
+  std::size_t curves = 0;
+  for (const auto& e : fs::directory_iterator(d / "serial" / "out" / "curves")) {
+    EXPECT_EQ(read(d / "mpi" / "out" / "curves" / e.path().filename()), read(e.path()))
+        << e.path().filename();
+    ++curves;
+  }
+  EXPECT_GT(curves, 10u);
+  const nlohmann::json full = nlohmann::json::parse(read(d / "mpi" / "out" / "calibration.json"));
+  const int total = full.at("cases_run").get<int>() + full.at("cases_reused").get<int>();
+  EXPECT_EQ(full.at("cases_run").get<int>(), total) << "a fresh cache reused a case";
+
+  // Lose three results (a job killed before they were kept), then finish it
+  // as two jobs at once on one cache: each reruns only the three.
+  int removed = 0;
+  for (const auto& e : fs::directory_iterator(d / "mpi" / "cases"))
+    if (removed < 3 && e.path().extension() == ".json") fs::remove(e.path()), ++removed;
+  ASSERT_EQ(removed, 3);
+  const std::string again = mpirun(2) + terron + " -q -o " + (d / "mpi" / "again").string();
+  const std::string twice = terron + " -q -o " + (d / "mpi" / "twice").string();
+  const int both = std::system(("(" + again + " & " + twice + " & wait) 2> " +
+                                (d / "resume.err").string()).c_str());
+  EXPECT_EQ(exit_code(both), 0) << read(d / "resume.err");
+  for (const char* out : {"again", "twice"}) {
+    const nlohmann::json j = nlohmann::json::parse(read(d / "mpi" / out / "calibration.json"));
+    EXPECT_EQ(j.at("cases_run").get<int>(), 3) << out;
+    EXPECT_EQ(j.at("cases_reused").get<int>(), total - 3) << out;
+    EXPECT_EQ(difference(physics_of(d / "serial" / "out"), physics_of(d / "mpi" / out)), "[]")
+        << out;
+  }
+  for (const auto& e : fs::recursive_directory_iterator(d / "mpi"))
+    EXPECT_EQ(e.path().string().find(".tmp"), std::string::npos) << "left behind: " << e.path();
+  fs::remove_all(d);
+#endif
+}
