@@ -182,3 +182,68 @@ TEST(ThreadGovernor, ReadsTheMachineAndItsOwnCpuTime) {
   EXPECT_GE(own1 - own0, 20);
   EXPECT_GE(total1 - total0, own1 - own0);  // the machine's count includes ours
 }
+
+#include "core/block_average.hpp"
+
+namespace {
+
+// x_t = rho x_{t-1} + e_t with unit normal e (Box-Muller): the standard error
+// of the mean of n samples is 1 / (sqrt(n) (1 - rho)) for n >> 1 / (1 - rho).
+std::vector<double> ar1_series(double rho, std::size_t n, std::uint64_t seed) {
+  terron::Rng rng(seed);
+  std::vector<double> x(n);
+  double v = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double u1 = 1.0 - rng.uniform(), u2 = rng.uniform();
+    const double e = std::sqrt(-2 * std::log(u1)) * std::cos(2 * M_PI * u2);
+    v = rho * v + e;
+    x[i] = v;
+  }
+  return x;
+}
+
+}  // namespace
+
+TEST(BlockAverage, WhiteNoiseGivesSigmaOverRootN) {
+  const std::size_t n = 1 << 16;
+  const terron::BlockedMean b = terron::blocked_mean(ar1_series(0.0, n, 3));
+  const double exact = 1.0 / std::sqrt(double(n));
+  // The maximum over levels is biased up by about one level's error (~18 % at 16 blocks).
+  EXPECT_GT(b.standard_error, 0.9 * exact);
+  EXPECT_LT(b.standard_error, 1.35 * exact);
+  EXPECT_TRUE(b.converged);
+}
+
+TEST(BlockAverage, CorrelatedSeriesMatchesTheClosedFormAndTheSpreadOfIndependentMeans) {
+  const double rho = 0.9;
+  const std::size_t n = 1 << 15;
+  const double exact = 1.0 / (std::sqrt(double(n)) * (1 - rho));
+  // Brute force: the spread of 40 independent series' means.
+  double s = 0, s2 = 0, estimates = 0;
+  const int series = 40;
+  for (int k = 0; k < series; ++k) {
+    const terron::BlockedMean b = terron::blocked_mean(ar1_series(rho, n, 100 + k));
+    s += b.mean, s2 += b.mean * b.mean, estimates += b.standard_error;
+  }
+  const double spread = std::sqrt((s2 - s * s / series) / (series - 1));
+  // The spread of 40 means is itself known to ~11 %; the estimates to a few %.
+  EXPECT_NEAR(spread / exact, 1.0, 0.3);
+  EXPECT_GT(estimates / series, 0.9 * exact);
+  EXPECT_LT(estimates / series, 1.3 * exact);
+  // The naive sd / sqrt(n) is sqrt((1 - rho) / (1 + rho)) = 0.23 of it.
+  const terron::BlockedMean one = terron::blocked_mean(ar1_series(rho, n, 7));
+  double m = 0, v = 0;
+  const std::vector<double> x = ar1_series(rho, n, 7);
+  for (double y : x) m += y;
+  m /= double(n);
+  for (double y : x) v += (y - m) * (y - m);
+  EXPECT_LT(std::sqrt(v / double(n - 1) / double(n)), 0.35 * one.standard_error);
+}
+
+TEST(BlockAverage, ASeriesShorterThanItsCorrelationTimeIsALowerBound) {
+  // rho 0.999: a correlation time of ~2,000 samples in 1,024 samples.
+  const terron::BlockedMean b = terron::blocked_mean(ar1_series(0.999, 1024, 5));
+  EXPECT_FALSE(b.converged);
+  EXPECT_LT(b.standard_error, 1.0 / (std::sqrt(1024.0) * 0.001));
+  EXPECT_TRUE(std::isnan(terron::blocked_mean(std::vector<double>(15, 1.0)).standard_error));
+}

@@ -18,6 +18,7 @@
 
 namespace fs = std::filesystem;
 
+#ifdef TERRON_MPIEXEC
 namespace {
 
 // A calibration small enough for the suite (about 40 s on 2 cores): the tiny
@@ -63,16 +64,15 @@ std::string difference(const nlohmann::json& a, const nlohmann::json& b) {
 
 int exit_code(int status) { return WIFEXITED(status) ? WEXITSTATUS(status) : -1; }
 
-#ifdef TERRON_MPIEXEC
 std::string mpirun(int ranks) {
   // As root (CI), Open MPI refuses to start without these; --bind-to none:
   // the test shares the machine with other tests, pinning would stack ranks.
   return "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 " + std::string(TERRON_MPIEXEC) +
          " --oversubscribe --bind-to none -np " + std::to_string(ranks) + " ";
 }
-#endif
 
 }  // namespace
+#endif
 
 TEST(MpiCalibrate, TwoRanksGiveTheSerialResultToTheLastBitAndResumeRerunsOnlyWhatIsMissing) {
 #ifndef TERRON_MPIEXEC

@@ -3,6 +3,8 @@
 // the wedge model predicts (depth, cohesion, rake angle).
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <map>
 #include <string>
@@ -180,6 +182,30 @@ TillageResult pass_at(double cohesion, double depth, double rake) {
   return r;
 }
 
+// The steady draft's standard error computed a second way: the means of
+// consecutive blocks of 2^k samples taken afresh from the samples (not by
+// pairing), sd/sqrt(blocks) of each k that leaves >= 16 blocks, the largest.
+double direct_block_standard_error(const TillageResult& r) {
+  std::vector<double> x;
+  for (const auto& f : r.forces)
+    if (f.distance >= r.window_from && f.distance <= r.window_to) x.push_back(f.draft);
+  double mean = 0;
+  for (double v : x) mean += v;
+  mean /= double(x.size());
+  double best = 0;
+  for (std::size_t b = 1; x.size() / b >= 16; b *= 2) {
+    const std::size_t n = x.size() / b;
+    double ss = 0;
+    for (std::size_t k = 0; k < n; ++k) {
+      double m = 0;
+      for (std::size_t i = 0; i < b; ++i) m += x[k * b + i];
+      ss += (m / double(b) - mean) * (m / double(b) - mean);
+    }
+    best = std::max(best, std::sqrt(ss / double(n) / double(n - 1)));
+  }
+  return best;
+}
+
 }  // namespace
 
 // Measured: 20.0 N at c_mu 160 kPa against 5.4 N at 40 kPa (15 mm, 45 deg).
@@ -187,6 +213,15 @@ TEST(TillagePass, DraftGrowsWithCohesion) {
   const TillageResult strong = pass_at(160e3, 0.015, 45), weak = pass_at(40e3, 0.015, 45);
   EXPECT_GT(weak.draft_mean, 0.0);
   EXPECT_GT(strong.draft_mean, 2.0 * weak.draft_mean);
+  // The reported standard error of the steady mean is the block-average one.
+  for (const TillageResult* r : {&strong, &weak}) {
+    const double se = direct_block_standard_error(*r);
+    std::printf("draft %.2f N: standard error %.3f N (block averages, %s), spread %.2f N\n",
+                r->draft_mean, r->draft_blocked.standard_error,
+                r->draft_blocked.converged ? "converged" : "a lower bound", r->draft_std);
+    EXPECT_NEAR(r->draft_blocked.standard_error, se, 1e-9 * se);
+    EXPECT_NEAR(r->draft_blocked.mean, r->draft_mean, 1e-9 * std::abs(r->draft_mean));
+  }
 }
 
 // Measured at c_mu 40 kPa, 45 deg: 3.8, 5.4, 9.8 N at 8, 15, 25 mm (the

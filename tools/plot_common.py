@@ -22,9 +22,11 @@ def read(path):
 WRITE_FAILED = 75
 
 
-def save(fig, folder, name):
-    """The figure as name in folder, whole or not at all (written beside it, then renamed)."""
-    fig.tight_layout()
+def save(fig, folder, name, tight=True):
+    """The figure as name in folder, whole or not at all (written beside it, then renamed).
+    tight=False keeps a layout the caller made (tight_layout ignores figure legends)."""
+    if tight:
+        fig.tight_layout()
     image = io.BytesIO()
     fig.savefig(image, format="png", dpi=110)
     plt.close(fig)

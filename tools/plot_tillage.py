@@ -3,8 +3,10 @@
 
 Usage: plot_tillage.py RESULT_DIR   (reads summary.json, forces.csv, furrow.csv)
 Writes forces.png (draft, vertical, side force against distance, with the
-analytical draft and the steady-state window), furrow.png, and speed.png
-(DEM and analytical draft against speed) when the run had a speed study.
+analytical draft and the steady-state window), furrow.png, speed.png
+(DEM and analytical draft against speed) when the run had a speed study, and
+failure.png (plot_failure.py: side views of the soil round the tool from the
+VTK frames, with the wedge model's failure plane) when the run wrote frames.
 """
 import json
 import os
@@ -14,8 +16,8 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+import plot_failure  # noqa: E402
 from plot_common import read, save  # noqa: E402
-
 
 
 def main(folder):
@@ -60,6 +62,8 @@ def main(folder):
         ax.set_ylabel("draft [N]")
         ax.legend(fontsize=8)
         save(fig, folder, "speed.png")
+    # Last, and soft: without frames it says why on stderr and the run goes on.
+    plot_failure.main(folder)
 
 
 if __name__ == "__main__":

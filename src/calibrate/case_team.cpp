@@ -15,7 +15,9 @@ namespace terron::team {
 
 namespace {
 
+#ifdef TERRON_HAVE_MPI
 bool g_started = false;
+#endif
 int g_rank = 0, g_size = 1, g_local_size = 1;
 
 // Open MPI's mpirun, MPICH/Intel's hydra, PMIx and Slurm's srun each set one
@@ -59,8 +61,11 @@ void start(int& argc, char**& argv) {
   MPI_Comm_free(&node);
 #else
   (void)argc, (void)argv;
-  if (launched_by_mpi() && std::getenv("OMPI_COMM_WORLD_RANK") &&
-      std::string(std::getenv("OMPI_COMM_WORLD_SIZE")) != "1")
+  // Several copies of a build without MPI would each run the whole calibration into one folder.
+  bool several = false;
+  for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "SLURM_NTASKS"})
+    if (const char* n = std::getenv(v)) several = several || std::atoi(n) > 1;
+  if (launched_by_mpi() && several)
     throw Error("started by mpirun with several ranks, but this terron was built without MPI "
                 "(install libopenmpi-dev and rebuild; CMake then finds it)");
 #endif

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "core/block_average.hpp"
 #include "tillage/soil_bin.hpp"
 #include "tillage/soil_wedge.hpp"
 #include "run/runner.hpp"
@@ -26,6 +27,9 @@ struct TillageResult {
   double draft_mean = 0, draft_std = 0, vertical_mean = 0, vertical_std = 0, side_mean = 0,
          side_std = 0;
   double window_from = 0, window_to = 0;  // m of travel of the steady-state window
+  // The steady means' standard errors by block averages (core/block_average.hpp):
+  // the force samples are correlated over a failure cycle, so sd/sqrt(n) would understate them.
+  BlockedMean draft_blocked, vertical_blocked, side_blocked;
   WedgeResult reference;                  // analytical, at the travel speed
   std::vector<std::pair<double, WedgeResult>> reference_by_speed;
   double disturbed_volume = 0;  // m^3 of bulk soil whose grains moved > one mean diameter

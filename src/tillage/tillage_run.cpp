@@ -1,6 +1,7 @@
 // terron run FILE for a tillage file: the bin (made once, kept in
 // <out>/../beds), the pass, and what it writes.
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -124,8 +125,22 @@ json tool_json(const TillageSpec& spec, const TillageResult& r) {
           {"grains_removed_at_start", r.removed_at_start}};
 }
 
+// A steady mean's standard error: null with the reason when the window holds
+// too few samples, and whether the block averages reached their plateau.
+void add_standard_error(json& j, const std::string& force, const BlockedMean& b) {
+  const std::string key = force + "_standard_error_N";
+  if (std::isfinite(b.standard_error)) {
+    j[key] = b.standard_error;
+  } else {
+    j[key] = nullptr;
+    j[key + "_undefined"] = "fewer than " + std::to_string(BlockedMean::kMinBlocks) +
+                            " force samples in the steady window";
+  }
+  j[force + "_standard_error_converged"] = b.converged;
+}
+
 json dem_json(const TillageResult& r) {
-  return {{"draft_mean_N", r.draft_mean},
+  json j = {{"draft_mean_N", r.draft_mean},
           {"draft_std_N", r.draft_std},
           {"vertical_mean_N", r.vertical_mean},
           {"vertical_std_N", r.vertical_std},
@@ -135,6 +150,15 @@ json dem_json(const TillageResult& r) {
           {"window_note", "steady state: mean over this range of travel"},
           {"disturbed_volume_m3", r.disturbed_volume},
           {"furrow_x_range_m", {r.furrow_from, r.furrow_to}}};
+  add_standard_error(j, "draft", r.draft_blocked);
+  add_standard_error(j, "vertical", r.vertical_blocked);
+  add_standard_error(j, "side", r.side_blocked);
+  j["standard_error_method"] =
+      "block averages of the steady window's samples (Flyvbjerg-Petersen): the largest "
+      "sd/sqrt(blocks) over block sizes leaving >= 16 blocks; not converged: a lower bound "
+      "(the window is shorter than the force's correlation)";
+  j["std_note"] = "draft_std_N is the samples' spread, not the mean's error";
+  return j;
 }
 
 // The analytical reference of the main pass, and of each speed.
@@ -162,6 +186,9 @@ json speed_study_json(const SpeedRuns& by_speed) {
     study.push_back({{"speed_m_s", v},
                      {"draft_mean_N", q.draft_mean},
                      {"draft_std_N", q.draft_std},
+                     {"draft_standard_error_N", std::isfinite(q.draft_blocked.standard_error)
+                                                    ? json(q.draft_blocked.standard_error)
+                                                    : json(nullptr)},
                      {"vertical_mean_N", q.vertical_mean},
                      {"reference_draft_N", q.reference.draft},
                      {"steps", q.steps},
@@ -194,15 +221,20 @@ void print_result(const TillageSpec& spec, const Passes& passes) {
   char ratio[32] = "-";
   if (r.reference.draft > 0)
     std::snprintf(ratio, sizeof ratio, "%.2f", r.draft_mean / r.reference.draft);
+  char se[64] = "standard error undefined (too few samples)";
+  if (std::isfinite(r.draft_blocked.standard_error))
+    std::snprintf(se, sizeof se, "standard error %.1f%s", r.draft_blocked.standard_error,
+                  r.draft_blocked.converged ? "" : " (a lower bound)");
   std::printf(
-      "%s: draft %.1f N +- %.1f (DEM, mean over %.3f-%.3f m of travel) | %.1f N "
-      "(%s) | ratio %s\n",
-      spec.name.c_str(), r.draft_mean, r.draft_std, r.window_from, r.window_to, r.reference.draft,
-      spec.tool_kind == "tine" ? "McKyes-Ali" : "McKyes wedge", ratio);
+      "%s: draft %.1f N, %s, spread +- %.1f (DEM, mean over %.3f-%.3f m of travel) | "
+      "%.1f N (%s) | ratio %s\n",
+      spec.name.c_str(), r.draft_mean, se, r.draft_std, r.window_from, r.window_to,
+      r.reference.draft, spec.tool_kind == "tine" ? "McKyes-Ali" : "McKyes wedge", ratio);
   if (passes.by_speed.size() > 1)
     for (const auto& [v, q] : passes.by_speed)
-      std::printf("  at %4.2f m/s: draft %.1f N +- %.1f (DEM) | %.1f N (reference)\n", v,
-                  q.draft_mean, q.draft_std, q.reference.draft);
+      std::printf("  at %4.2f m/s: draft %.1f N, standard error %.1f, spread +- %.1f (DEM) | "
+                  "%.1f N (reference)\n",
+                  v, q.draft_mean, q.draft_blocked.standard_error, q.draft_std, q.reference.draft);
 }
 
 }  // namespace
