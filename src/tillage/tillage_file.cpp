@@ -152,6 +152,10 @@ void read_tool(StrictTable& tl, TillageSpec& t) {
   t.working_depth = positive_number(tl, "working_depth", 0, "m");
   if (t.working_depth >= t.soil_depth - 2 * s.radius_max)
     tl.fail("working_depth", "must leave at least one particle diameter of soil below the tool");
+  t.depth_at = tl.string("depth_at", "cutting_edge");
+  if (t.depth_at != "cutting_edge" && t.depth_at != "lowest_point")
+    tl.fail("depth_at", "allowed: \"cutting_edge\" (the lowest of the tool's front-most "
+                        "vertices; the reference's depth) or \"lowest_point\" (its lowest vertex)");
   t.speed = positive_number(tl, "speed", 1.0, "m/s");
   if (!(t.speed >= 0.01 && t.speed <= 10))
     tl.fail("speed", "allowed: 0.01 to 10 m/s (slower passes would not end in any sensible time)");
@@ -264,7 +268,9 @@ std::string describe_tillage(const TillageSpec& t) {
      << "  tool                 " << t.tool_kind << " " << t.mesh_path << ", rake "
      << t.rake_angle_deg << " deg, width " << (t.tool_width > 0 ? t.tool_width : t.tool_mesh_width)
      << (t.tool_width > 0 ? " m" : " m (the mesh's, within the bin)") << ", depth "
-     << t.working_depth << " m, " << t.speed << " m/s over " << t.distance << " m\n"
+     << t.working_depth << " m at its "
+     << (t.depth_at == "cutting_edge" ? "cutting edge" : "lowest point") << ", " << t.speed
+     << " m/s over " << t.distance << " m\n"
      << "    mesh               " << t.tool_triangles << " triangles; " << t.tool_mesh_check << "\n"
      << "tillage file is valid\n";
   return os.str();

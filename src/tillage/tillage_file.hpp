@@ -51,7 +51,11 @@ struct TillageSpec {
   double rake_angle_deg = 90;       // from the horizontal
   bool rotate_for_rake = true;      // the mesh is the vertical flat blade; rotate it to the rake
   double tool_width = 0;            // m, for the reference
-  double working_depth = 0;         // m below the soil surface
+  double working_depth = 0;         // m below the soil surface, of the point depth_at names
+  // Which point of the tool is at working_depth: "cutting_edge" (the lowest of
+  // its front-most vertices, the edge that cuts; the wedge model's depth) or
+  // "lowest_point" (its lowest vertex: for a raked plate the heel, below the edge).
+  std::string depth_at = "cutting_edge";
   double speed = 1.0;               // m/s
   double distance = 0;              // m of travel
   double start_x = 0;               // m, where the cutting edge starts

@@ -128,16 +128,35 @@ WedgeResult tillage_reference(const TillageSpec& t, double bulk_density, double 
 
 namespace {
 
-// The tool rotated to its rake, lowest point at the working depth, front at
-// start_x and centred across the bin; a tool width of 0 becomes the mesh's.
-ToolMesh place_tool_mesh(TillageSpec& t, const World& w, const SoilBinReport& bin) {
+// The height of the tool's cutting edge: the lowest of its front-most
+// vertices (those within 1e-6 of its length of the largest x). For a raked
+// plate that is the edge of its front face, above the heel behind it; for a
+// vertical one the lower front corner; for a sweep its nose.
+double cutting_edge_z(const TriangleMesh& mesh) {
+  const Aabb b = mesh.bounds();
+  const double tol = 1e-6 * (b.max - b.min).norm();
+  double z = b.max.z();
+  for (const Vec3& v : mesh.vertices)
+    if (v.x() >= b.max.x() - tol) z = std::min(z, v.z());
+  return z;
+}
+
+// The tool rotated to its rake, the point depth_at names at the working
+// depth, front at start_x and centred across the bin; a tool width of 0
+// becomes the mesh's.
+ToolMesh place_tool_mesh(TillageSpec& t, const World& w, const SoilBinReport& bin,
+                         TillageResult& res) {
   const Vec3 rot(0, t.rotate_for_rake ? t.rake_angle_deg - 90.0 : 0.0, 0);
   ToolMesh tm =
       load_tool_mesh(t.mesh_path, MeshTransform::from_euler_deg(t.mesh_scale, rot, Vec3::Zero()));
   const Aabb b0 = tm.mesh.bounds();
+  const double edge = cutting_edge_z(tm.mesh);
+  const double at = t.depth_at == "cutting_edge" ? edge : b0.min.z();
   const Vec3 shift(t.start_x - b0.max.x(), -0.5 * (b0.min.y() + b0.max.y()),
-                   bin.surface_z - t.working_depth - b0.min.z());
+                   bin.surface_z - t.working_depth - at);
   for (auto& v : tm.mesh.vertices) v += shift;
+  res.cutting_edge_depth = bin.surface_z - (edge + shift.z());
+  res.lowest_point_depth = bin.surface_z - (b0.min.z() + shift.z());
   if (t.tool_width <= 0) t.tool_width = std::min(t.bin_width, b0.max.y() - b0.min.y());
   if (t.periodic_sides)
     check_tool_in_period(tm.mesh.bounds(), t.bin_width, w.p.max_radius(), t.mesh_path);
@@ -314,7 +333,7 @@ TillageResult run_tillage_pass(const TillageSpec& spec, World w, const SoilBinRe
   w.materials[kBinSoil].tensile_strength = t.soil.particles.tensile_strength;
   w.materials[kBinSoil].friction_angle_deg = t.soil.particles.friction_angle_deg;
 
-  ToolMesh tm = place_tool_mesh(t, w, bin);
+  ToolMesh tm = place_tool_mesh(t, w, bin, res);
   const Aabb tool_at_start = tm.mesh.bounds();
   res.removed_at_start = remove_grains_in_tool(w, tm.mesh);
   mount_tool(w, t, std::move(tm), bin);

@@ -42,6 +42,8 @@ struct TillageResult {
   std::size_t anchored = 0;    // grains of the bottom layer held fixed
   double frozen_fraction = 0;  // mean share of grains frozen by the active window
   double tool_width = 0;       // m, as used by the reference
+  // m below the surface where the tool was placed: its cutting edge and its lowest point.
+  double cutting_edge_depth = 0, lowest_point_depth = 0;
 };
 
 // The analytical reference of the spec's tool in its soil at a speed.

@@ -120,6 +120,9 @@ json tool_json(const TillageSpec& spec, const TillageResult& r) {
           {"rake_angle_deg", spec.rake_angle_deg},
           {"width_m", r.tool_width},
           {"working_depth_m", spec.working_depth},
+          {"depth_at", spec.depth_at},
+          {"cutting_edge_depth_m", r.cutting_edge_depth},
+          {"lowest_point_depth_m", r.lowest_point_depth},
           {"speed_m_s", spec.speed},
           {"distance_m", spec.distance},
           {"grains_removed_at_start", r.removed_at_start}};
