@@ -368,3 +368,28 @@ TEST(TillagePass, EmptySteadyWindowIsAnErrorNamingTheKey) {
     EXPECT_NE(m.find("expected at least 2"), std::string::npos) << m;
   }
 }
+
+// The bed's measured envelope: both keys or neither, and the reference for it
+// is the reference of a soil whose macro properties are those values (the
+// same wedge computed through the other input).
+TEST(TillageFile, BedPropertiesGiveTheReferenceOfThatSoil) {
+  const std::string half = refusal(tillage_text("working_depth = 0.015\n").replace(
+      tillage_text("").find("[soil]\n"), 7, "[soil]\nbed_friction_angle_deg = 30.0\n"));
+  EXPECT_NE(half.find("bed_cohesion"), std::string::npos) << half;
+  const std::string p = ::testing::TempDir() + "terron_bed_tillage.toml";
+  std::string text = tillage_text("working_depth = 0.015\n");
+  std::ofstream(p) << text.replace(text.find("[soil]\n"), 7,
+                                   "[soil]\nbed_friction_angle_deg = 31.5\nbed_cohesion = 150e3\n"
+                                   "bed_measured_by = \"a test\"\n");
+  TillageSpec with_bed = read_tillage_file(p);
+  ASSERT_TRUE(with_bed.soil.bed_measured);
+  with_bed.tool_width = 0.05;  // the pass sets it from the mesh
+  TillageSpec as_macro = with_bed;
+  as_macro.soil.macro_friction_angle_deg = 31.5;
+  as_macro.soil.macro_cohesion = 150e3;
+  for (double v : {0.5, 1.0, 3.0}) {
+    const WedgeResult bed = tillage_reference(with_bed, 1400, v, true);
+    EXPECT_EQ(bed.draft, tillage_reference(as_macro, 1400, v).draft) << v;
+    EXPECT_GT(bed.draft, tillage_reference(with_bed, 1400, v).draft) << "a stronger soil, more draft";
+  }
+}

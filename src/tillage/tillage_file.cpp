@@ -69,6 +69,22 @@ void read_calibration_soil(StrictTable& t, const std::string& key, const fs::pat
   s.source = file.string();
 }
 
+// [soil] bed_friction_angle_deg, bed_cohesion (both or neither) and bed_measured_by.
+void read_bed_properties(StrictTable& so, TillageSoil& s) {
+  const bool phi = so.has("bed_friction_angle_deg"), c = so.has("bed_cohesion");
+  if (phi != c)
+    so.fail(phi ? "bed_friction_angle_deg" : "bed_cohesion",
+            "give bed_friction_angle_deg and bed_cohesion together (the bed's envelope)");
+  if (!phi) return;
+  s.bed_measured = true;
+  s.bed_friction_angle_deg = so.number("bed_friction_angle_deg");
+  s.bed_cohesion = so.number("bed_cohesion");
+  s.bed_measured_by = so.string("bed_measured_by", "not said");
+  if (!(s.bed_friction_angle_deg >= 0 && s.bed_friction_angle_deg < 60))
+    so.fail("bed_friction_angle_deg", "allowed: 0 <= phi < 60 deg");
+  if (!(s.bed_cohesion >= 0)) so.fail("bed_cohesion", "must be >= 0 Pa");
+}
+
 // [soil]: a calibration.json or explicit micro parameters, and this scene's grain sizes.
 void read_soil(StrictTable& so, const fs::path& folder, TillageSoil& s) {
   if (so.has("calibration")) {
@@ -97,6 +113,7 @@ void read_soil(StrictTable& so, const fs::path& folder, TillageSoil& s) {
   if (!(s.adhesion >= 0)) so.fail("adhesion", "must be >= 0 Pa");
   if (!(s.soil_metal_friction_deg >= 0 && s.soil_metal_friction_deg < 60))
     so.fail("soil_metal_friction_deg", "allowed: 0 <= delta < 60 deg");
+  read_bed_properties(so, s);
   so.finish();
 
   if (s.particles.tensile_strength <= 0 && s.particles.cohesion > 0)
@@ -256,8 +273,11 @@ std::string describe_tillage(const TillageSpec& t) {
      << "  soil                 " << t.soil.source << ": phi_mu "
      << t.soil.particles.friction_angle_deg << " deg, c_mu " << t.soil.particles.cohesion
      << " Pa; macro phi " << t.soil.macro_friction_angle_deg << " deg, c " << t.soil.macro_cohesion
-     << " Pa\n"
-     << "  particles            radii " << t.soil.radius_min << " .. " << t.soil.radius_max
+     << " Pa\n";
+  if (t.soil.bed_measured)
+    os << "  bed measured         phi " << t.soil.bed_friction_angle_deg << " deg, c "
+       << t.soil.bed_cohesion << " Pa (" << t.soil.bed_measured_by << ")\n";
+  os << "  particles            radii " << t.soil.radius_min << " .. " << t.soil.radius_max
      << " m, bulk density " << t.soil.bulk_density << " kg/m^3\n"
      << "  bin                  " << t.bin_length << " x " << t.bin_width << " m, soil "
      << t.soil_depth << " m deep, "

@@ -23,6 +23,12 @@ struct TillageSoil {
   // calibration's target (a soil file from before they were measured), or
   // given in the file; and the calibration's status ("" when explicit).
   std::string macro_properties_are, calibration_status;
+  // The bed's own macro properties, measured on its grains by the virtual
+  // direct shear test (tools/bench/bed_soil/), when the file gives them: the
+  // reference is then also computed for them (like for like with the DEM bed).
+  bool bed_measured = false;
+  double bed_friction_angle_deg = 0, bed_cohesion = 0;
+  std::string bed_measured_by;  // what measured them (the file's words)
 };
 
 struct TillageSpec {

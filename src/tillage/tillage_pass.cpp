@@ -112,11 +112,13 @@ void check_tool_in_period(const Aabb& tool, double width, double reach, const st
   throw Error(os.str());
 }
 
-WedgeResult tillage_reference(const TillageSpec& t, double bulk_density, double speed) {
+WedgeResult tillage_reference(const TillageSpec& t, double bulk_density, double speed,
+                              bool measured_bed) {
   SoilProperties s;
   s.unit_weight = bulk_density * kG;
-  s.cohesion = t.soil.macro_cohesion;
-  s.friction_angle_deg = t.soil.macro_friction_angle_deg;
+  s.cohesion = measured_bed ? t.soil.bed_cohesion : t.soil.macro_cohesion;
+  s.friction_angle_deg =
+      measured_bed ? t.soil.bed_friction_angle_deg : t.soil.macro_friction_angle_deg;
   s.adhesion = t.soil.adhesion;
   s.soil_metal_friction_deg = t.soil.soil_metal_friction_deg;
   BladeGeometry g;
@@ -361,6 +363,8 @@ TillageResult run_tillage_pass(const TillageSpec& spec, World w, const SoilBinRe
   res.furrow_to = fx1;
   res.tool_width = t.tool_width;
   res.reference = tillage_reference(t, bin.bulk_density, t.speed);
+  if (t.soil.bed_measured)
+    res.reference_measured_bed = tillage_reference(t, bin.bulk_density, t.speed, true);
   for (double v : t.reference_speeds)
     res.reference_by_speed.push_back({v, tillage_reference(t, bin.bulk_density, v)});
   res.wall_seconds =

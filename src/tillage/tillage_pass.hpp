@@ -31,6 +31,7 @@ struct TillageResult {
   // the force samples are correlated over a failure cycle, so sd/sqrt(n) would understate them.
   BlockedMean draft_blocked, vertical_blocked, side_blocked;
   WedgeResult reference;                  // analytical, at the travel speed
+  WedgeResult reference_measured_bed;     // the same for the bed's measured phi and c, if given
   std::vector<std::pair<double, WedgeResult>> reference_by_speed;
   double disturbed_volume = 0;  // m^3 of bulk soil whose grains moved > one mean diameter
   std::vector<std::array<double, 3>>
@@ -46,8 +47,10 @@ struct TillageResult {
   double cutting_edge_depth = 0, lowest_point_depth = 0;
 };
 
-// The analytical reference of the spec's tool in its soil at a speed.
-WedgeResult tillage_reference(const TillageSpec& spec, double bulk_density, double speed);
+// The analytical reference of the spec's tool in its soil at a speed: for the
+// soil's macro properties, or (measured_bed) the bed's measured ones.
+WedgeResult tillage_reference(const TillageSpec& spec, double bulk_density, double speed,
+                              bool measured_bed = false);
 // Periodic sides: throws terron::Error naming the mesh unless the tool's box
 // spans the width (centred on y = 0) plus `reach` each side, or stays `reach`
 // clear of both edges.

@@ -177,6 +177,16 @@ void add_reference(json& j, const TillageSpec& spec, const TillageResult& r) {
     j["dem_over_reference"] = nullptr;
     j["dem_over_reference_undefined"] = "the reference draft is 0 N";
   }
+  if (spec.soil.bed_measured) {
+    json& m = j["reference_measured_bed"];
+    m = wedge_json(r.reference_measured_bed);
+    m["friction_angle_deg"] = spec.soil.bed_friction_angle_deg;
+    m["cohesion_Pa"] = spec.soil.bed_cohesion;
+    m["measured_by"] = spec.soil.bed_measured_by;
+    m["note"] = "the same reference for the bed's own macro properties, measured on its grains";
+    if (r.reference_measured_bed.draft > 0)
+      j["dem_over_reference_measured_bed"] = r.draft_mean / r.reference_measured_bed.draft;
+  }
   json ref_by_speed = json::array();
   for (const auto& [v, ref] : r.reference_by_speed)
     ref_by_speed.push_back({{"speed_m_s", v}, {"draft_N", ref.draft}});
@@ -233,6 +243,12 @@ void print_result(const TillageSpec& spec, const Passes& passes) {
       "%.1f N (%s) | ratio %s\n",
       spec.name.c_str(), r.draft_mean, se, r.draft_std, r.window_from, r.window_to,
       r.reference.draft, spec.tool_kind == "tine" ? "McKyes-Ali" : "McKyes wedge", ratio);
+  if (spec.soil.bed_measured)
+    std::printf("  for the bed's measured phi %.1f deg, c %.1f kPa: %.1f N (%s) | ratio %.2f\n",
+                spec.soil.bed_friction_angle_deg, spec.soil.bed_cohesion * 1e-3,
+                r.reference_measured_bed.draft,
+                spec.tool_kind == "tine" ? "McKyes-Ali" : "McKyes wedge",
+                r.draft_mean / r.reference_measured_bed.draft);
   if (passes.by_speed.size() > 1)
     for (const auto& [v, q] : passes.by_speed)
       std::printf("  at %4.2f m/s: draft %.1f N, standard error %.1f, spread +- %.1f (DEM) | "
