@@ -15,6 +15,7 @@
 #include "io/tool_keys.hpp"
 #include "lab/lab_reader.hpp"
 #include "tillage/soil_bin.hpp"
+#include "tillage/tillage_pass.hpp"
 #include "tillage/tillage_tool_check.hpp"
 
 namespace fs = std::filesystem;
@@ -267,6 +268,26 @@ TillageSpec read_tillage_file(const std::string& path) {
   return t;
 }
 
+namespace {
+
+// The analytical draft the pass will be compared with, at the wanted bulk
+// density (a bin "as deposited" has none before it is made).
+void describe_reference(std::ostringstream& os, const TillageSpec& spec) {
+  if (!(spec.soil.bulk_density > 0)) return;
+  TillageSpec t = spec;
+  if (t.tool_width <= 0) t.tool_width = t.tool_mesh_width;
+  const char* model = t.tool_kind == "tine" ? "McKyes-Ali" : "McKyes wedge";
+  os << "  reference            " << model << " "
+     << tillage_reference(t, t.soil.bulk_density, t.speed).draft << " N at " << t.speed
+     << " m/s for the soil's macro phi and c";
+  if (t.soil.bed_measured)
+    os << "; " << tillage_reference(t, t.soil.bulk_density, t.speed, true).draft
+       << " N for the bed's measured ones";
+  os << "\n";
+}
+
+}  // namespace
+
 std::string describe_tillage(const TillageSpec& t) {
   std::ostringstream os;
   os << "tillage " << t.name << " (" << t.path << ")\n"
@@ -291,8 +312,9 @@ std::string describe_tillage(const TillageSpec& t) {
      << t.working_depth << " m at its "
      << (t.depth_at == "cutting_edge" ? "cutting edge" : "lowest point") << ", " << t.speed
      << " m/s over " << t.distance << " m\n"
-     << "    mesh               " << t.tool_triangles << " triangles; " << t.tool_mesh_check << "\n"
-     << "tillage file is valid\n";
+     << "    mesh               " << t.tool_triangles << " triangles; " << t.tool_mesh_check << "\n";
+  describe_reference(os, t);
+  os << "tillage file is valid\n";
   return os.str();
 }
 
