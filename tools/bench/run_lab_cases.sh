@@ -50,6 +50,20 @@ for r in $(seq 1 "$repeat"); do
     for f in "$out/before_${c}_$r"/*.csv; do
       cmp -s "$f" "$out/after_${c}_$r/$(basename "$f")" || { identical=0; echo "differs: $c $(basename "$f")"; }
     done
+    # Where the bits differ, how far the results moved (first round only).
+    [ "$r" = 1 ] && python3 - "$out/before_${c}_1/summary.json" "$out/after_${c}_1/summary.json" <<'PY'
+import json, sys
+b, a = (json.load(open(f)) for f in sys.argv[1:3])
+if "tests" in b:
+    for x, y in zip(b["tests"], a["tests"]):
+        print("  shear at %.0f kPa: peak %.1f -> %.1f kPa (%+.1f %%)" % (
+            x["normal_pressure_Pa"] / 1e3, x["peak_shear_stress_Pa"] / 1e3,
+            y["peak_shear_stress_Pa"] / 1e3,
+            100 * (y["peak_shear_stress_Pa"] / x["peak_shear_stress_Pa"] - 1)))
+elif "ucs_Pa" in b and b["ucs_Pa"] and a["ucs_Pa"]:
+    print("  compression: UCS %.1f -> %.1f kPa (%+.1f %%)" % (
+        b["ucs_Pa"] / 1e3, a["ucs_Pa"] / 1e3, 100 * (a["ucs_Pa"] / b["ucs_Pa"] - 1)))
+PY
   done
 done
 stats() { sort -g "$1" | awk '{ v[NR] = $1 } END { printf "%.2f %.2f", v[1], (NR % 2 ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2) }'; }
