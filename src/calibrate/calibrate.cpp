@@ -78,7 +78,8 @@ class WorkerRanks {
     }
   }
   void go(const fs::path& cache) {
-    team::broadcast(json({{"cache", cache.string()}}).dump());
+    // Absolute: a rank on another node may start in another folder.
+    team::broadcast(json({{"cache", fs::absolute(cache).string()}}).dump());
     state_ = State::making_specimens;
   }
   void serving() { state_ = State::serving; }
