@@ -70,6 +70,14 @@ void read_calibration_soil(StrictTable& t, const std::string& key, const fs::pat
   s.source = file.string();
 }
 
+// A Mohr-Coulomb envelope's range, the same for the soil's macro properties
+// and the bed's measured ones: 0 <= phi < 60 deg, c >= 0 Pa.
+void check_envelope(StrictTable& so, const char* phi_key, double phi, const char* c_key,
+                    double c) {
+  if (!(phi >= 0 && phi < 60)) so.fail(phi_key, "allowed: 0 <= phi < 60 deg");
+  if (!(c >= 0)) so.fail(c_key, "must be >= 0 Pa");
+}
+
 // [soil] bed_friction_angle_deg, bed_cohesion (both or neither) and bed_measured_by.
 void read_bed_properties(StrictTable& so, TillageSoil& s) {
   const bool phi = so.has("bed_friction_angle_deg"), c = so.has("bed_cohesion");
@@ -81,9 +89,8 @@ void read_bed_properties(StrictTable& so, TillageSoil& s) {
   s.bed_friction_angle_deg = so.number("bed_friction_angle_deg");
   s.bed_cohesion = so.number("bed_cohesion");
   s.bed_measured_by = so.string("bed_measured_by", "not said");
-  if (!(s.bed_friction_angle_deg >= 0 && s.bed_friction_angle_deg < 60))
-    so.fail("bed_friction_angle_deg", "allowed: 0 <= phi < 60 deg");
-  if (!(s.bed_cohesion >= 0)) so.fail("bed_cohesion", "must be >= 0 Pa");
+  check_envelope(so, "bed_friction_angle_deg", s.bed_friction_angle_deg, "bed_cohesion",
+                 s.bed_cohesion);
 }
 
 // [soil]: a calibration.json or explicit micro parameters, and this scene's grain sizes.
@@ -108,9 +115,8 @@ void read_soil(StrictTable& so, const fs::path& folder, TillageSoil& s) {
   s.radius_max = positive_number(so, "radius_max", 0, "m");
   if (s.radius_max < s.radius_min) so.fail("radius_max", "must be >= radius_min");
   if (!(s.bulk_density >= 0)) so.fail("bulk_density", "must be >= 0 kg/m^3 (0: as deposited)");
-  if (!(s.macro_friction_angle_deg >= 0 && s.macro_friction_angle_deg < 60))
-    so.fail("macro_friction_angle_deg", "allowed: 0 <= phi < 60 deg");
-  if (!(s.macro_cohesion >= 0)) so.fail("macro_cohesion", "must be >= 0 Pa");
+  check_envelope(so, "macro_friction_angle_deg", s.macro_friction_angle_deg, "macro_cohesion",
+                 s.macro_cohesion);
   if (!(s.adhesion >= 0)) so.fail("adhesion", "must be >= 0 Pa");
   if (!(s.soil_metal_friction_deg >= 0 && s.soil_metal_friction_deg < 60))
     so.fail("soil_metal_friction_deg", "allowed: 0 <= delta < 60 deg");
