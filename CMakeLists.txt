@@ -34,7 +34,13 @@ endif()
 # make results depend on the compiler's reassociation). -fno-math-errno lets
 # gcc vectorise sqrt. FCL exposes Eigen fixed-size types, whose alignment
 # -march=native would change (docs/model.md), so static alignment is pinned to 16.
-add_compile_options(-Wall -Wextra -fno-math-errno)
+# -ffp-contract=off: a multiply and an add stay two roundings wherever the code
+# is inlined, so the results' bits do not depend on what the compiler chose to
+# inline (docs/model.md, "Same bits and the compiler"); the contact law is then
+# forced inline (contact/law.hpp), with Eigen's small operations
+# (EIGEN_STRONG_INLINE): 1.1-1.3x on the pair forces, measured.
+add_compile_options(-Wall -Wextra -fno-math-errno -ffp-contract=off)
+add_compile_definitions("EIGEN_STRONG_INLINE=inline __attribute__((always_inline))")
 add_compile_definitions(EIGEN_MAX_STATIC_ALIGN_BYTES=16)
 # CGAL needs -frounding-math (its target adds it to the files that use CGAL).
 # Every file is built with it, as when CGAL was linked PUBLIC to one library

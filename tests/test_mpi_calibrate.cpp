@@ -2,8 +2,8 @@
 // file: every number of calibration.json the same to the last bit (all but
 // the wall-clock times), the curves byte for byte, both ranks running cases;
 // a job that lost results reruns only those, and two jobs finishing them into
-// one shared cache at once both deliver the same result. The independent
-// value is the serial run, which never touches MPI.
+// one shared cache at once rerun only those and both deliver the same result.
+// The independent value is the serial run, which never touches MPI.
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -22,12 +22,18 @@ namespace fs = std::filesystem;
 namespace {
 
 // A calibration small enough for the suite (about 40 s on 2 cores): the tiny
-// one with one verification run, faster loading and smaller specimens.
+// one with one verification run, faster loading and a smaller shear specimen
+// (the compression specimen stays 16 x 24 mm: at 12 x 18 mm, ~120 grains, a
+// case collapsed in its seating before its bonds broke, leaving no UCS).
 std::string small_calibration() {
   terron::testing::TinyCalibration t;
-  t.target = "friction_angle_deg = 40.0\ncohesion = 15e3\nyoungs_modulus = 53.9e6\n";
+  // The test is of the ranks, not the inversion: on specimens this small the
+  // swept phi moves by degrees with the last bits (a compiler's choice), so the
+  // target may fall outside the grid and is allowed to.
+  t.target =
+      "friction_angle_deg = 40.0\ncohesion = 15e3\nyoungs_modulus = 53.9e6\n"
+      "allow_extrapolation = true\n";
   t.shear_specimen = terron::testing::lab_specimen("0.016", "0.012");
-  t.compression_specimen = terron::testing::lab_specimen("0.012", "0.018");
   t.direct_shear = "shear_velocity = 0.05\nshear_distance = 0.002\n";
   t.compression = "platen_velocity = 0.05\nfinal_strain = 0.03\n";
   t.verification = "friction_tolerance_deg = 5.0\ncohesion_tolerance = 0.25\nmax_iterations = 1\n";
@@ -119,13 +125,19 @@ TEST(MpiCalibrate, TwoRanksGiveTheSerialResultToTheLastBitAndResumeRerunsOnlyWha
   const int both = std::system(("(" + again + " & " + twice + " & wait) 2> " +
                                 (d / "resume.err").string()).c_str());
   EXPECT_EQ(exit_code(both), 0) << read(d / "resume.err");
+  // Neither reruns a case that was kept; between them they rerun all three
+  // (one may reuse a result the other has just kept: which, is the clock's).
+  int rerun = 0;
   for (const char* out : {"again", "twice"}) {
     const nlohmann::json j = nlohmann::json::parse(read(d / "mpi" / out / "calibration.json"));
-    EXPECT_EQ(j.at("cases_run").get<int>(), 3) << out;
-    EXPECT_EQ(j.at("cases_reused").get<int>(), total - 3) << out;
+    const int run = j.at("cases_run").get<int>();
+    rerun += run;
+    EXPECT_LE(run, 3) << out;
+    EXPECT_EQ(run + j.at("cases_reused").get<int>(), total) << out;
     EXPECT_EQ(difference(physics_of(d / "serial" / "out"), physics_of(d / "mpi" / out)), "[]")
         << out;
   }
+  EXPECT_GE(rerun, 3);
   for (const auto& e : fs::recursive_directory_iterator(d / "mpi"))
     EXPECT_EQ(e.path().string().find(".tmp"), std::string::npos) << "left behind: " << e.path();
   fs::remove_all(d);

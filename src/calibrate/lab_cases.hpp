@@ -45,8 +45,9 @@ std::vector<LabCase> verification_cases(double phi_mu, double shear_c_mu, double
 // rather than reused. tests/test_behaviour_guard.cpp refuses to record new
 // behaviour hashes for changed lab results without a bump.
 //   1: the first cache; 2: the normal stress on the overlap area kept per point
-//   and the UCS as the first failure, a peak that was passed (PeakTracker).
-constexpr int kLabCaseModelVersion = 2;
+//   and the UCS as the first failure, a peak that was passed (PeakTracker);
+//   3: contraction off and the law inlined (every result's last bits).
+constexpr int kLabCaseModelVersion = 3;
 
 struct LabCaseResult {
   // Shear: peak and residual shear stress; compression: UCS in `peak`.

@@ -53,9 +53,13 @@ struct ContactOutput {
 
 // Returns false when the pair does not interact this step (not touching and
 // not bonded); the caller then clears the history.
+// Always inlined into its kernels (1.1-1.3x on the pair forces, BENCHMARKS.md):
+// with contraction off (CMakeLists.txt) that leaves every bit as it was.
 template <DampingModel D, TangentialModel T, CohesionModel C, RollingModel R>
-inline bool evaluate_contact(const ContactInput& in, const PairConstants& pc, double dt,
-                             Vec3& shear, std::uint8_t& flags, double delta0, ContactOutput& out) {
+inline __attribute__((always_inline)) bool evaluate_contact(const ContactInput& in,
+                                                            const PairConstants& pc, double dt,
+                                                            Vec3& shear, std::uint8_t& flags,
+                                                            double delta0, ContactOutput& out) {
   bool bonded = (C == CohesionModel::bond) && (flags & kBonded);
   if (in.delta <= 0.0 && !bonded) return false;
   const double ks = pc.ks_ratio * in.kn;

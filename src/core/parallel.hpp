@@ -3,11 +3,8 @@
 // free: libgomp still starts and ends it, with a futex call at its end
 // (measured: 2-3 futex calls per step of a one-thread lab test, 3-6 % of its
 // time, BENCHMARKS.md "Engine speed"). The reductions used here (max) do not
-// depend on the order. But the plain branch is compiled separately from the
-// OpenMP one, and GCC may fuse a body's multiply-adds differently there
-// (docs/model.md, "Same bits and the compiler"): a body with floating-point
-// results is kept out of line (as the wall law's is) or checked bit for bit
-// against the code it replaces (tools/bench/run_lab_cases.sh, bench_bed's hash).
+// depend on the order, and with contraction off (CMakeLists.txt) a body's bits
+// do not depend on which branch runs it.
 #pragma once
 #include <omp.h>
 

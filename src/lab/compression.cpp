@@ -114,7 +114,7 @@ CompressionResult run_unconfined_compression(World w, double D, const Compressio
       const double stress = force_sum / force_n / area;
       force_sum = 0;
       force_n = 0;
-      res.curve.push_back({strain, stress});
+      res.curve.push_back({strain, stress, w.bond_count()});
       peak.add(strain, stress);
       res.ucs = peak.largest, res.strain_at_peak = peak.strain_at_largest;
       const EnergyBreakdown e = w.energy();

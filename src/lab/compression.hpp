@@ -29,8 +29,9 @@ struct CompressionSpec {
 };
 
 struct CompressionPoint {
-  double strain;  // -
-  double stress;  // Pa, platen force / (pi R^2)
+  double strain;            // -
+  double stress;            // Pa, platen force / (pi R^2)
+  std::size_t bonds = 0;    // bonds intact at this point
 };
 
 struct CompressionResult {

@@ -35,8 +35,8 @@ class CompressionProtocol : public LabProtocol {
     cs.progress = progress;
     const CompressionResult r = run_unconfined_compression(specimen, s.diameter, cs);
     std::ostringstream c;
-    c << "strain,axial_stress_Pa\n";
-    for (const auto& q : r.curve) c << q.strain << "," << q.stress << "\n";
+    c << "strain,axial_stress_Pa,bonds_intact\n";
+    for (const auto& q : r.curve) c << q.strain << "," << q.stress << "," << q.bonds << "\n";
     write_file_atomically(folder / "compression.csv", c.str());
     LabOutcome o;
     json& j = o.summary;

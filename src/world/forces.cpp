@@ -1,8 +1,8 @@
 // Contact force phases of World::step. The law is instantiated for the
 // scenario's combination of sub-models and chosen once per step, never per
 // contact. Forces are computed per pair in parallel and scattered onto
-// particles in one fixed serial order, so the result is bitwise the same for
-// any thread count.
+// particles in a fixed order (world/pair_scatter.cpp), so the result is
+// bitwise the same for any thread count.
 #include <omp.h>
 
 #include <algorithm>
@@ -38,19 +38,17 @@ struct PairKernelArgs {
 // slower without any periodic axis, measured on a tillage pass).
 __attribute__((noinline)) void fold_periodic(Vec3& d, const PeriodicAxis& per) { per.fold(d); }
 
-// Still an OpenMP loop on one thread (a team of one costs a futex call per step): written any
-// other way (a plain loop for one thread, or the loop in a function of its own), GCC fuses the
-// law's multiply-adds differently for some sub-model combinations and the bits change
-// (measured: the cohesionless bed of tools/bench; the bonded lab tests kept theirs).
+// The pair law on every interacting pair. With contraction off (CMakeLists.txt)
+// the law's bits do not depend on the loop's form, so one thread runs a plain loop
+// (no OpenMP team, whose end costs a futex call per step).
 template <DampingModel D, TangentialModel T, CohesionModel C, RollingModel R>
 double pair_kernel(PairKernelArgs& a) {
   const auto& p = a.p;
-  double worst = 0.0;  // largest overlap relative to the smaller radius
   const std::int64_t n = std::int64_t(a.active.size());
   const PeriodicAxis per = a.nl.periodic;
   const bool periodic = per.on();
-#pragma omp parallel for schedule(static) reduction(max : worst) if (n > kParallelMin)
-  for (std::int64_t q = 0; q < n; ++q) {
+  // The largest overlap relative to the smaller radius.
+  return parallel_max(n, [&](std::int64_t q, double& worst) {
     const Index k = a.active[q];
     const Index i = a.nl.pi[k], j = a.nl.pj[k];
     const PairConstants& pc = a.table[p.material[i] * a.nmat + p.material[j]];
@@ -93,8 +91,7 @@ double pair_kernel(PairKernelArgs& a) {
       a.Ti[q].setZero();
       a.Tj[q].setZero();
     }
-  }
-  return worst;
+  });
 }
 
 using PairKernelFn = double (*)(PairKernelArgs&);
@@ -132,41 +129,38 @@ template <DampingModel D, TangentialModel T, CohesionModel C, RollingModel R>
 void wall_kernel(const ParticleStore& p, Wall& w, const std::vector<PairConstants>& table,
                  std::size_t nmat, NormalModel normal, double dt, std::vector<Vec3>& F,
                  std::vector<Vec3>& Tq, std::vector<double>& kn_out) {
-  // Out of line on purpose, as the OpenMP loop body it replaces was: inlined into a
-  // caller, the law's multiply-adds are fused differently and the bits change.
-  parallel_for(
-      std::int64_t(w.cand.size()), [&](std::int64_t q) __attribute__((noinline)) {
-        const Index i = w.cand[q];
-        const WallGeometryHit h = w.hit(p.x[i], p.r[i]);
-        F[q].setZero();
-        Tq[q].setZero();
-        kn_out[q] = 0.0;
-        if (h.delta <= 0.0) {
-          w.flags[q] = 0;
-          w.shear[q].setZero();
-          return;
-        }
-        const PairConstants& pc = table[p.material[i] * nmat + w.material];
-        const double r = p.r[i];
-        ContactInput in;
-        in.n = h.n;
-        in.delta = h.delta;
-        in.vc = p.v[i] + (h.arm * p.w[i]).cross(h.n) - w.velocity;
-        in.spin_n = 0.0;
-        in.w_rel = p.w[i];
-        in.area = surface_interface_area(r);
-        in.kn = surface_normal_stiffness(pc, normal, r);
-        in.m_eff = p.inv_m[i] > 0 ? p.m[i] : 0.0;
-        in.r_eff = r;
-        ContactOutput out;
-        std::uint8_t flags = w.flags[q] & kTouching;  // walls never bond
-        evaluate_contact<D, T, C == CohesionModel::bond ? CohesionModel::none : C, R>(
-            in, pc, dt, w.shear[q], flags, 0.0, out);
-        w.flags[q] = flags | kTouching;
-        F[q] = out.force;
-        Tq[q] = h.arm * out.torque_i_per_arm + out.rolling_torque;
-        kn_out[q] = in.kn;
-      });
+  parallel_for(std::int64_t(w.cand.size()), [&](std::int64_t q) {
+    const Index i = w.cand[q];
+    const WallGeometryHit h = w.hit(p.x[i], p.r[i]);
+    F[q].setZero();
+    Tq[q].setZero();
+    kn_out[q] = 0.0;
+    if (h.delta <= 0.0) {
+      w.flags[q] = 0;
+      w.shear[q].setZero();
+      return;
+    }
+    const PairConstants& pc = table[p.material[i] * nmat + w.material];
+    const double r = p.r[i];
+    ContactInput in;
+    in.n = h.n;
+    in.delta = h.delta;
+    in.vc = p.v[i] + (h.arm * p.w[i]).cross(h.n) - w.velocity;
+    in.spin_n = 0.0;
+    in.w_rel = p.w[i];
+    in.area = surface_interface_area(r);
+    in.kn = surface_normal_stiffness(pc, normal, r);
+    in.m_eff = p.inv_m[i] > 0 ? p.m[i] : 0.0;
+    in.r_eff = r;
+    ContactOutput out;
+    std::uint8_t flags = w.flags[q] & kTouching;  // walls never bond
+    evaluate_contact<D, T, C == CohesionModel::bond ? CohesionModel::none : C, R>(
+        in, pc, dt, w.shear[q], flags, 0.0, out);
+    w.flags[q] = flags | kTouching;
+    F[q] = out.force;
+    Tq[q] = h.arm * out.torque_i_per_arm + out.rolling_torque;
+    kn_out[q] = in.kn;
+  });
 }
 
 template <DampingModel D, TangentialModel T, CohesionModel C, RollingModel R>
