@@ -197,5 +197,48 @@ TEST_F(RouteFile, RouteKeysAreCheckedWithTheValueAndWhatIsAllowed) {
   EXPECT_NE(e.find("shear_with_inverted_cohesion"), std::string::npos) << e;
 }
 
+// fidelity = "paper": the paper's specimens (70 x 60 mm of 1.0-1.5 mm grains
+// sheared 20 mm; 50 x 100 mm of 1.5-2.0 mm grains), whatever the file's
+// other settings; a size or grain key given as well is refused by name.
+TEST_F(RouteFile, PaperFidelityRunsThePapersSpecimensAndRefusesASizeGivenToo) {
+  const std::string path = (std::filesystem::path(::testing::TempDir()) / "paper.toml").string();
+  terron::testing::TinyCalibration t;
+  t.shear_specimen = "soil = \"soil\"\nwall = \"steel\"\nlocal_damping = 0.4\n";
+  t.compression_specimen = t.shear_specimen;
+  t.direct_shear = "shear_velocity = 0.02\n";
+  std::ofstream(path) << "fidelity = \"paper\"\n" << t.text();
+  const CalibrationSpec s = read_calibration_file(path);
+  EXPECT_EQ(s.fidelity, Fidelity::paper);
+  EXPECT_DOUBLE_EQ(s.shear_specimen.diameter, 0.070);
+  EXPECT_DOUBLE_EQ(s.shear_specimen.height, 0.060);
+  EXPECT_DOUBLE_EQ(s.shear_specimen.radius_min, 1.0e-3);
+  EXPECT_DOUBLE_EQ(s.shear_specimen.radius_max, 1.5e-3);
+  EXPECT_DOUBLE_EQ(s.compression_specimen.diameter, 0.050);
+  EXPECT_DOUBLE_EQ(s.compression_specimen.height, 0.100);
+  EXPECT_DOUBLE_EQ(s.compression_specimen.radius_min, 1.5e-3);
+  EXPECT_DOUBLE_EQ(s.compression_specimen.radius_max, 2.0e-3);
+  EXPECT_DOUBLE_EQ(s.shear.shear_distance, 0.020);
+  EXPECT_DOUBLE_EQ(s.shear.shear_velocity, 0.02);  // the file's own settings stay
+  EXPECT_NE(describe_calibration(s).find("the paper's"), std::string::npos);
+
+  // The tiny file as it is (sizes given) under fidelity = "paper": refused by key.
+  std::ofstream(path) << "fidelity = \"paper\"\n" << terron::testing::TinyCalibration().text();
+  std::string e = error_of(path);
+  EXPECT_NE(e.find("diameter"), std::string::npos) << e;
+  EXPECT_NE(e.find("fidelity"), std::string::npos) << e;
+  t.direct_shear = "shear_distance = 0.004\n";
+  std::ofstream(path) << "fidelity = \"paper\"\n" << t.text();
+  e = error_of(path);
+  EXPECT_NE(e.find("shear_distance"), std::string::npos) << e;
+  std::ofstream(path) << "fidelity = \"lab\"\n" << terron::testing::TinyCalibration().text();
+  e = error_of(path);
+  EXPECT_NE(e.find("\"lab\""), std::string::npos) << e;
+  EXPECT_NE(e.find("\"paper\""), std::string::npos) << e;
+  // The default is the file's specimens.
+  std::ofstream(path) << terron::testing::TinyCalibration().text();
+  EXPECT_EQ(read_calibration_file(path).fidelity, Fidelity::file);
+  EXPECT_DOUBLE_EQ(read_calibration_file(path).shear_specimen.diameter, 0.020);
+}
+
 }  // namespace
 }  // namespace terron

@@ -28,12 +28,18 @@ void check_grid(StrictTable& t, const std::string& key, const std::vector<double
 
 }  // namespace
 
+// The paper's specimens (its sections on the direct shear and the compression
+// tests): what fidelity = "paper" runs.
+const SpecimenSize kPaperShearSpecimen{0.070, 0.060, 1.0e-3, 1.5e-3, "fidelity = \"paper\""};
+const SpecimenSize kPaperCompressionSpecimen{0.050, 0.100, 1.5e-3, 2.0e-3, "fidelity = \"paper\""};
+constexpr double kPaperShearDistance = 0.020;  // m
+
 CalibrationSpec read_calibration_file(const std::string& path) {
   const std::string text = slurp_file(path, "calibration file");
   const toml::table root = parse_toml(text, path);
   StrictTable top(root, path, "");
   // Every top-level key read below (top.finish() then catches any missed here).
-  top.refuse_unknown({"calibrate", "seed", "target", "materials", "contact", "sweep",
+  top.refuse_unknown({"calibrate", "seed", "fidelity", "target", "materials", "contact", "sweep",
                       "shear_specimen", "compression_specimen", "direct_shear",
                       "unconfined_compression", "verification"});
   CalibrationSpec c;
@@ -42,6 +48,13 @@ CalibrationSpec read_calibration_file(const std::string& path) {
   if (c.name.empty() || c.name.find('/') != std::string::npos)
     top.fail("calibrate", "expected the run's name (no '/')");
   c.seed = std::uint64_t(top.integer("seed", 1));
+  const std::string fidelity = top.string("fidelity", "file");
+  if (fidelity == "paper")
+    c.fidelity = Fidelity::paper;
+  else if (fidelity != "file")
+    top.fail("fidelity", "got \"" + fidelity +
+                             "\"; allowed: \"file\" (the specimens the file gives) or "
+                             "\"paper\" (the paper's specimen sizes and grains)");
 
   StrictTable tg = top.table("target");
   CalibrationTarget& t = c.target;
@@ -91,12 +104,16 @@ CalibrationSpec read_calibration_file(const std::string& path) {
   check_grid(sw, "micro_cohesion", c.micro_cohesion, 2, "a line c(c_mu)");
   const double cmax = *std::max_element(c.micro_cohesion.begin(), c.micro_cohesion.end());
   const std::string route = sw.string("cohesion_from", "compression");
-  if (route == "direct_shear") c.cohesion_test = CohesionTest::direct_shear;
+  if (route == "direct_shear")
+    c.cohesion_test = CohesionTest::direct_shear;
   else if (route != "compression")
-    sw.fail("cohesion_from", "got \"" + route + "\"; allowed: \"compression\" (the paper's: c "
-            "from the UCS) or \"direct_shear\" (c and phi from the bonded soil's envelope)");
+    sw.fail("cohesion_from",
+            "got \"" + route +
+                "\"; allowed: \"compression\" (the paper's: c "
+                "from the UCS) or \"direct_shear\" (c and phi from the bonded soil's envelope)");
   if (c.cohesion_from_shear() && sw.has("shear_micro_cohesion"))
-    sw.fail("shear_micro_cohesion", "not used with cohesion_from = \"direct_shear\": the shear "
+    sw.fail("shear_micro_cohesion",
+            "not used with cohesion_from = \"direct_shear\": the shear "
             "sweep runs at every micro_cohesion");
   c.shear_micro_cohesion = sw.number("shear_micro_cohesion", 0.0);
   if (!(c.shear_micro_cohesion >= 0)) sw.fail("shear_micro_cohesion", "must be >= 0 Pa");
@@ -113,15 +130,24 @@ CalibrationSpec read_calibration_file(const std::string& path) {
 
   for (const char* key : {"shear_specimen", "compression_specimen"}) {
     StrictTable sp = top.table(key);
-    SpecimenSpec s = read_specimen(sp, mats, model, c.seed);
+    const bool shear = std::string(key) == "shear_specimen";
+    const SpecimenSize& paper = shear ? kPaperShearSpecimen : kPaperCompressionSpecimen;
+    SpecimenSpec s =
+        read_specimen(sp, mats, model, c.seed, c.fidelity == Fidelity::paper ? &paper : nullptr);
     // Bonds form where tensile > 0: the specimen is bonded at the largest
     // swept strength, and each case then sets its own.
     s.soil.cohesion = cmax;
     s.soil.tensile_strength = cmax * c.tensile_to_cohesion;
-    (std::string(key) == "shear_specimen" ? c.shear_specimen : c.compression_specimen) = s;
+    (shear ? c.shear_specimen : c.compression_specimen) = s;
   }
   {
     StrictTable d = top.table("direct_shear");
+    if (c.fidelity == Fidelity::paper) {
+      if (d.has("shear_distance"))
+        d.fail("shear_distance",
+               "is set by fidelity = \"paper\" (20 mm): remove it, or the fidelity");
+      c.shear.shear_distance = kPaperShearDistance;
+    }
     read_direct_shear(d, c.shear);
     d.finish();
     StrictTable u = top.table("unconfined_compression");
@@ -170,10 +196,9 @@ std::string describe_calibration(const CalibrationSpec& c) {
      << "  micro-friction       " << list(c.micro_friction_deg, 1) << " deg\n"
      << "  normal pressures     " << list(c.normal_pressures, 1e-3) << " kPa\n"
      << "  micro-cohesion       " << list(c.micro_cohesion, 1e-3) << " kPa ("
-     << (c.cohesion_from_shear()
-             ? std::string("c and phi from the bonded direct shear at each")
-             : "shear sweep at " + number_text(c.shear_micro_cohesion * 1e-3) +
-                   " kPa, c from the UCS")
+     << (c.cohesion_from_shear() ? std::string("c and phi from the bonded direct shear at each")
+                                 : "shear sweep at " + number_text(c.shear_micro_cohesion * 1e-3) +
+                                       " kPa, c from the UCS")
      << "; tensile = " << c.tensile_to_cohesion << " c_mu)\n"
      << "  cases                "
      << c.micro_friction_deg.size() *
@@ -185,11 +210,18 @@ std::string describe_calibration(const CalibrationSpec& c) {
      << " in the verification (" << c.verification_replicates << " specimen"
      << (c.verification_replicates > 1 ? "s" : "") << " per shear test, "
      << c.compression_replicates() << " per compression test)\n"
+     << "  specimens            "
+     << (c.fidelity == Fidelity::paper
+             ? "the paper's (fidelity = \"paper\"; about 50 h on 2 cores, BENCHMARKS.md)"
+             : "the file's")
+     << "\n"
      << "  shear specimen       " << c.shear_specimen.diameter << " x " << c.shear_specimen.height
+     << " m, grains " << c.shear_specimen.radius_min << "-" << c.shear_specimen.radius_max
      << " m, shear " << c.shear.shear_distance << " m at " << c.shear.shear_velocity
      << " m/s, peak over " << c.shear.peak_window << " m\n"
      << "  compression specimen " << c.compression_specimen.diameter << " x "
-     << c.compression_specimen.height << " m, platen " << c.compression.platen_velocity
+     << c.compression_specimen.height << " m, grains " << c.compression_specimen.radius_min << "-"
+     << c.compression_specimen.radius_max << " m, platen " << c.compression.platen_velocity
      << " m/s to strain " << c.compression.final_strain << "\n"
      << "  verification         |phi - target| <= " << c.friction_tolerance_deg
      << " deg, |c/target - 1| <= " << c.cohesion_tolerance << ", " << c.max_iterations

@@ -28,12 +28,19 @@ struct CalibrationTarget {
 // with); the UCS is then reported against that envelope, not tuned.
 enum class CohesionTest { compression, direct_shear };
 
+// Which specimens the lab tests run on. `file`: the sizes and grains the file
+// gives. `paper`: the paper's, for a reference run (docs/model.md: 70 x 60 mm
+// direct shear of 1.0-1.5 mm grains sheared 20 mm, 50 x 100 mm compression of
+// 1.5-2.0 mm grains); about 50 h on 2 cores (BENCHMARKS.md).
+enum class Fidelity { file, paper };
+
 struct CalibrationSpec {
   std::string name, path;
   std::uint64_t seed = 1;
   CalibrationTarget target;
   std::vector<double> micro_friction_deg, normal_pressures, micro_cohesion;
   CohesionTest cohesion_test = CohesionTest::compression;
+  Fidelity fidelity = Fidelity::file;
   double shear_micro_cohesion = 0;   // Pa, c_mu of the shear sweep (compression route only)
   double tensile_to_cohesion = 1.0;  // bond tensile strength / c_mu (docs/model.md: open)
   SpecimenSpec shear_specimen, compression_specimen;

@@ -44,7 +44,8 @@ std::vector<double> positive_numbers(StrictTable& t, const toml::node_view<const
 }
 
 SpecimenSpec read_specimen(StrictTable& sp, const std::vector<Material>& mats,
-                           const ContactModel& model, std::uint64_t seed) {
+                           const ContactModel& model, std::uint64_t seed,
+                           const SpecimenSize* preset) {
   SpecimenSpec s;
   s.seed = seed;
   s.model = model;
@@ -56,10 +57,18 @@ SpecimenSpec read_specimen(StrictTable& sp, const std::vector<Material>& mats,
   };
   s.soil = material("soil");
   s.wall = material("wall");
-  s.diameter = positive_number(sp, "diameter", 0, "m");
-  s.height = positive_number(sp, "height", 0, "m");
-  s.radius_min = positive_number(sp, "radius_min", 0, "m");
-  s.radius_max = positive_number(sp, "radius_max", 0, "m");
+  if (preset) {
+    for (const char* key : {"diameter", "height", "radius_min", "radius_max"})
+      if (sp.has(key))
+        sp.fail(key, std::string("is set by ") + preset->set_by + ": remove it, or the fidelity");
+    s.diameter = preset->diameter, s.height = preset->height;
+    s.radius_min = preset->radius_min, s.radius_max = preset->radius_max;
+  } else {
+    s.diameter = positive_number(sp, "diameter", 0, "m");
+    s.height = positive_number(sp, "height", 0, "m");
+    s.radius_min = positive_number(sp, "radius_min", 0, "m");
+    s.radius_max = positive_number(sp, "radius_max", 0, "m");
+  }
   if (s.radius_max < s.radius_min) sp.fail("radius_max", "must be >= radius_min");
   if (s.diameter < 4 * s.radius_max)
     sp.fail("diameter", "must be at least 4 radius_max (two grains across)");
