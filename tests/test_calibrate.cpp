@@ -13,6 +13,7 @@
 #include "calibrate/calibrate.hpp"
 #include "calibrate/calibration_file.hpp"
 #include "calibrate/calibration_report.hpp"
+#include "calibrate/verification_stage.hpp"
 #include "core/error.hpp"
 #include "scenario_text.hpp"
 
@@ -189,6 +190,30 @@ TEST_F(CalibrationFile, ReferenceRunDifferencesAreThisMinusReference) {
   EXPECT_THROW(read_reference_calibration((dir_ / "none.json").string()), Error);
 }
 
+// The delivered soil is judged on specimens the verification did not use (the
+// chosen run is the one closest to the target: its own tests carry that
+// selection): its cases are the replicates after the verification's, whose
+// specimens calibrate.cpp makes with the seeds after theirs (the end-to-end
+// run below would fail on a missing one).
+TEST_F(CalibrationFile, DeliveredSoilIsShearedOnSpecimensOfItsOwn) {
+  CalibrationSpec s = read_calibration_file(write(tiny_calibration()));
+  s.verification_replicates = 3;
+  VerificationRun chosen;
+  chosen.phi_mu = 5.0, chosen.c_mu = 0.4e6, chosen.contact_E = 53.9e6;
+  const std::vector<LabCase> own = delivered_soil_cases(s, chosen);
+  ASSERT_EQ(own.size(), 3 * s.normal_pressures.size());
+  for (const LabCase& c : own) {
+    EXPECT_EQ(c.kind, LabCase::Kind::shear);
+    EXPECT_GE(c.replicate, 3);
+    EXPECT_LT(c.replicate, 6);
+    EXPECT_DOUBLE_EQ(c.micro_cohesion, 0.4e6);
+    EXPECT_DOUBLE_EQ(c.tensile_strength, 0.4e6 * s.tensile_to_cohesion);
+  }
+  const std::vector<LabCase> verification = verification_cases(
+      5.0, 0.4e6, 0.4e6, s.normal_pressures, 53.9e6, s.tensile_to_cohesion, "verification", 3, 0);
+  for (const LabCase& c : verification) EXPECT_LT(c.replicate, 3);
+}
+
 // The whole method on tiny specimens: sweep, fits, inversion, verification
 // within the file's looser tolerance (5 deg, 25 %: ~300-grain boxes), then a resumed run that
 // finds every case done and reruns none of them.
@@ -210,11 +235,12 @@ TEST_F(CalibrationFile, EndToEndOnTinySpecimensAndResumeRerunsNothing) {
   for (const auto& l : j["fits"]["cohesion_lines"]) EXPECT_GT(l["slope"].get<double>(), 0.0);
   const auto& v = j["result"];
   const auto& d = j["delivered_soil_check"];
-  std::printf("tiny calibration: rc %d, %zu verification runs, phi %.2f c %.0f; delivered soil "
-              "phi %.2f c %.0f; %s\n",
-              rc, j["verification"].size(), v["friction_angle_deg"].get<double>(),
-              v["cohesion_Pa"].get<double>(), d["friction_angle_deg"].get<double>(),
-              d["cohesion_Pa"].get<double>(), d["verdict"].get<std::string>().c_str());
+  std::printf(
+      "tiny calibration: rc %d, %zu verification runs, phi %.2f c %.0f; delivered soil "
+      "phi %.2f c %.0f; %s\n",
+      rc, j["verification"].size(), v["friction_angle_deg"].get<double>(),
+      v["cohesion_Pa"].get<double>(), d["friction_angle_deg"].get<double>(),
+      d["cohesion_Pa"].get<double>(), d["verdict"].get<std::string>().c_str());
   // The tuned tests (cohesionless shear, compression) meet the target.
   EXPECT_TRUE(v["within_tolerance"].get<bool>()) << v.dump();
   EXPECT_NEAR(v["friction_angle_deg"].get<double>(), 37.0, 5.0);

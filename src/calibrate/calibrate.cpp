@@ -20,17 +20,19 @@ namespace terron {
 namespace {
 
 // The specimens (one per test for the sweep, as the paper does; the
-// verification repeats each test on `replicates` specimens, seeds seed + k)
-// and the settings every case shares.
+// verification repeats each test on `replicates` specimens, seeds seed + k;
+// the delivered soil is sheared on as many more, seeds seed + replicates + k,
+// so that its verdict is not judged on the specimens its parameters were
+// chosen on) and the settings every case shares.
 LabCaseSetup make_setup(const CalibrationSpec& spec, const fs::path& cache,
                         const CalibrateOptions& opt, ReplicateSpecimens& specimens) {
   if (!opt.run.quiet && team::is_root())
-    std::fprintf(stderr, "terron: calibrate %s: making the specimens%s\n", spec.name.c_str(),
-                 team::size() > 1 ? (" over " + std::to_string(team::size()) + " ranks").c_str()
-                                  : "");
+    std::fprintf(
+        stderr, "terron: calibrate %s: making the specimens%s\n", spec.name.c_str(),
+        team::size() > 1 ? (" over " + std::to_string(team::size()) + " ranks").c_str() : "");
   LabCaseSetup setup;
   make_replicate_specimens(spec.shear_specimen, spec.compression_specimen,
-                           spec.verification_replicates, spec.compression_replicates(),
+                           2 * spec.verification_replicates, spec.compression_replicates(),
                            (cache / "specimens").string(), opt.jobs, specimens, setup);
   setup.shear = spec.shear;
   setup.compression = spec.compression;
@@ -142,17 +144,17 @@ int run_calibration_file(const std::string& path, const CalibrateOptions& opt) {
                  inversion.inversion.extrapolated ? " (extrapolated)" : "");
   if (!quiet && inversion.shear_route && !inversion.closest.reachable)
     std::fprintf(stderr, "terron: calibrate: %s\n", inversion.closest.note.c_str());
-  const std::vector<VerificationRun> runs =
-      run_verification(spec, runner, fits, inversion, quiet);
+  const std::vector<VerificationRun> runs = run_verification(spec, runner, fits, inversion, quiet);
   const std::size_t chosen = closest_run(spec, runs);
   const DeliveredSoilCheck delivered = check_delivered_soil(spec, runner, runs[chosen], quiet);
 
-  const CalibrationStages stages{spec, specimens, sweep, fits, inversion, runs, chosen, delivered,
-                                 runner};
+  const CalibrationStages stages{spec, specimens, sweep,     fits,  inversion,
+                                 runs, chosen,    delivered, runner};
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   const fs::path result_file = tmp / "calibration.json";
-  json j = checked_result_json(calibration_result_json(path, stages, seconds), result_file.string());
+  json j =
+      checked_result_json(calibration_result_json(path, stages, seconds), result_file.string());
   if (!opt.reference.empty()) j["reference"] = compare_calibrations(j, reference, opt.reference);
   write_result_json(result_file, j);
   write_soil_toml(tmp / "soil.toml", j);

@@ -209,7 +209,9 @@ std::string describe_calibration(const CalibrationSpec& c) {
             (c.verification_replicates * c.normal_pressures.size() + c.compression_replicates())
      << " in the verification (" << c.verification_replicates << " specimen"
      << (c.verification_replicates > 1 ? "s" : "") << " per shear test, "
-     << c.compression_replicates() << " per compression test)\n"
+     << c.compression_replicates() << " per compression test), "
+     << c.verification_replicates * c.normal_pressures.size()
+     << " for the delivered soil's check (on specimens of its own)\n"
      << "  specimens            "
      << (c.fidelity == Fidelity::paper
              ? "the paper's (fidelity = \"paper\"; about 50 h on 2 cores, BENCHMARKS.md)"

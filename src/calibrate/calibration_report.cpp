@@ -158,7 +158,8 @@ std::string delivered_section(const json& j) {
   std::ostringstream o;
   o << "## The delivered soil in direct shear\n\n"
     << "The soil as delivered (phi_mu, c_mu and t of the result, bonded) sheared at the sweep's "
-       "pressures on the verification specimens; normal and shear stress both on the halves' "
+       "pressures on specimens of its own (seeds after the verification's, so that the verdict "
+       "is not judged on the tests that chose it); normal and shear stress both on the halves' "
        "overlap; 90 % intervals from Student's t with "
     << num(d["degrees_of_freedom"]) << " degrees of freedom.\n\n"
     << "| | target | measured | 90 % interval | within |\n|---|---|---|---|---|\n"
@@ -223,9 +224,8 @@ void write_calibration_report(const fs::path& dir, const json& j, const FigureMa
        "|\n|---|---|---|---|---|\n";
   for (const auto& e : f["envelopes"])
     o << "| " << num(e["micro_friction_deg"]) << " | " << num(e.value("micro_cohesion_Pa", 0.0), 5)
-      << " | " << pm(e["cohesion_Pa"], e["se_cohesion_Pa"])
-      << " | " << pm(e["friction_angle_deg"], e["se_friction_angle_deg"]) << " | " << num(e["r2"])
-      << " |\n";
+      << " | " << pm(e["cohesion_Pa"], e["se_cohesion_Pa"]) << " | "
+      << pm(e["friction_angle_deg"], e["se_friction_angle_deg"]) << " | " << num(e["r2"]) << " |\n";
   const json& fl = f["friction_line"];
   o << "\nMacro against micro friction (paper eq. 7, `friction.png`): phi = "
     << pm(fl["intercept"], fl["se_intercept"]) << " + " << pm(fl["slope"], fl["se_slope"])
@@ -234,8 +234,8 @@ void write_calibration_report(const fs::path& dir, const json& j, const FigureMa
   if (plane.is_object())
     o << "What the direct-shear route inverts: phi = " << num(plane["intercept_deg"]) << " + "
       << num(plane["per_micro_friction"]) << " phi_mu + "
-      << num(plane["per_micro_cohesion_deg_per_Pa"], 3) << " c_mu [Pa], R^2 = "
-      << num(plane["r2"]) << " (a bonded envelope steepens with c_mu).\n\n";
+      << num(plane["per_micro_cohesion_deg_per_Pa"], 3) << " c_mu [Pa], R^2 = " << num(plane["r2"])
+      << " (a bonded envelope steepens with c_mu).\n\n";
   o << "Macro against micro cohesion per phi_mu (`cohesion.png`"
     << (plane.is_object() ? ", c the bonded envelopes' intercepts"
                           : ", stress-strain curves in `compression_curves.png`")

@@ -1,7 +1,9 @@
 // The check of the soil a calibration delivers, in the tests that define it:
 // the bonded soil (the chosen run's phi_mu, c_mu, t, E) sheared at the sweep's
-// pressures on the verification's specimens, its envelope against the target,
-// and the chosen run's UCS against that envelope through Mohr-Coulomb.
+// pressures on specimens of its own (not the verification's: the chosen run is
+// the one closest to the target, so its own tests are biased toward it), its
+// envelope against the target, and the chosen run's UCS against that envelope
+// through Mohr-Coulomb.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -28,14 +30,15 @@ std::string verdict_text(const CalibrationSpec& spec, const DeliveredSoilCheck& 
   a << "direct-shear phi " << e.phi_deg << " +- " << tphi * e.se_phi_deg << " deg (90 %) against "
     << spec.target.friction_angle_deg << " +- " << spec.friction_tolerance_deg;
   b << "direct-shear c " << e.cohesion_pa / 1e3 << " +- " << tphi * e.se_cohesion_pa / 1e3
-    << " kPa (90 %) against " << c_t / 1e3 << " kPa +- " << 100 * spec.cohesion_tolerance
-    << " % (" << 100 * (e.cohesion_pa / c_t - 1) << " %)";
+    << " kPa (90 %) against " << c_t / 1e3 << " kPa +- " << 100 * spec.cohesion_tolerance << " % ("
+    << 100 * (e.cohesion_pa / c_t - 1) << " %)";
   c << "UCS " << d.ucs / 1e3 << " kPa gives c " << d.c_from_ucs / 1e3
     << " kPa through Mohr-Coulomb with the envelope's phi, "
     << 100 * (d.c_from_ucs - e.cohesion_pa) / c_t << " % of the target from the envelope's c";
   part(d.friction_ok, a.str());
   part(d.cohesion_ok, b.str());
-  if (d.ucs_required) part(d.ucs_consistent, c.str());
+  if (d.ucs_required)
+    part(d.ucs_consistent, c.str());
   else
     os << "; calibrated on direct shear, so reported, not tuned: " << c.str()
        << (d.ucs_consistent ? " (within the cohesion tolerance)" : "");
@@ -44,21 +47,28 @@ std::string verdict_text(const CalibrationSpec& spec, const DeliveredSoilCheck& 
 
 }  // namespace
 
+std::vector<LabCase> delivered_soil_cases(const CalibrationSpec& spec,
+                                          const VerificationRun& chosen) {
+  const int reps = spec.verification_replicates;
+  std::vector<LabCase> cases =
+      verification_cases(chosen.phi_mu, chosen.c_mu, chosen.c_mu, spec.normal_pressures,
+                         chosen.contact_E, spec.tensile_to_cohesion, "delivered", reps, 0);
+  for (LabCase& c : cases) c.replicate += reps;
+  return cases;
+}
+
 DeliveredSoilCheck check_delivered_soil(const CalibrationSpec& spec, CaseRunner& runner,
                                         const VerificationRun& chosen, bool quiet) {
   const int reps = spec.verification_replicates;
   if (!quiet)
     std::fprintf(stderr,
                  "terron: calibrate: shearing the delivered soil (phi_mu %.3f deg, c_mu %.0f Pa, "
-                 "bonded) on %d specimen%s\n",
+                 "bonded) on %d specimen%s of its own\n",
                  chosen.phi_mu, chosen.c_mu, reps, reps > 1 ? "s" : "");
-  // The verification's cases with the shear at the delivered c_mu; its
-  // compression cases are the chosen run's own (reused from the cache).
-  const std::vector<LabCase> cases =
-      verification_cases(chosen.phi_mu, chosen.c_mu, chosen.c_mu, spec.normal_pressures,
-                         chosen.contact_E, spec.tensile_to_cohesion, "delivered", reps, 0);
-  const VerificationResults vr = split_verification(
-      runner.run(cases, "delivered"), spec.normal_pressures.size(), reps, 0);
+  // The UCS is the chosen run's.
+  const VerificationResults vr =
+      split_verification(runner.run(delivered_soil_cases(spec, chosen), "delivered"),
+                         spec.normal_pressures.size(), reps, 0);
   DeliveredSoilCheck d;
   d.peaks = vr.peaks, d.sigma = vr.sigma;
   const AchievedProperties a = achieved_properties(d.sigma, d.peaks, chosen.ucs);
@@ -95,37 +105,38 @@ void put_interval90(json& j, const std::string& key, double value, double se, do
 json delivered_soil_json(const CalibrationSpec& spec, const DeliveredSoilCheck& d) {
   const MohrCoulombFit& e = d.envelope;
   json j = {{"what",
-           "the delivered (bonded) soil sheared at the sweep's pressures on the verification "
-           "specimens; the envelope through every peak, stresses on the overlap area"},
-          {"peak_shear_stress_Pa", d.peaks},
-          {"normal_stress_at_peak_Pa", d.sigma},
-          {"friction_angle_deg", e.phi_deg},
-          {"se_friction_angle_deg", e.se_phi_deg},
-          {"cohesion_Pa", e.cohesion_pa},
-          {"se_cohesion_Pa", e.se_cohesion_pa},
-          {"degrees_of_freedom", d.dof},
-          {"r2", e.r2},
-          {"ucs_Pa", d.ucs},
-          {"se_ucs_Pa", d.se_ucs},
-          {"cohesion_from_ucs_Pa", d.c_from_ucs},
-          {"se_cohesion_from_ucs_Pa", d.se_c_from_ucs},
-          {"ucs_predicted_by_envelope_Pa",
-           ucs_from_cohesion(std::max(e.cohesion_pa, 0.0), std::clamp(e.phi_deg, 0.0, 89.0))},
-          {"friction_within_tolerance", d.friction_ok},
-          {"cohesion_within_tolerance", d.cohesion_ok},
-          {"ucs_consistent_with_envelope", d.ucs_consistent},
-          {"ucs_consistency_required", d.ucs_required},
-          {"youngs_modulus_within_tolerance", d.modulus_ok},
-          {"rule",
-           std::string("verified: the 90 % interval (t quantile) of the envelope's phi within +- "
-                       "friction_tolerance_deg and of its c within +- cohesion_tolerance of the "
-                       "target") +
-               (d.ucs_required ? ", and c from the UCS within the cohesion tolerance of the "
-                                 "envelope's c"
-                               : " (c calibrated on direct shear: the UCS is reported against "
-                                 "the envelope, not required to agree)")},
-          {"target_cohesion_Pa", spec.target.cohesion},
-          {"verdict", d.verdict}};
+             "the delivered (bonded) soil sheared at the sweep's pressures on specimens of its "
+             "own (seeds after the verification's); the envelope through every peak, stresses on "
+             "the overlap area"},
+            {"peak_shear_stress_Pa", d.peaks},
+            {"normal_stress_at_peak_Pa", d.sigma},
+            {"friction_angle_deg", e.phi_deg},
+            {"se_friction_angle_deg", e.se_phi_deg},
+            {"cohesion_Pa", e.cohesion_pa},
+            {"se_cohesion_Pa", e.se_cohesion_pa},
+            {"degrees_of_freedom", d.dof},
+            {"r2", e.r2},
+            {"ucs_Pa", d.ucs},
+            {"se_ucs_Pa", d.se_ucs},
+            {"cohesion_from_ucs_Pa", d.c_from_ucs},
+            {"se_cohesion_from_ucs_Pa", d.se_c_from_ucs},
+            {"ucs_predicted_by_envelope_Pa",
+             ucs_from_cohesion(std::max(e.cohesion_pa, 0.0), std::clamp(e.phi_deg, 0.0, 89.0))},
+            {"friction_within_tolerance", d.friction_ok},
+            {"cohesion_within_tolerance", d.cohesion_ok},
+            {"ucs_consistent_with_envelope", d.ucs_consistent},
+            {"ucs_consistency_required", d.ucs_required},
+            {"youngs_modulus_within_tolerance", d.modulus_ok},
+            {"rule",
+             std::string("verified: the 90 % interval (t quantile) of the envelope's phi within +- "
+                         "friction_tolerance_deg and of its c within +- cohesion_tolerance of the "
+                         "target") +
+                 (d.ucs_required ? ", and c from the UCS within the cohesion tolerance of the "
+                                   "envelope's c"
+                                 : " (c calibrated on direct shear: the UCS is reported against "
+                                   "the envelope, not required to agree)")},
+            {"target_cohesion_Pa", spec.target.cohesion},
+            {"verdict", d.verdict}};
   put_interval90(j, "friction_angle_interval90_deg", e.phi_deg, e.se_phi_deg, d.dof);
   put_interval90(j, "cohesion_interval90_Pa", e.cohesion_pa, e.se_cohesion_pa, d.dof);
   return j;

@@ -33,14 +33,14 @@ InversionStage invert_for_target(const CalibrationSpec& spec, const SweepFits& f
 struct VerificationRun {
   int iteration = 0;
   double phi_mu = 0, c_mu = 0, shear_c_mu = 0, contact_E = 0;  // deg, Pa, Pa, Pa
-  bool extrapolated = false;  // phi_mu or c_mu outside the swept ranges
+  bool extrapolated = false;                      // phi_mu or c_mu outside the swept ranges
   std::vector<std::vector<double>> peaks, sigma;  // [replicate][pressure], Pa
   std::vector<double> ucs, moduli;                // per compression replicate, Pa
   std::size_t ucs_not_passed = 0;                 // replicates left out: no peak passed
   AchievedProperties achieved;
   double E = 0;  // mean initial modulus of the compression replicates, Pa
   double friction_error_deg = 0, cohesion_error = 0, youngs_modulus_error = 0;
-  bool within_tolerance = false;  // the point estimates of the tuned tests
+  bool within_tolerance = false;                    // the point estimates of the tuned tests
   nlohmann::json notes = nlohmann::json::object();  // pooled line, refused correction
 };
 
@@ -66,6 +66,11 @@ struct DeliveredSoilCheck {
   }
   std::string verdict;  // what matched and by how much the rest is off
 };
+// The delivered soil's shear cases: the sweep's pressures on `replicates`
+// specimens of its own, replicates reps .. 2 reps - 1 (seeds after the
+// verification's, made with them: calibrate.cpp).
+std::vector<LabCase> delivered_soil_cases(const CalibrationSpec& spec,
+                                          const VerificationRun& chosen);
 DeliveredSoilCheck check_delivered_soil(const CalibrationSpec& spec, CaseRunner& runner,
                                         const VerificationRun& chosen, bool quiet);
 
