@@ -369,6 +369,29 @@ TEST(TillagePass, EmptySteadyWindowIsAnErrorNamingTheKey) {
   }
 }
 
+// The file's check keeps a particle diameter of soil under the point placed
+// at the working depth; the placed tool's lowest point is checked too. At 30
+// deg the 6 mm plate's heel lies 6 cos 30 = 5.2 mm below its cutting edge:
+// an edge at 34 mm (the file's check passes: 34 < 45 - 8 mm) puts the heel at
+// 39.2 mm, less than one 8 mm diameter above the floor of the 45 mm bed.
+TEST(TillagePass, ToolWhoseHeelReachesTheFloorIsRefusedNamingTheDepths) {
+  TillageSpec t = ci_pass();
+  t.rake_angle_deg = 30;
+  t.working_depth = 0.034;
+  try {
+    pass(t);
+    FAIL() << "a tool within a grain of the floor was accepted";
+  } catch (const Error& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("flat_blade.stl"), std::string::npos) << m;
+    EXPECT_NE(m.find("cutting_edge at working_depth 0.034 m"), std::string::npos) << m;
+    // 0.034 + 0.006 cos 30 deg = 0.0391962 m, to the message's six digits.
+    EXPECT_NE(m.find("lowest point is 0.0391962 m deep"), std::string::npos) << m;
+    EXPECT_NE(m.find("at least one particle diameter (0.0079"), std::string::npos) << m;
+  }
+  // (Every other pass of this file, 15-30 mm deep, is placed without it.)
+}
+
 // The bed's measured envelope: both keys or neither, and the reference for it
 // is the reference of a soil whose macro properties are those values (the
 // same wedge computed through the other input).

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "core/number_text.hpp"
 #include "geometry/mesh_check.hpp"
 #include "geometry/mesh_contact.hpp"
 #include "geometry/mesh_load.hpp"
@@ -159,6 +160,15 @@ ToolMesh place_tool_mesh(TillageSpec& t, const World& w, const SoilBinReport& bi
   for (auto& v : tm.mesh.vertices) v += shift;
   res.cutting_edge_depth = bin.surface_z - (edge + shift.z());
   res.lowest_point_depth = bin.surface_z - (b0.min.z() + shift.z());
+  // The file's check holds for the point placed at the working depth; the
+  // heel of a raked plate lies deeper than its cutting edge. The floor is z = 0.
+  const double clearance = b0.min.z() + shift.z(), diameter = 2 * w.p.max_radius();
+  if (clearance < diameter)
+    throw Error(t.mesh_path + ": placed with its " + t.depth_at + " at working_depth " +
+                number_text(t.working_depth) + " m, the tool's lowest point is " +
+                number_text(res.lowest_point_depth) + " m deep and " + number_text(clearance) +
+                " m above the bin's floor: expected at least one particle diameter (" +
+                number_text(diameter) + " m); lower working_depth or deepen soil_depth");
   if (t.tool_width <= 0) t.tool_width = std::min(t.bin_width, b0.max.y() - b0.min.y());
   if (t.periodic_sides)
     check_tool_in_period(tm.mesh.bounds(), t.bin_width, w.p.max_radius(), t.mesh_path);

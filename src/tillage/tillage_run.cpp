@@ -195,17 +195,17 @@ void add_reference(json& j, const TillageSpec& spec, const TillageResult& r) {
 
 json speed_study_json(const SpeedRuns& by_speed) {
   json study = json::array();
-  for (const auto& [v, q] : by_speed)
-    study.push_back({{"speed_m_s", v},
-                     {"draft_mean_N", q.draft_mean},
-                     {"draft_std_N", q.draft_std},
-                     {"draft_standard_error_N", std::isfinite(q.draft_blocked.standard_error)
-                                                    ? json(q.draft_blocked.standard_error)
-                                                    : json(nullptr)},
-                     {"vertical_mean_N", q.vertical_mean},
-                     {"reference_draft_N", q.reference.draft},
-                     {"steps", q.steps},
-                     {"wall_seconds", q.wall_seconds}});
+  for (const auto& [v, q] : by_speed) {
+    json one = {{"speed_m_s", v},
+                {"draft_mean_N", q.draft_mean},
+                {"draft_std_N", q.draft_std},
+                {"vertical_mean_N", q.vertical_mean},
+                {"reference_draft_N", q.reference.draft},
+                {"steps", q.steps},
+                {"wall_seconds", q.wall_seconds}};
+    add_standard_error(one, "draft", q.draft_blocked);  // as the main pass's: null says why
+    study.push_back(one);
+  }
   return study;
 }
 
