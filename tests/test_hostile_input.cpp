@@ -128,11 +128,25 @@ Outcome run_terron(const fs::path& dir, const std::string& args, int limit_s = 2
   return o;
 }
 
+fs::path process_dir() {
+  return fs::temp_directory_path() / ("terron_hostile_" + std::to_string(::getpid()));
+}
+
+// The process's folder goes when its tests end, unless one failed (then it
+// is kept to look at).
+class RemoveProcessFolder : public ::testing::Environment {
+ public:
+  void TearDown() override {
+    if (!::testing::UnitTest::GetInstance()->Failed()) fs::remove_all(process_dir());
+  }
+};
+[[maybe_unused]] const ::testing::Environment* const kRemoveProcessFolder =
+    ::testing::AddGlobalTestEnvironment(new RemoveProcessFolder);
+
 fs::path fresh_dir(const std::string& name) {
   // One folder per process: ctest -j runs the cases side by side, and two of
   // them making the shared checkpoint in one folder removed each other's.
-  const fs::path d =
-      fs::temp_directory_path() / ("terron_hostile_" + std::to_string(::getpid())) / name;
+  const fs::path d = process_dir() / name;
   fs::remove_all(d);
   fs::create_directories(d);
   return d;

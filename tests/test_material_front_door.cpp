@@ -133,6 +133,8 @@ Outcome check(const std::string& kind, const Files& files) {
   o.code = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
   o.err = read_text(d / "err.txt");
   fs::remove_all(d);
+  std::error_code ignored;  // the process's folder goes once empty
+  fs::remove(d.parent_path(), ignored);
   return o;
 }
 
