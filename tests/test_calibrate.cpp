@@ -212,6 +212,7 @@ TEST_F(CalibrationFile, DeliveredSoilIsShearedOnSpecimensOfItsOwn) {
   const std::vector<LabCase> verification = verification_cases(
       5.0, 0.4e6, 0.4e6, s.normal_pressures, 53.9e6, s.tensile_to_cohesion, "verification", 3, 0);
   for (const LabCase& c : verification) EXPECT_LT(c.replicate, 3);
+  EXPECT_EQ(shear_specimens_needed(s), 6);  // every replicate above has its specimen
 }
 
 // The whole method on tiny specimens: sweep, fits, inversion, verification

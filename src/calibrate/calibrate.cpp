@@ -32,7 +32,7 @@ LabCaseSetup make_setup(const CalibrationSpec& spec, const fs::path& cache,
         team::size() > 1 ? (" over " + std::to_string(team::size()) + " ranks").c_str() : "");
   LabCaseSetup setup;
   make_replicate_specimens(spec.shear_specimen, spec.compression_specimen,
-                           2 * spec.verification_replicates, spec.compression_replicates(),
+                           shear_specimens_needed(spec), spec.compression_replicates(),
                            (cache / "specimens").string(), opt.jobs, specimens, setup);
   setup.shear = spec.shear;
   setup.compression = spec.compression;

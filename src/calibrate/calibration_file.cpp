@@ -26,13 +26,13 @@ void check_grid(StrictTable& t, const std::string& key, const std::vector<double
                     std::to_string(u.size()));
 }
 
-}  // namespace
-
 // The paper's specimens (its sections on the direct shear and the compression
 // tests): what fidelity = "paper" runs.
 const SpecimenSize kPaperShearSpecimen{0.070, 0.060, 1.0e-3, 1.5e-3, "fidelity = \"paper\""};
 const SpecimenSize kPaperCompressionSpecimen{0.050, 0.100, 1.5e-3, 2.0e-3, "fidelity = \"paper\""};
 constexpr double kPaperShearDistance = 0.020;  // m
+
+}  // namespace
 
 CalibrationSpec read_calibration_file(const std::string& path) {
   const std::string text = slurp_file(path, "calibration file");

@@ -47,6 +47,10 @@ std::string verdict_text(const CalibrationSpec& spec, const DeliveredSoilCheck& 
 
 }  // namespace
 
+int shear_specimens_needed(const CalibrationSpec& spec) {
+  return 2 * spec.verification_replicates;
+}
+
 std::vector<LabCase> delivered_soil_cases(const CalibrationSpec& spec,
                                           const VerificationRun& chosen) {
   const int reps = spec.verification_replicates;

@@ -68,9 +68,11 @@ struct DeliveredSoilCheck {
 };
 // The delivered soil's shear cases: the sweep's pressures on `replicates`
 // specimens of its own, replicates reps .. 2 reps - 1 (seeds after the
-// verification's, made with them: calibrate.cpp).
+// verification's, made with them: calibrate.cpp asks shear_specimens_needed).
 std::vector<LabCase> delivered_soil_cases(const CalibrationSpec& spec,
                                           const VerificationRun& chosen);
+// Shear specimens a calibration makes: the verification's and the delivered soil's.
+int shear_specimens_needed(const CalibrationSpec& spec);
 DeliveredSoilCheck check_delivered_soil(const CalibrationSpec& spec, CaseRunner& runner,
                                         const VerificationRun& chosen, bool quiet);
 
