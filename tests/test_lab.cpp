@@ -72,6 +72,32 @@ TEST(Specimen, ReproducibleAndReachesCountAndHeight) {
   EXPECT_NE(wa.state_hash(), wc.state_hash());  // the seed matters
 }
 
+// A lab controls a specimen's density by how it is prepared; here by the
+// grains' friction while they settle. Frictionless spheres settle towards
+// random close packing (porosity 0.36 in bulk), frictional ones stop looser
+// (random loose packing, about 0.44 at 30 deg and above: Silbert, Phys. Rev.
+// E 74, 2006); the mould's wall layer adds to both. Measured on this 12 x 9 mm
+// mould, seeds 3-6: 0.50-0.54 against 0.59-0.66 (gaps 0.05-0.15), so the bound
+// is 0.03.
+TEST(Specimen, DepositionFrictionSetsThePackingAndTheSoilKeepsItsOwn) {
+  SpecimenSpec s = small_spec(0.012, 0.009, 3);
+  s.soil.friction_angle_deg = 0.1;
+  SpecimenReport plain, slippery, rough;
+  const World wp = make_specimen(s, plain);
+  s.deposition_friction_deg = 0.1;  // the soil's own: the same specimen, bit for bit
+  const World ws = make_specimen(s, slippery);
+  EXPECT_EQ(wp.state_hash(), ws.state_hash());
+  SpecimenSpec unset = s;
+  unset.deposition_friction_deg = -1;
+  EXPECT_NE(specimen_hash(s), specimen_hash(unset));  // cached apart: a name says how it was made
+  s.deposition_friction_deg = 30.0;
+  const World wr = make_specimen(s, rough);
+  EXPECT_DOUBLE_EQ(wr.materials[0].friction_angle_deg, 0.1);  // tested at the soil's friction
+  std::printf("porosity: deposited at 0.1 deg %.4f, at 30 deg %.4f\n", slippery.porosity,
+              rough.porosity);
+  EXPECT_GT(rough.porosity, slippery.porosity + 0.03);
+}
+
 static DirectShearResult shear(double pressure, double friction_deg) {
   World w = shear_specimen();
   w.materials[0].friction_angle_deg = friction_deg;

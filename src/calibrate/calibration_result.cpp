@@ -12,11 +12,16 @@ namespace {
 
 json specimens_json(const CalibrationSpec& spec, const ReplicateSpecimens& s) {
   auto one = [](const SpecimenReport& r, bool reused, const SpecimenSpec& sp) {
+    // The specimen's dry unit mass, beside the target's bulk density: the same
+    // bonds make a much weaker soil in a looser packing (BENCHMARKS.md).
     return json{{"particles", r.particles},  {"porosity", r.porosity},
+                {"bulk_density", sp.soil.density * (1.0 - r.porosity)},
+                {"deposition_friction_deg", deposition_friction_deg(sp)},
                 {"coordination", r.coordination}, {"reused", reused},
                 {"diameter_m", sp.diameter}, {"height_m", sp.height}};
   };
-  return {{"shear", one(s.shear_report, s.shear_reused, spec.shear_specimen)},
+  return {{"target_bulk_density", spec.target.bulk_density},
+          {"shear", one(s.shear_report, s.shear_reused, spec.shear_specimen)},
           {"compression", one(s.compression_report, s.compression_reused, spec.compression_specimen)}};
 }
 

@@ -82,6 +82,7 @@ nlohmann::json specimen_json(const SpecimenSpec& s, const SpecimenReport& r) {
           {"settle_time_s", r.settle_time},
           {"settle_kinetic_ratio", s.settle_kinetic_ratio},
           {"precompression_Pa", s.precompression},
+          {"deposition_friction_deg", deposition_friction_deg(s)},
           {"bond_distance_factor", s.model.bond_distance_factor},
           {"bond_starts_unloaded", s.model.bond_starts_unloaded},
           {"loading", "rigid platens"},
@@ -99,7 +100,8 @@ std::string check_lab_file(const std::string& path) {
      << s.radius_min << " .. " << s.radius_max << " m, "
      << (s.seeds > 0 ? std::to_string(s.seeds) + " seeds" : std::string("seeds to fill the height"))
      << "\n";
-  os << "  at rest              KE / sum(m g r) < " << s.settle_kinetic_ratio << "\n";
+  os << "  deposited            at phi " << deposition_friction_deg(s)
+     << " deg until KE / sum(m g r) < " << s.settle_kinetic_ratio << "\n";
   os << "  contact model        cohesion=" << keyword_of(s.model, "cohesion")
      << ", bond distance factor " << s.model.bond_distance_factor << ", bonds start unloaded "
      << (s.model.bond_starts_unloaded ? "yes" : "no") << "\n";

@@ -85,6 +85,10 @@ SpecimenSpec read_specimen(StrictTable& sp, const std::vector<Material>& mats,
   s.settle_max_time = positive_number(sp, "settle_max_time", s.settle_max_time, "s");
   s.local_damping = sp.number("local_damping", s.local_damping);
   if (!(s.local_damping >= 0 && s.local_damping < 1)) sp.fail("local_damping", "allowed: [0, 1)");
+  s.deposition_friction_deg = sp.number("deposition_friction_deg", -1.0);
+  if (sp.has("deposition_friction_deg") &&
+      !(s.deposition_friction_deg >= 0 && s.deposition_friction_deg < 60))
+    sp.fail("deposition_friction_deg", "allowed: 0 <= phi < 60 deg (leave it out: the soil's)");
   s.precompression = sp.number("precompression", 0.0);
   if (!(s.precompression >= 0)) sp.fail("precompression", "must be >= 0 Pa");
   s.time_step_fraction = sp.number("safety_factor", s.time_step_fraction);

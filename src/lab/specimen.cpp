@@ -55,6 +55,7 @@ World make_specimen(const SpecimenSpec& s, SpecimenReport& rep) {
     throw Error("specimen: radius_min must be > 0 and <= radius_max");
   World w;
   w.materials = {s.soil, s.wall};
+  w.materials[0].friction_angle_deg = deposition_friction_deg(s);
   w.model = s.model;
   w.rng.reseed(s.seed);
   const double R = 0.5 * s.diameter;
@@ -139,6 +140,10 @@ World make_specimen(const SpecimenSpec& s, SpecimenReport& rep) {
   // Let the trimmed surface come to rest before bonding.
   settle(w, s.settle_kinetic_ratio, 0.1 * s.settle_max_time);
   if (s.form_bonds && s.model.cohesion == CohesionModel::bond) w.form_bonds();
+  if (w.materials[0].friction_angle_deg != s.soil.friction_angle_deg) {
+    w.materials[0] = s.soil;
+    w.prepare();  // the pair constants follow the material; contacts and bonds are kept
+  }
   for (auto& v : w.p.v) v.setZero();
   for (auto& om : w.p.w) om.setZero();
   measure_specimen(w, s.diameter, rep);

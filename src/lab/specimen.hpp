@@ -28,7 +28,16 @@ struct SpecimenSpec {
   double precompression = 0.0;         // Pa by a platen, then released; 0: none
   bool form_bonds = true;              // only with cohesion = "bond"
   double time_step_fraction = 0.2;     // of the critical step
+  // The grains' friction while they are deposited [deg]; < 0: the soil's own.
+  // It sets how densely they pack (a lab's specimen preparation); the
+  // specimen keeps the soil's friction afterwards.
+  double deposition_friction_deg = -1.0;
 };
+
+// The friction the grains settle with [deg].
+inline double deposition_friction_deg(const SpecimenSpec& s) {
+  return s.deposition_friction_deg >= 0 ? s.deposition_friction_deg : s.soil.friction_angle_deg;
+}
 
 struct SpecimenReport {
   std::size_t seeds = 0, particles = 0, bonds = 0;
