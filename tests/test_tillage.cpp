@@ -114,6 +114,23 @@ TEST(SoilBin, HasTheWantedBulkDensityAndIsBonded) {
   EXPECT_NEAR(rep.surface_z, 0.045, 0.5 * 8e-3);  // trimmed at the depth, within a grain
 }
 
+// A soil file names the friction its calibration's specimens settled with;
+// the bed settles with it (a frictional deposit stops looser: Silbert, Phys.
+// Rev. E 74, 2006) and is tilled at the particles' own friction.
+TEST(SoilBin, SettlesAtTheSoilFilesDepositionFrictionAndTillsAtItsOwn) {
+  SoilBinReport plain_rep, rough_rep;
+  bin(&plain_rep);
+  TillageSpec t = ci_pass();
+  t.soil.deposition_friction_deg = 30.0;
+  const World rough = make_soil_bin(t, rough_rep);
+  EXPECT_DOUBLE_EQ(rough.materials[0].friction_angle_deg, 6.4);
+  std::printf("bin porosity: settled at 6.4 deg %.4f, at 30 deg %.4f\n", plain_rep.porosity,
+              rough_rep.porosity);
+  EXPECT_GT(rough_rep.porosity, plain_rep.porosity + 0.02);
+  // Still the wanted bulk density: the grains' density takes up the looser packing.
+  EXPECT_NEAR(rough_rep.particle_density * (1 - rough_rep.porosity), 1431.3, 1e-6);
+}
+
 // Newton's third law over the whole system: what the grains feel from the
 // walls and the tool is minus what the walls and the tool feel.
 TEST(TillagePass, ToolWallsAndGrainsBalanceEveryStep) {

@@ -96,6 +96,8 @@ json delivered_soil_record(const CalibrationStages& s, const std::string& status
           {"radius_min", spec.shear_specimen.radius_min},
           {"radius_max", spec.shear_specimen.radius_max},
           {"bond_distance_factor", spec.shear_specimen.model.bond_distance_factor},
+          // How its specimens were packed: a tillage bed settles the same way.
+          {"deposition_friction_deg", deposition_friction_deg(spec.shear_specimen)},
           // What the soil is, as measured on it (not what was aimed at).
           {"macro_friction_angle_deg", e.phi_deg},
           {"macro_cohesion_Pa", e.cohesion_pa},

@@ -50,6 +50,10 @@ std::uint64_t bin_hash(const TillageSpec& t) {
      << int(t.model.cohesion) << ' ' << int(t.model.rolling) << ' ' << t.model.bond_distance_factor
      << ' ' << t.model.bond_starts_unloaded << ' ' << t.model.bond_reform << '\n';
   if (t.periodic_sides) os << "periodic y\n";  // (walled bins keep the hashes they had)
+  // Only when it differs from the particles' friction, for the same reason.
+  if (t.soil.deposition_friction_deg >= 0 &&
+      t.soil.deposition_friction_deg != m.friction_angle_deg)
+    os << "deposition " << t.soil.deposition_friction_deg << '\n';
   const std::string s = os.str();
   Fnv1a h;
   h.bytes(s.data(), s.size());
@@ -102,6 +106,8 @@ World soil_bin_skeleton(const TillageSpec& t) {
 
 World make_soil_bin(const TillageSpec& t, SoilBinReport& rep) {
   World w = soil_bin_skeleton(t);
+  if (t.soil.deposition_friction_deg >= 0)
+    w.materials[kBinSoil].friction_angle_deg = t.soil.deposition_friction_deg;
   w.rng.reseed(t.seed);
   const double L = t.bin_length, W = t.bin_width, D = t.soil_depth;
   const double a = t.soil.radius_min, b = t.soil.radius_max;
@@ -158,6 +164,10 @@ World make_soil_bin(const TillageSpec& t, SoilBinReport& rep) {
   rep.particle_density = w.materials[kBinSoil].density;
   rep.bulk_density = rep.particle_density * (1.0 - rep.porosity);
   if (t.model.cohesion == CohesionModel::bond) w.form_bonds();
+  if (w.materials[kBinSoil].friction_angle_deg != t.soil.particles.friction_angle_deg) {
+    w.materials[kBinSoil].friction_angle_deg = t.soil.particles.friction_angle_deg;
+    w.prepare();  // settled and bonded as deposited; the pass runs at the soil's friction
+  }
   for (auto& v : w.p.v) v.setZero();
   for (auto& om : w.p.w) om.setZero();
   w.local_damping = 0.0;

@@ -16,6 +16,11 @@ struct TillageSoil {
   Material particles;                     // micro parameters (from calibration.json or explicit)
   double radius_min = 0, radius_max = 0;  // m, this scene's particle size
   double bulk_density = 0;                // kg/m^3 wanted in the bin; 0: as deposited
+  // The grains' friction while the bin settles [deg]; < 0: the particles' own.
+  // A soil file gives the one its calibration's specimens were made with, so
+  // that the bed is packed as the soil was measured (the packing sets the
+  // unconfined strength 2.6x, BENCHMARKS.md).
+  double deposition_friction_deg = -1;
   double macro_friction_angle_deg = 0, macro_cohesion = 0;  // for the analytical reference
   double adhesion = 0, soil_metal_friction_deg = 0;         // tool interface
   std::string source;                                       // "calibration.json path" or "explicit"
