@@ -240,5 +240,25 @@ TEST_F(RouteFile, PaperFidelityRunsThePapersSpecimensAndRefusesASizeGivenToo) {
   EXPECT_DOUBLE_EQ(read_calibration_file(path).shear_specimen.diameter, 0.020);
 }
 
+// A specimen table's deposition_friction_deg is how its grains settle (the
+// packing); left out, they settle at the soil material's friction.
+TEST_F(RouteFile, SpecimensSettleAtTheirTablesDepositionFriction) {
+  const std::string path = (std::filesystem::path(::testing::TempDir()) / "dep.toml").string();
+  terron::testing::TinyCalibration t;
+  std::ofstream(path) << t.text();
+  const CalibrationSpec plain = read_calibration_file(path);
+  EXPECT_EQ(plain.shear_specimen.deposition_friction_deg, -1.0);
+  EXPECT_DOUBLE_EQ(deposition_friction_deg(plain.shear_specimen),
+                   plain.shear_specimen.soil.friction_angle_deg);
+  t.shear_specimen += "deposition_friction_deg = 0.1\n";
+  std::ofstream(path) << t.text();
+  EXPECT_DOUBLE_EQ(deposition_friction_deg(read_calibration_file(path).shear_specimen), 0.1);
+  t.compression_specimen += "deposition_friction_deg = 75\n";
+  std::ofstream(path) << t.text();
+  const std::string e = error_of(path);
+  EXPECT_NE(e.find("deposition_friction_deg"), std::string::npos) << e;
+  EXPECT_NE(e.find("0 <= phi < 60"), std::string::npos) << e;
+}
+
 }  // namespace
 }  // namespace terron

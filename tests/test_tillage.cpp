@@ -366,6 +366,10 @@ TEST(TillageFile, BadValuesAreRefusedNamingKeyAndRange) {
   EXPECT_NE(twice.find("twice"), std::string::npos) << twice;
   EXPECT_EQ(refusal(tillage_text("working_depth = 0.015\n[output]\nspeed_study = [1.0, 2.0]\n")),
             "");
+  const std::string dep = refusal(std::string(text).replace(
+      text.find("[soil]\n"), 7, "[soil]\ndeposition_friction_deg = -5\n"));
+  EXPECT_NE(dep.find("deposition_friction_deg"), std::string::npos) << dep;
+  EXPECT_NE(dep.find("0 <= phi < 60"), std::string::npos) << dep;
 }
 
 // A steady window with no force sample in it gave "draft 0 N, ratio 0.00"
