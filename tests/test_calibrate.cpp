@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
 #include <nlohmann/json.hpp>
 #include <regex>
 
@@ -213,6 +214,16 @@ TEST_F(CalibrationFile, DeliveredSoilIsShearedOnSpecimensOfItsOwn) {
       5.0, 0.4e6, 0.4e6, s.normal_pressures, 53.9e6, s.tensile_to_cohesion, "verification", 3, 0);
   for (const LabCase& c : verification) EXPECT_LT(c.replicate, 3);
   EXPECT_EQ(shear_specimens_needed(s), 6);  // every replicate above has its specimen
+  // More specimens for the verdict than for a verification run: replicates 3..10.
+  s.verification_delivered_replicates = 8;
+  const std::vector<LabCase> more = delivered_soil_cases(s, chosen);
+  ASSERT_EQ(more.size(), 8 * s.normal_pressures.size());
+  std::set<int> seen;
+  for (const LabCase& c : more) seen.insert(c.replicate);
+  EXPECT_EQ(seen.size(), 8u);
+  EXPECT_EQ(*seen.begin(), 3);
+  EXPECT_EQ(*seen.rbegin(), 10);
+  EXPECT_EQ(shear_specimens_needed(s), 11);
 }
 
 // The whole method on tiny specimens: sweep, fits, inversion, verification

@@ -173,6 +173,10 @@ CalibrationSpec read_calibration_file(const std::string& path) {
     if (c.verification_compression_replicates < 0 || c.verification_compression_replicates > 20)
       v.fail("compression_replicates",
              "allowed: 1 to 20 specimens per verification compression test (0: as replicates)");
+    c.verification_delivered_replicates = int(v.integer("delivered_replicates", 0));
+    if (c.verification_delivered_replicates < 0 || c.verification_delivered_replicates > 40)
+      v.fail("delivered_replicates",
+             "allowed: 1 to 40 specimens for the delivered soil's shear (0: as replicates)");
     v.finish();
   }
   top.finish();
@@ -210,8 +214,8 @@ std::string describe_calibration(const CalibrationSpec& c) {
      << " in the verification (" << c.verification_replicates << " specimen"
      << (c.verification_replicates > 1 ? "s" : "") << " per shear test, "
      << c.compression_replicates() << " per compression test), "
-     << c.verification_replicates * c.normal_pressures.size()
-     << " for the delivered soil's check (on specimens of its own)\n"
+     << c.delivered_replicates() * c.normal_pressures.size() << " for the delivered soil's check ("
+     << c.delivered_replicates() << " specimens of its own)\n"
      << "  specimens            "
      << (c.fidelity == Fidelity::paper
              ? "the paper's (fidelity = \"paper\"; about 50 h on 2 cores, BENCHMARKS.md)"

@@ -61,6 +61,14 @@ struct CalibrationSpec {
     return verification_compression_replicates > 0 ? verification_compression_replicates
                                                    : verification_replicates;
   }
+  // Specimens the delivered soil is sheared on for the verdict (0: as many as
+  // a verification run): the 90 % interval narrows as 1/sqrt of them, and on a
+  // 24 mm box one specimen's phi scatters by 3-7 deg (BENCHMARKS.md).
+  int verification_delivered_replicates = 0;
+  int delivered_replicates() const {
+    return verification_delivered_replicates > 0 ? verification_delivered_replicates
+                                                 : verification_replicates;
+  }
   bool allow_extrapolation = false;
   bool calibrate_youngs_modulus = false;
   // Shear verification with the inverted c_mu instead of the sweep's

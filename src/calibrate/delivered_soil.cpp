@@ -48,22 +48,21 @@ std::string verdict_text(const CalibrationSpec& spec, const DeliveredSoilCheck& 
 }  // namespace
 
 int shear_specimens_needed(const CalibrationSpec& spec) {
-  return 2 * spec.verification_replicates;
+  return spec.verification_replicates + spec.delivered_replicates();
 }
 
 std::vector<LabCase> delivered_soil_cases(const CalibrationSpec& spec,
                                           const VerificationRun& chosen) {
-  const int reps = spec.verification_replicates;
-  std::vector<LabCase> cases =
-      verification_cases(chosen.phi_mu, chosen.c_mu, chosen.c_mu, spec.normal_pressures,
-                         chosen.contact_E, spec.tensile_to_cohesion, "delivered", reps, 0);
-  for (LabCase& c : cases) c.replicate += reps;
+  std::vector<LabCase> cases = verification_cases(
+      chosen.phi_mu, chosen.c_mu, chosen.c_mu, spec.normal_pressures, chosen.contact_E,
+      spec.tensile_to_cohesion, "delivered", spec.delivered_replicates(), 0);
+  for (LabCase& c : cases) c.replicate += spec.verification_replicates;
   return cases;
 }
 
 DeliveredSoilCheck check_delivered_soil(const CalibrationSpec& spec, CaseRunner& runner,
                                         const VerificationRun& chosen, bool quiet) {
-  const int reps = spec.verification_replicates;
+  const int reps = spec.delivered_replicates();
   if (!quiet)
     std::fprintf(stderr,
                  "terron: calibrate: shearing the delivered soil (phi_mu %.3f deg, c_mu %.0f Pa, "
