@@ -31,9 +31,6 @@ struct PairKernelArgs {
   std::vector<Vec3>& F;
   std::vector<Vec3>& Ti;
   std::vector<Vec3>& Tj;
-  // The particles' force and torque sums, for the fused kernel.
-  std::vector<Vec3>& f;
-  std::vector<Vec3>& t;
 };
 
 // Out of line on purpose: inlined, the periodic branch tipped GCC into
@@ -44,10 +41,7 @@ __attribute__((noinline)) void fold_periodic(Vec3& d, const PeriodicAxis& per) {
 // The pair law on every interacting pair. With contraction off (CMakeLists.txt)
 // the law's bits do not depend on the loop's form, so one thread runs a plain loop
 // (no OpenMP team, whose end costs a futex call per step).
-// Fused (one thread only): each pair's force and torques go straight onto its
-// particles, in list order, the very additions pass 3 would make in the same
-// order (the same bits), without storing them per pair and reading them back.
-template <DampingModel D, TangentialModel T, CohesionModel C, RollingModel R, bool Fused>
+template <DampingModel D, TangentialModel T, CohesionModel C, RollingModel R>
 double pair_kernel(PairKernelArgs& a) {
   const auto& p = a.p;
   const std::int64_t n = std::int64_t(a.active.size());
@@ -83,65 +77,50 @@ double pair_kernel(PairKernelArgs& a) {
       a.nl.history.delta0[k] = a.unloaded ? in.delta : 0.0;
     }
     ContactOutput out;
-    Vec3 force, torque_i, torque_j;
     if (evaluate_contact<D, T, C, R>(in, pc, a.dt, a.nl.history.shear[k], flags,
                                      a.nl.history.delta0[k], out)) {
       flags |= kTouching;
-      force = out.force;
-      torque_i = ai * out.torque_i_per_arm + out.rolling_torque;
-      torque_j = aj * out.torque_i_per_arm - out.rolling_torque;
+      a.F[q] = out.force;
+      a.Ti[q] = ai * out.torque_i_per_arm + out.rolling_torque;
+      a.Tj[q] = aj * out.torque_i_per_arm - out.rolling_torque;
       worst = std::max(worst, in.delta / rmin);
     } else {
       flags = 0;
       a.nl.history.shear[k].setZero();
-      force.setZero();
-      torque_i.setZero();
-      torque_j.setZero();
-    }
-    if (Fused) {
-      a.f[i] += force;
-      a.f[j] -= force;
-      a.t[i] += torque_i;
-      a.t[j] += torque_j;
-    } else {
-      a.F[q] = force;
-      a.Ti[q] = torque_i;
-      a.Tj[q] = torque_j;
+      a.F[q].setZero();
+      a.Ti[q].setZero();
+      a.Tj[q].setZero();
     }
   });
 }
 
 using PairKernelFn = double (*)(PairKernelArgs&);
 
-template <DampingModel D, TangentialModel T, CohesionModel C, bool Fused>
+template <DampingModel D, TangentialModel T, CohesionModel C>
 PairKernelFn pick_rolling(RollingModel r) {
-  return r == RollingModel::none ? &pair_kernel<D, T, C, RollingModel::none, Fused>
-                                 : &pair_kernel<D, T, C, RollingModel::constant, Fused>;
+  return r == RollingModel::none ? &pair_kernel<D, T, C, RollingModel::none>
+                                 : &pair_kernel<D, T, C, RollingModel::constant>;
 }
-template <DampingModel D, TangentialModel T, bool Fused>
+template <DampingModel D, TangentialModel T>
 PairKernelFn pick_cohesion(CohesionModel c, RollingModel r) {
   switch (c) {
     case CohesionModel::none:
-      return pick_rolling<D, T, CohesionModel::none, Fused>(r);
+      return pick_rolling<D, T, CohesionModel::none>(r);
     case CohesionModel::contact:
-      return pick_rolling<D, T, CohesionModel::contact, Fused>(r);
+      return pick_rolling<D, T, CohesionModel::contact>(r);
     default:
-      return pick_rolling<D, T, CohesionModel::bond, Fused>(r);
+      return pick_rolling<D, T, CohesionModel::bond>(r);
   }
 }
-template <DampingModel D, bool Fused>
+template <DampingModel D>
 PairKernelFn pick_tangential(const ContactModel& m) {
   return m.tangential == TangentialModel::none
-             ? pick_cohesion<D, TangentialModel::none, Fused>(m.cohesion, m.rolling)
-             : pick_cohesion<D, TangentialModel::history, Fused>(m.cohesion, m.rolling);
+             ? pick_cohesion<D, TangentialModel::none>(m.cohesion, m.rolling)
+             : pick_cohesion<D, TangentialModel::history>(m.cohesion, m.rolling);
 }
-template <bool Fused>
-PairKernelFn pick_damping(const ContactModel& m) {
-  return m.damping == DampingModel::none ? pick_tangential<DampingModel::none, Fused>(m)
-                                         : pick_tangential<DampingModel::viscous, Fused>(m);
-}
-PairKernelFn pick_pair_kernel(const ContactModel& m, bool fused) {
-  return fused ? pick_damping<true>(m) : pick_damping<false>(m);
+PairKernelFn pick_pair_kernel(const ContactModel& m) {
+  return m.damping == DampingModel::none ? pick_tangential<DampingModel::none>(m)
+                                         : pick_tangential<DampingModel::viscous>(m);
 }
 
 // Particle-wall contacts use the same law with the wall as an infinitely
@@ -227,11 +206,9 @@ void World::compute_pair_forces() {
     active_.insert(active_.end(), l.begin(), l.end());
     l.clear();
   }
-  // One thread: the kernel adds onto the particles itself (pass 3 fused into 2).
-  const bool fused = !use_threads(std::int64_t(active_.size()));
-  pair_force_.resize(fused ? 0 : active_.size());
-  pair_torque_i_.resize(fused ? 0 : active_.size());
-  pair_torque_j_.resize(fused ? 0 : active_.size());
+  pair_force_.resize(active_.size());
+  pair_torque_i_.resize(active_.size());
+  pair_torque_j_.resize(active_.size());
 
   // Pass 2: the law on every interacting pair.
   PairKernelArgs args{p,
@@ -245,14 +222,12 @@ void World::compute_pair_forces() {
                       dt,
                       pair_force_,
                       pair_torque_i_,
-                      pair_torque_j_,
-                      p.f,
-                      p.t};
-  const double worst = pick_pair_kernel(model, fused)(args);
+                      pair_torque_j_};
+  const double worst = pick_pair_kernel(model)(args);
   timer.stop(Phase::pair_forces);
 
   // Pass 3: onto the particles, in list order (world/pair_scatter.cpp).
-  if (!fused) scatter_pair_forces();
+  scatter_pair_forces();
   timer.stop(Phase::scatter);
   if (worst > 0.5) {
     std::size_t bad = 0;
