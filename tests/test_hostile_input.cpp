@@ -602,7 +602,7 @@ std::vector<Case> cases() {
        chk_c,
        {"unknown section 'swept'", "did you mean 'sweep'"}},
       {"CalibrationCohesionInf",
-       [] { return C(replaced(calibration(), "[0.35e6, 0.55e6, 0.75e6]", "[0.35e6, inf]")); },
+       [] { return C(replaced(calibration(), "[0.30e6, 0.375e6, 0.45e6]", "[0.30e6, inf]")); },
        chk_c,
        {"micro_cohesion", "finite"}},
       {"CalibrationUnknownTargetKey",
