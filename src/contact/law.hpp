@@ -87,7 +87,11 @@ inline __attribute__((always_inline)) bool evaluate_contact(const ContactInput& 
       const double theta = in.spin_n * dt;
       s += theta * in.n.cross(s);
       const double new2 = s.squaredNorm();
-      shear = new2 > 0.0 ? Vec3(s * std::sqrt(old2 / new2)) : Vec3::Zero();
+      // A branch, not a conditional expression: that one built its Vec3 on the stack.
+      if (new2 > 0.0)
+        shear = s * std::sqrt(old2 / new2);
+      else
+        shear.setZero();
     }
     shear -= ks * dt * vt;
     ft = shear - eta_s * vt;
