@@ -89,8 +89,9 @@ TEST(Specimen, DepositionFrictionSetsThePackingAndTheSoilKeepsItsOwn) {
   EXPECT_EQ(wp.state_hash(), ws.state_hash());
   SpecimenSpec unset = s;
   unset.deposition_friction_deg = -1;
-  EXPECT_NE(specimen_hash(s), specimen_hash(unset));  // cached apart: a name says how it was made
+  EXPECT_EQ(specimen_hash(s), specimen_hash(unset));  // one specimen: one cache entry
   s.deposition_friction_deg = 30.0;
+  EXPECT_NE(specimen_hash(s), specimen_hash(unset));  // another specimen, cached apart
   const World wr = make_specimen(s, rough);
   EXPECT_DOUBLE_EQ(wr.materials[0].friction_angle_deg, 0.1);  // tested at the soil's friction
   std::printf("porosity: deposited at 0.1 deg %.4f, at 30 deg %.4f\n", slippery.porosity,

@@ -48,8 +48,10 @@ std::uint64_t specimen_hash(const SpecimenSpec& s) {
      << s.seeds << ' ' << s.seed << ' ' << s.settle_kinetic_ratio << ' ' << s.settle_max_time << ' '
      << s.local_damping << ' ' << s.precompression << ' ' << s.form_bonds << ' '
      << s.time_step_fraction << '\n';
-  // Written only when set, so that every specimen cached before the key existed keeps its name.
-  if (s.deposition_friction_deg >= 0) os << "deposition " << s.deposition_friction_deg << '\n';
+  // Written only when it differs from the soil's friction (the same specimen
+  // otherwise), so that every specimen cached before the key keeps its name.
+  if (deposition_friction_deg(s) != s.soil.friction_angle_deg)
+    os << "deposition " << s.deposition_friction_deg << '\n';
   // Bond strengths act only on bonds formed at the end: specimens for a
   // sweep over them are one specimen (bonded or not is what matters).
   Material soil = s.soil;
