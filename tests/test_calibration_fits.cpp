@@ -237,6 +237,19 @@ TEST(Achieved, IdenticalReplicatesHaveNoErrorAndOneHasNoUcsError) {
   EXPECT_THROW(achieved_properties(sigma, {{1.0, 2.0}}, {150e3}), std::invalid_argument);
 }
 
+// A few small specimens can give a falling envelope: its phi is measured, its
+// Mohr-Coulomb c from the UCS has no circle and is left undefined, not thrown.
+TEST(Achieved, AFallingEnvelopeKeepsItsPhiAndLeavesTheUcsCohesionUndefined) {
+  const std::vector<double> sigma = {30e3, 90e3};
+  // tau = 200 kPa - 0.05 sigma: slope -0.05, phi = atan(-0.05) = -2.862 deg.
+  const AchievedProperties a = achieved_properties(sigma, {{198.5e3, 195.5e3}}, {278e3});
+  EXPECT_NEAR(a.phi_deg, std::atan(-0.05) / kDeg, 1e-9);
+  EXPECT_NEAR(a.envelope.cohesion_pa, 200e3, 1e-6);
+  EXPECT_NEAR(a.ucs_pa, 278e3, 1e-9);
+  EXPECT_TRUE(std::isnan(a.c_pa));
+  EXPECT_TRUE(std::isnan(a.se_c_pa));
+}
+
 TEST(Eq8, RecoversPaperCoefficientsFromFourMicroFrictions) {
   const std::vector<double> pm = {2.0, 4.2, 6.4, 8.6};
   std::vector<double> k;

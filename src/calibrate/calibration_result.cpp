@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "io/material_io.hpp"
+#include "io/result_json.hpp"
 
 using nlohmann::json;
 
@@ -87,9 +88,9 @@ json delivered_soil_record(const CalibrationStages& s, const std::string& status
   json j = material_to_json(soil);
   json measured = {{"friction_angle_deg", e.phi_deg},
                    {"cohesion_Pa", e.cohesion_pa},
-                   {"cohesion_from_ucs_Pa", s.delivered.c_from_ucs},
                    {"ucs_Pa", s.delivered.ucs},
                    {"youngs_modulus_Pa", r.E}};
+  put_or_undefined(measured, "cohesion_from_ucs_Pa", s.delivered.c_from_ucs, kNoMohrCircle);
   put_interval90(measured, "friction_angle_interval90_deg", e.phi_deg, e.se_phi_deg, s.delivered.dof);
   put_interval90(measured, "cohesion_interval90_Pa", e.cohesion_pa, e.se_cohesion_pa, s.delivered.dof);  // the one writer; tillage reads it back with material_from_json
   j.update(json{

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "calibrate/verification_stage.hpp"
+#include "io/result_json.hpp"
 
 using nlohmann::json;
 
@@ -32,9 +33,13 @@ std::string verdict_text(const CalibrationSpec& spec, const DeliveredSoilCheck& 
   b << "direct-shear c " << e.cohesion_pa / 1e3 << " +- " << tphi * e.se_cohesion_pa / 1e3
     << " kPa (90 %) against " << c_t / 1e3 << " kPa +- " << 100 * spec.cohesion_tolerance << " % ("
     << 100 * (e.cohesion_pa / c_t - 1) << " %)";
-  c << "UCS " << d.ucs / 1e3 << " kPa gives c " << d.c_from_ucs / 1e3
-    << " kPa through Mohr-Coulomb with the envelope's phi, "
-    << 100 * (d.c_from_ucs - e.cohesion_pa) / c_t << " % of the target from the envelope's c";
+  if (std::isfinite(d.c_from_ucs))
+    c << "UCS " << d.ucs / 1e3 << " kPa gives c " << d.c_from_ucs / 1e3
+      << " kPa through Mohr-Coulomb with the envelope's phi, "
+      << 100 * (d.c_from_ucs - e.cohesion_pa) / c_t << " % of the target from the envelope's c";
+  else
+    c << "UCS " << d.ucs / 1e3 << " kPa gives no c: the envelope's phi " << e.phi_deg
+      << " deg has no Mohr circle";
   part(d.friction_ok, a.str());
   part(d.cohesion_ok, b.str());
   if (d.ucs_required)
@@ -121,8 +126,6 @@ json delivered_soil_json(const CalibrationSpec& spec, const DeliveredSoilCheck& 
             {"r2", e.r2},
             {"ucs_Pa", d.ucs},
             {"se_ucs_Pa", d.se_ucs},
-            {"cohesion_from_ucs_Pa", d.c_from_ucs},
-            {"se_cohesion_from_ucs_Pa", d.se_c_from_ucs},
             {"ucs_predicted_by_envelope_Pa",
              ucs_from_cohesion(std::max(e.cohesion_pa, 0.0), std::clamp(e.phi_deg, 0.0, 89.0))},
             {"friction_within_tolerance", d.friction_ok},
@@ -140,6 +143,8 @@ json delivered_soil_json(const CalibrationSpec& spec, const DeliveredSoilCheck& 
                                    "the envelope, not required to agree)")},
             {"target_cohesion_Pa", spec.target.cohesion},
             {"verdict", d.verdict}};
+  put_or_undefined(j, "cohesion_from_ucs_Pa", d.c_from_ucs, kNoMohrCircle);
+  put_or_undefined(j, "se_cohesion_from_ucs_Pa", d.se_c_from_ucs, kNoMohrCircle);
   put_interval90(j, "friction_angle_interval90_deg", e.phi_deg, e.se_phi_deg, d.dof);
   put_interval90(j, "cohesion_interval90_Pa", e.cohesion_pa, e.se_cohesion_pa, d.dof);
   return j;

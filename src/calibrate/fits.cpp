@@ -190,6 +190,12 @@ AchievedProperties achieved_properties(const std::vector<double>& sigma_n_pa,
   for (double u : ucs_pa) ss += (u - a.ucs_pa) * (u - a.ucs_pa);
   a.se_ucs_pa =
       ucs_pa.size() > 1 ? std::sqrt(ss / (n - 1) / n) : std::numeric_limits<double>::quiet_NaN();
+  if (!(a.phi_deg >= 0.0 && a.phi_deg < 90.0)) {
+    // A falling envelope (a few small specimens can give one) has no Mohr
+    // circle through the UCS: c is undefined, and a run with it is no match.
+    a.c_pa = a.se_c_pa = std::numeric_limits<double>::quiet_NaN();
+    return a;
+  }
   a.c_pa = cohesion_from_ucs(a.ucs_pa, a.phi_deg);
   // dc/dphi = UCS d/dphi[(1 - sin)/(2 cos)] = -UCS / (2 (1 + sin phi)) per radian.
   const double dc_dphi = -a.ucs_pa / (2.0 * (1.0 + std::sin(a.phi_deg * kDegToRad))) * kDegToRad;

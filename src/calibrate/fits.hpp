@@ -92,12 +92,16 @@ double ucs_from_cohesion(double cohesion_pa, double phi_deg);
 // and c from that UCS with the fitted phi. Standard errors: phi from the pooled
 // fit; the UCS from the replicates' scatter (NaN for one replicate); c from
 // both, to first order (NaN where the UCS has none).
+// Why a Mohr-Coulomb c from the UCS is undefined, for the results that give it.
+inline constexpr const char* kNoMohrCircle =
+    "the envelope's phi is outside [0, 90) deg: no Mohr circle through the UCS";
+
 struct AchievedProperties {
   MohrCoulombFit envelope;
   double phi_deg = 0, se_phi_deg = 0;
   double ucs_pa = 0, se_ucs_pa = 0;
-  double c_pa = 0, se_c_pa = 0;
-  std::size_t replicates = 0;  // shear specimens
+  double c_pa = 0, se_c_pa = 0;  // NaN when phi_deg is outside [0, 90): no Mohr circle
+  std::size_t replicates = 0;     // shear specimens
 };
 AchievedProperties achieved_properties(const std::vector<double>& sigma_n_pa,
                                        const std::vector<std::vector<double>>& peaks_pa,

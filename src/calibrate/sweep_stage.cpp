@@ -53,6 +53,12 @@ namespace {
 // passed no peak are left out.
 LinearFit cohesion_line_from_compression(const CalibrationSpec& spec, const SweepResults& sweep,
                                          std::size_t i, double phi, double E0, SweepFits& f) {
+  if (!(phi >= 0.0 && phi < 90.0))
+    throw Error(spec.path + ": at micro-friction " + std::to_string(spec.micro_friction_deg[i]) +
+                " deg the sweep's direct-shear envelope gives phi " + std::to_string(phi) +
+                " deg, which has no Mohr circle through a UCS: the shear specimens are too small "
+                "or the pressures too close for their scatter ([shear_specimen], [sweep] "
+                "normal_pressures)");
   std::vector<double> cmu, used, cmacro(spec.micro_cohesion.size(), 0.0);
   for (std::size_t k = 0; k < spec.micro_cohesion.size(); ++k) {
     const LabCaseResult& r = sweep.compression[i][k];

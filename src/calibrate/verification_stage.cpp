@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "io/result_json.hpp"
 
 using nlohmann::json;
 
@@ -45,7 +46,7 @@ bool outside(double v, double lo, double hi) {
 void use_envelope_cohesion(VerificationRun& v) {
   AchievedProperties& a = v.achieved;
   v.notes["cohesion_source"] = "the bonded direct-shear envelope's intercept";
-  v.notes["cohesion_from_ucs_Pa"] = a.c_pa;
+  put_or_undefined(v.notes, "cohesion_from_ucs_Pa", a.c_pa, kNoMohrCircle);
   a.c_pa = a.envelope.cohesion_pa;
   a.se_c_pa = a.envelope.se_cohesion_pa;
 }
@@ -199,6 +200,11 @@ std::vector<VerificationRun> run_verification(const CalibrationSpec& spec, CaseR
     r.extrapolated = outside(phi_mu, rel.phimu_min, rel.phimu_max) ||
                      outside(c_mu, rel.cmu_min, rel.cmu_max);
     if (r.within_tolerance || it == spec.max_iterations) break;
+    if (!std::isfinite(r.achieved.c_pa)) {  // a falling envelope: no correction to take
+      r.notes["stopped"] = "the envelope's phi is outside [0, 90) deg: c and its correction "
+                           "are undefined (more or larger specimens)";
+      break;
+    }
     try {
       const NextParameters n = next_parameters(spec, fits, runs);
       if (n.phi_mu == phi_mu && n.c_mu == c_mu) {  // a rerun would repeat the same cases
@@ -217,8 +223,9 @@ std::vector<VerificationRun> run_verification(const CalibrationSpec& spec, CaseR
 
 std::size_t closest_run(const CalibrationSpec& spec, const std::vector<VerificationRun>& runs) {
   auto miss = [&](const VerificationRun& r) {
-    return std::max(std::abs(r.friction_error_deg) / spec.friction_tolerance_deg,
-                    std::abs(r.cohesion_error) / spec.cohesion_tolerance);
+    const double m = std::max(std::abs(r.friction_error_deg) / spec.friction_tolerance_deg,
+                              std::abs(r.cohesion_error) / spec.cohesion_tolerance);
+    return std::isfinite(m) ? m : INFINITY;  // an undefined c is the furthest miss
   };
   std::size_t best = 0;
   for (std::size_t k = 1; k < runs.size(); ++k)
@@ -245,13 +252,13 @@ json verification_json(const VerificationRun& r) {
             {"ucs_Pa", a.ucs_pa},
             {"ucs_replicates_Pa", r.ucs},
             {"se_ucs_Pa", a.se_ucs_pa},
-            {"cohesion_Pa", a.c_pa},
-            {"se_cohesion_Pa", a.se_c_pa},
             {"youngs_modulus_Pa", r.E},
             {"friction_error_deg", r.friction_error_deg},
             {"cohesion_error", r.cohesion_error},
             {"youngs_modulus_error", r.youngs_modulus_error},
             {"within_tolerance", r.within_tolerance}};
+  put_or_undefined(j, "cohesion_Pa", a.c_pa, kNoMohrCircle);
+  put_or_undefined(j, "se_cohesion_Pa", a.se_c_pa, kNoMohrCircle);
   j.update(r.notes);
   return j;
 }

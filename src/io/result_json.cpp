@@ -67,4 +67,14 @@ void write_result_json(const std::filesystem::path& file, const json& j) {
   write_file_atomically(file, checked_result_json(j, file.string()).dump(2) + "\n");
 }
 
+void put_or_undefined(nlohmann::json& j, const std::string& key, double value,
+                      const std::string& reason) {
+  if (std::isfinite(value)) {
+    j[key] = value;
+  } else {
+    j[key] = nullptr;
+    j[key + "_undefined"] = reason;
+  }
+}
+
 }  // namespace terron

@@ -15,6 +15,12 @@ namespace terron {
 // ("se_..." or "..._se_...").
 bool is_standard_error_key(const std::string& key);
 
+// j[key] = value, or, when value is not finite, null with `reason` under
+// "<key>_undefined": for results that a measurement can leave undefined (a
+// Mohr-Coulomb c when the envelope's phi has no Mohr circle).
+void put_or_undefined(nlohmann::json& j, const std::string& key, double value,
+                      const std::string& reason);
+
 // j with each NaN standard error replaced as above. Throws terron::Error
 // "<file>: result <key path> is <value> (expected a finite number) ..." for
 // any other non-finite number; `file` is the file the result was meant for.
