@@ -125,6 +125,20 @@ TEST_F(CheckpointCompat, AFileFromBeforeTheServoIntegralTermLoadsAsProportionalS
   EXPECT_EQ(w.time, saved_.time);
 }
 
+TEST_F(CheckpointCompat, AFileFromBeforeTheServoKnewTheDashpotLoadsWithSpringsAlone) {
+  edit_file(path_, [](hid_t f) {
+    for (const char* name : {"/walls/0/contact_damping", "/walls/1/contact_damping"})
+      ASSERT_GE(H5Ldelete(f, name, H5P_DEFAULT), 0) << name;
+  });
+  World w = small_world();
+  RunState rs;
+  load_checkpoint(path_, w, rs, kHash);
+  EXPECT_EQ(w.walls[1].contact_damping, 0.0);
+  EXPECT_EQ(w.walls[1].contact_stiffness, saved_.walls[1].contact_stiffness);
+  EXPECT_EQ(w.servos[0].stiffness_smoothed, saved_.servos[0].stiffness_smoothed);
+  EXPECT_EQ(w.time, saved_.time);
+}
+
 TEST_F(CheckpointCompat, FormatVersion1WithoutToolsLoadsForAScenarioWithoutTools) {
   edit_file(path_, [](hid_t f) {
     ASSERT_GE(H5Ldelete(f, "/tools", H5P_DEFAULT), 0);

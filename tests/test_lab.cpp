@@ -123,8 +123,13 @@ TEST(DirectShear, ServoHoldsPressureAndStrengthGrowsWithPressureAndFriction) {
   const DirectShearResult high = shear(90e3, 3);
   const DirectShearResult rough = shear(30e3, 30);
   for (const auto* r : {&low, &high, &rough}) {
+    std::printf("servo: max deviation %.4f, consolidated in %.4f s\n",
+                r->normal_pressure_max_deviation, r->consolidation_seconds);
     EXPECT_LT(r->normal_pressure_max_deviation, 0.06);
     EXPECT_GT(r->curve.size(), 10u);
+    // At rest on its pressure well before the limit (0.2 s): a servo that
+    // oscillated step by step never settled and always ran to it.
+    EXPECT_LT(r->consolidation_seconds, 0.1);
   }
   EXPECT_NEAR(low.normal_stress_mean, 30e3, 0.01 * 30e3);          // the integral term: no bias
   EXPECT_GT(high.peak_shear_stress, 2.0 * low.peak_shear_stress);  // ~3x for a frictional soil

@@ -189,3 +189,35 @@ TEST(Stability, HundredTimesStifferRunsAtItsOwnTimeStep) {
   ASSERT_TRUE(all_finite(w));
   EXPECT_LT(max_relative_overlap(w), 0.01);
 }
+
+// A servo-driven lid on a damped grain, at a time step small against the
+// grain's period (as on a lab platen, where the smallest grain sets it): the
+// dashpot then answers a change of the lid's speed 10x more strongly than the
+// spring answers its move. The reference is statics: at rest, the lid carries
+// exactly the target force.
+TEST(Stability, ServoOnADampedGrainSettlesOnItsTargetInsteadOfOscillating) {
+  World w = world_with(soil(30, 0.3), Vec3::Zero(), 1.0, 2e-4);
+  w.p.add(0, Vec3(0, 0, 1e-3), 1e-3, 2650, 0);
+  Wall lid = floor_plane(2.05e-3);
+  lid.name = "lid";
+  lid.normal = -Vec3::UnitZ();
+  w.walls = {floor_plane(), lid};
+  Servo s;
+  s.wall = 1;
+  s.target_force = 0.5;  // N: an overlap of ~2 % of the radius on each side
+  s.gain = 0.3, s.integral_gain = 1e-4, s.max_speed = 0.5;  // the direct shear's
+  w.servos = {s};
+  w.prepare();
+  w.dt = 0.04 * w.critical_time_step();
+  const double eta_over_k_dt = 2 * 0.3 * std::sqrt(w.p.m[0] / w.wall_kn(0, w.walls[1])) / w.dt;
+  ASSERT_GT(eta_over_k_dt, 8.0) << "the case must have the dashpot dominate a step";
+  w.run_steps(20000);
+  double f = 0, v_max = 0;
+  for (int k = 0; k < 200; ++k) {
+    w.step();
+    f += w.walls[1].force.z() / 200;
+    v_max = std::max(v_max, std::abs(w.walls[1].velocity.z()));
+  }
+  EXPECT_NEAR(f, 0.5, 0.005) << "mean lid force over the last 200 steps [N]";
+  EXPECT_LT(v_max, 1e-3 * s.max_speed) << "the lid still moves: the servo oscillates";
+}

@@ -46,8 +46,9 @@ std::vector<LabCase> verification_cases(double phi_mu, double shear_c_mu, double
 // behaviour hashes for changed lab results without a bump.
 //   1: the first cache; 2: the normal stress on the overlap area kept per point
 //   and the UCS as the first failure, a peak that was passed (PeakTracker);
-//   3: contraction off and the law inlined (every result's last bits).
-constexpr int kLabCaseModelVersion = 3;
+//   3: contraction off and the law inlined (every result's last bits);
+//   4: the platen servo divides by the contacts' spring and dashpot (walls.hpp).
+constexpr int kLabCaseModelVersion = 4;
 
 struct LabCaseResult {
   // Shear: peak and residual shear stress; compression: UCS in `peak`.

@@ -36,7 +36,10 @@ struct Wall {
 
   Vec3 velocity = Vec3::Zero();   // [m/s]
   Vec3 force = Vec3::Zero();      // reaction of the particles on the wall this step [N]
-  double contact_stiffness = 0;   // sum of k_n over its contacts this step [N/m] (for servos)
+  // Over its contacts this step, for the servos: the springs' k_n [N/m] and the
+  // dashpots' eta_n [N s/m].
+  double contact_stiffness = 0;
+  double contact_damping = 0;
   Vec3 displacement_since_build = Vec3::Zero();
 
   // Contact candidates (particles within r + skin at the last build) and history.

@@ -20,7 +20,8 @@
 //                      before the servo had an integral term) wall target_force gain
 //                      max_speed fixed_velocity   (one row per servo)
 //   /walls/count, /walls/<k>/  name shape origin normal u_axis half_u half_v radius length
-//                      material active velocity force contact_stiffness
+//                      material active velocity force contact_stiffness contact_damping
+//                      (absent from files written before the servo knew the dashpot)
 //                      displacement_since_build cand shear flags
 //   /tools/count, /tools/<k>/  name orientation (quaternion x y z w) reference
 //                      orientation_at_build reference_at_build velocity angular_velocity

@@ -62,6 +62,7 @@ void check_checkpoint_state(const std::string& path, const CheckpointState& s) {
     f.vec(g + "velocity", w.velocity), f.vec(g + "force", w.force);
     f.vec(g + "displacement_since_build", w.displacement_since_build);
     f.scalar(g + "radius", w.radius), f.scalar(g + "contact_stiffness", w.contact_stiffness);
+    f.scalar(g + "contact_damping", w.contact_damping);
     // Unbounded planes and cylinders are infinite by design.
     f.scalar(g + "half_u", w.half_u, true), f.scalar(g + "half_v", w.half_v, true);
     f.scalar(g + "length", w.length, true);

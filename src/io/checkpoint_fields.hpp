@@ -106,9 +106,12 @@ void wall_fields(Ar& ar, Walls& walls) {
     ar.field(g + "/material", wall.material);
     ar.field(g + "/active", as<std::uint8_t>(wall.active));
     ar.field(g + "/velocity", wall.velocity);
-    // force and contact_stiffness drive the servos at the start of the next step.
+    // force, contact_stiffness and contact_damping drive the servos at the start of the next step.
     ar.field(g + "/force", wall.force);
     ar.field(g + "/contact_stiffness", wall.contact_stiffness);
+    // Files from before the servo knew the dashpot lack it: the servo then
+    // takes the springs alone for one step.
+    if (ar.has(g + "/contact_damping")) ar.field(g + "/contact_damping", wall.contact_damping);
     ar.field(g + "/displacement_since_build", wall.displacement_since_build);
     ar.field(g + "/cand", wall.cand);
     ar.field(g + "/shear", wall.shear);

@@ -122,7 +122,7 @@ void build_shear_box(World& w, double R, double half) {
 // Consolidate: proportional servo until the platen force, averaged over 200
 // steps, is within 5 % of the target (the approach would wind the integral
 // up), then PI until three such averages in a row are within 1 % and the
-// grains are at rest.
+// grains are at rest (in translation).
 void consolidate(World& w, const DirectShearSpec& spec, DirectShearResult& res) {
   const double target = w.servos[0].target_force;
   const double t0 = w.time;
@@ -148,7 +148,11 @@ void consolidate(World& w, const DirectShearSpec& spec, DirectShearResult& res) 
     }
     err = std::abs(sum / 200 - target) / target;
     if (err < 0.05) w.servos[0].integral_gain = spec.servo_integral_gain;
-    settled_windows = err < 0.01 && kinetic_ratio(w) < 1e-4 ? settled_windows + 1 : 0;
+    // At rest in translation: one grain spinning at ~660 rad/s between the
+    // frictionless platen and grains of phi_mu 0.1 deg (which barely slow it)
+    // held the whole kinetic ratio at 3e-2 and the test ran to the limit.
+    settled_windows =
+        err < 0.01 && translational_kinetic_ratio(w) < 1e-4 ? settled_windows + 1 : 0;
   }
   res.consolidation_seconds = w.time - t0;
   res.consolidation_steps = w.step_count - steps_at_start;

@@ -52,6 +52,9 @@ std::uint64_t specimen_hash(const SpecimenSpec& s) {
   // otherwise), so that every specimen cached before the key keeps its name.
   if (deposition_friction_deg(s) != s.soil.friction_angle_deg)
     os << "deposition " << s.deposition_friction_deg << '\n';
+  // The precompression servo's stiffness took in the dashpot's share from here on
+  // (walls.hpp, contact_stiffness): a precompressed specimen settles otherwise.
+  if (s.precompression > 0) os << "servo with dashpot\n";
   // Bond strengths act only on bonds formed at the end: specimens for a
   // sweep over them are one specimen (bonded or not is what matters).
   Material soil = s.soil;

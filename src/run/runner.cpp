@@ -25,19 +25,24 @@ namespace fs = std::filesystem;
 
 namespace terron {
 
-double kinetic_ratio(const World& w) {
-  // Kinetic energy against the work to lift every particle by its radius:
-  // a dimensionless "at rest" measure that does not depend on the bed's size.
+namespace {
+// Kinetic energy against the work to lift every particle by its radius:
+// a dimensionless "at rest" measure that does not depend on the bed's size.
+double kinetic_ratio_of(const World& w, bool with_spin) {
   double ke = 0, ref = 0;
   const double g = w.gravity.norm() > 0 ? w.gravity.norm() : 9.81;
   for (std::size_t i = 0; i < w.p.size(); ++i) {
     if (w.p.mobility[i] == Mobility::fixed) continue;
-    ke += 0.5 * w.p.m[i] * w.p.v[i].squaredNorm() +
-          0.2 * w.p.m[i] * w.p.r[i] * w.p.r[i] * w.p.w[i].squaredNorm();
+    ke += 0.5 * w.p.m[i] * w.p.v[i].squaredNorm();
+    if (with_spin) ke += 0.2 * w.p.m[i] * w.p.r[i] * w.p.r[i] * w.p.w[i].squaredNorm();
     ref += w.p.m[i] * g * w.p.r[i];
   }
   return ref > 0 ? ke / ref : 0.0;
 }
+}  // namespace
+
+double kinetic_ratio(const World& w) { return kinetic_ratio_of(w, true); }
+double translational_kinetic_ratio(const World& w) { return kinetic_ratio_of(w, false); }
 
 static Index wall_index(const World& w, const std::string& name) {
   for (std::size_t k = 0; k < w.walls.size(); ++k)

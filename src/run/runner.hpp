@@ -45,6 +45,9 @@ int run_scenario(const Scenario& s, const RunOptions& o);
 void apply_stage_start(const Scenario& s, std::size_t stage, World& w);
 bool stage_finished(const Scenario& s, const World& w, const RunState& rs);
 double kinetic_ratio(const World& w);
+// The same without the grains' spin: a grain spinning in (near) frictionless
+// contacts does no work on its neighbours, and keeps its spin for seconds.
+double translational_kinetic_ratio(const World& w);
 // One VTK frame of the particles, walls and tools (runner.cpp), and "2m05s"-style durations.
 class VtkSeriesWriter;
 void write_vtk_frame(VtkSeriesWriter& vtk, const World& w);

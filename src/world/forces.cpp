@@ -128,13 +128,13 @@ PairKernelFn pick_pair_kernel(const ContactModel& m) {
 template <DampingModel D, TangentialModel T, CohesionModel C, RollingModel R>
 void wall_kernel(const ParticleStore& p, Wall& w, const std::vector<PairConstants>& table,
                  std::size_t nmat, NormalModel normal, double dt, std::vector<Vec3>& F,
-                 std::vector<Vec3>& Tq, std::vector<double>& kn_out) {
+                 std::vector<Vec3>& Tq, std::vector<double>& kn_out, std::vector<double>& eta_out) {
   parallel_for(std::int64_t(w.cand.size()), [&](std::int64_t q) {
     const Index i = w.cand[q];
     const WallGeometryHit h = w.hit(p.x[i], p.r[i]);
     F[q].setZero();
     Tq[q].setZero();
-    kn_out[q] = 0.0;
+    kn_out[q] = eta_out[q] = 0.0;
     if (h.delta <= 0.0) {
       w.flags[q] = 0;
       w.shear[q].setZero();
@@ -160,6 +160,8 @@ void wall_kernel(const ParticleStore& p, Wall& w, const std::vector<PairConstant
     F[q] = out.force;
     Tq[q] = h.arm * out.torque_i_per_arm + out.rolling_torque;
     kn_out[q] = in.kn;
+    // The dashpot, for the servos (World::move_walls_and_servos).
+    eta_out[q] = D == DampingModel::viscous ? 2.0 * pc.beta_n * std::sqrt(in.kn * in.m_eff) : 0.0;
   });
 }
 
@@ -248,27 +250,30 @@ void World::compute_pair_forces() {
 }
 
 void World::compute_wall_forces() {
-  using Fn =
-      void (*)(const ParticleStore&, Wall&, const std::vector<PairConstants>&, std::size_t,
-               NormalModel, double, std::vector<Vec3>&, std::vector<Vec3>&, std::vector<double>&);
+  using Fn = void (*)(const ParticleStore&, Wall&, const std::vector<PairConstants>&, std::size_t,
+                      NormalModel, double, std::vector<Vec3>&, std::vector<Vec3>&,
+                      std::vector<double>&, std::vector<double>&);
   const Fn fn = pick_surface_kernel<Fn, WallKernel>(model);
   std::vector<Vec3>& F = wall_force_;
   std::vector<Vec3>& T = wall_torque_;
   std::vector<double>& kn = wall_kn_;
+  std::vector<double>& eta = wall_eta_;
   for (auto& w : walls) {
     w.force.setZero();
-    w.contact_stiffness = 0.0;
+    w.contact_stiffness = w.contact_damping = 0.0;
     if (!w.active) continue;
     F.resize(w.cand.size());
     T.resize(w.cand.size());
     kn.resize(w.cand.size());
-    fn(p, w, pw_table_, materials.size(), model.normal, dt, F, T, kn);
+    eta.resize(w.cand.size());
+    fn(p, w, pw_table_, materials.size(), model.normal, dt, F, T, kn, eta);
     for (std::size_t q = 0; q < w.cand.size(); ++q) {
       const Index i = w.cand[q];
       p.f[i] += F[q];
       p.t[i] += T[q];
       w.force -= F[q];
       w.contact_stiffness += kn[q];
+      w.contact_damping += eta[q];
     }
   }
   timer.stop(Phase::wall_forces);

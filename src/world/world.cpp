@@ -164,8 +164,17 @@ void World::move_walls_and_servos() {
       s.stiffness_smoothed = ks > 0.0 ? ks + (k - ks) / (k > ks ? 20.0 : 500.0) : k;
     }
     if (w.contact_stiffness > 0.0) {
+      // The force this step's move adds: k dz from the springs and eta (v - v_last)
+      // from the dashpots (they answer the change of speed at once). The move asks
+      // for the PI share of the error and pays the dashpots' change with it. Asking
+      // it of the springs alone (eta 6x k dt on a lab platen at beta_n 0.3) overshot
+      // every step: a +-0.5 m/s oscillation that never settled (BENCHMARKS.md, "The
+      // platen servo"). Without damping this is the springs-only servo, bit for bit.
+      const double eta = s.stiffness_smoothed * (w.contact_damping / w.contact_stiffness);
+      const double v_last = w.velocity.dot(w.normal);
       const double v_try =
-          (s.gain * e + s.integral_gain * (s.error_sum + e)) / (s.stiffness_smoothed * dt);
+          (s.gain * e + s.integral_gain * (s.error_sum + e) + eta * v_last) /
+          (s.stiffness_smoothed * dt + eta);
       // Anti-windup: the sum only grows while the wall is not at its speed limit.
       if (std::abs(v_try) < s.max_speed) s.error_sum += e;
       v = v_try;

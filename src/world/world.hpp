@@ -123,7 +123,7 @@ class World {
   double min_radius_ = 0.0;  // cached at each neighbour build
   std::vector<Vec3> pair_force_, pair_torque_i_, pair_torque_j_;
   std::vector<Vec3> wall_force_, wall_torque_;
-  std::vector<double> wall_kn_;
+  std::vector<double> wall_kn_, wall_eta_;
   std::vector<std::vector<Index>> active_per_thread_;
   // Per thread slab of particles, the lowest pair row with a partner in it, for a scatter
   // shared among threads (world/pair_scatter.cpp); found again after each list build.
