@@ -170,9 +170,10 @@ std::string delivered_section(const json& j) {
     << num(json(d["cohesion_Pa"].get<double>() / 1e3)) << " | "
     << interval(d["cohesion_interval90_Pa"], 1e-3, 4) << " | "
     << (d["cohesion_within_tolerance"].get<bool>() ? "yes" : "no") << " |\n"
-    << "| c from the UCS [kPa] | | " << num(d["cohesion_from_ucs_Pa"].is_number()
-                                             ? json(d["cohesion_from_ucs_Pa"].get<double>() / 1e3)
-                                             : json())
+    << "| c from the UCS [kPa] | | "
+    << num(d["cohesion_from_ucs_Pa"].is_number()
+               ? json(d["cohesion_from_ucs_Pa"].get<double>() / 1e3)
+               : json())
     << " | | " << (d["ucs_consistent_with_envelope"].get<bool>() ? "yes" : "no") << " |\n\n"
     << "Verdict: " << d["verdict"].get<std::string>() << ".\n\n";
   return o.str();

@@ -101,7 +101,7 @@ struct AchievedProperties {
   double phi_deg = 0, se_phi_deg = 0;
   double ucs_pa = 0, se_ucs_pa = 0;
   double c_pa = 0, se_c_pa = 0;  // NaN when phi_deg is outside [0, 90): no Mohr circle
-  std::size_t replicates = 0;     // shear specimens
+  std::size_t replicates = 0;    // shear specimens
 };
 AchievedProperties achieved_properties(const std::vector<double>& sigma_n_pa,
                                        const std::vector<std::vector<double>>& peaks_pa,

@@ -201,8 +201,9 @@ std::vector<VerificationRun> run_verification(const CalibrationSpec& spec, CaseR
                      outside(c_mu, rel.cmu_min, rel.cmu_max);
     if (r.within_tolerance || it == spec.max_iterations) break;
     if (!std::isfinite(r.achieved.c_pa)) {  // a falling envelope: no correction to take
-      r.notes["stopped"] = "the envelope's phi is outside [0, 90) deg: c and its correction "
-                           "are undefined (more or larger specimens)";
+      r.notes["stopped"] =
+          "the envelope's phi is outside [0, 90) deg: c and its correction "
+          "are undefined (more or larger specimens)";
       break;
     }
     try {

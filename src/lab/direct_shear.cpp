@@ -151,8 +151,7 @@ void consolidate(World& w, const DirectShearSpec& spec, DirectShearResult& res) 
     // At rest in translation: one grain spinning at ~660 rad/s between the
     // frictionless platen and grains of phi_mu 0.1 deg (which barely slow it)
     // held the whole kinetic ratio at 3e-2 and the test ran to the limit.
-    settled_windows =
-        err < 0.01 && translational_kinetic_ratio(w) < 1e-4 ? settled_windows + 1 : 0;
+    settled_windows = err < 0.01 && translational_kinetic_ratio(w) < 1e-4 ? settled_windows + 1 : 0;
   }
   res.consolidation_seconds = w.time - t0;
   res.consolidation_steps = w.step_count - steps_at_start;

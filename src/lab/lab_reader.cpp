@@ -87,8 +87,9 @@ SpecimenSpec read_specimen(StrictTable& sp, const std::vector<Material>& mats,
   if (!(s.local_damping >= 0 && s.local_damping < 1)) sp.fail("local_damping", "allowed: [0, 1)");
   s.deposition_friction_deg = sp.number("deposition_friction_deg", -1.0);
   if (sp.has("deposition_friction_deg") &&
-      !(s.deposition_friction_deg >= 0 && s.deposition_friction_deg < 60))
-    sp.fail("deposition_friction_deg", "allowed: 0 <= phi < 60 deg (leave it out: the soil's)");
+      !(s.deposition_friction_deg >= 0 && valid_deposition_friction_deg(s.deposition_friction_deg)))
+    sp.fail("deposition_friction_deg",
+            std::string(kDepositionFrictionRange) + " (leave it out: the soil's)");
   s.precompression = sp.number("precompression", 0.0);
   if (!(s.precompression >= 0)) sp.fail("precompression", "must be >= 0 Pa");
   s.time_step_fraction = sp.number("safety_factor", s.time_step_fraction);

@@ -39,6 +39,13 @@ inline double deposition_friction_deg(const SpecimenSpec& s) {
   return s.deposition_friction_deg >= 0 ? s.deposition_friction_deg : s.soil.friction_angle_deg;
 }
 
+// A deposition friction a file may give [deg] (-1: not given, the soil's own),
+// and the rule as the error messages state it.
+inline bool valid_deposition_friction_deg(double phi) {
+  return phi == -1.0 || (phi >= 0 && phi < 60);
+}
+inline constexpr const char* kDepositionFrictionRange = "allowed: 0 <= phi < 60 deg";
+
 struct SpecimenReport {
   std::size_t seeds = 0, particles = 0, bonds = 0;
   double height = 0;        // top of the highest particle [m]

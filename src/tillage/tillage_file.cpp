@@ -25,8 +25,6 @@ namespace terron {
 namespace {
 
 // -1: not given (the particles' own friction).
-bool valid_deposition_friction(double phi) { return phi == -1.0 || (phi >= 0 && phi < 60); }
-
 // The calibrated soil written by terron calibrate, checked as a scenario's
 // material is (a soil file is input like any other): its micro parameters go
 // through the one JSON reader, material_from_json.
@@ -48,9 +46,9 @@ void read_calibration_soil(StrictTable& t, const std::string& key, const fs::pat
     if (bulk > 0) s.bulk_density = bulk;
     // Soil files from before the key: the bed settles at the particles' friction.
     s.deposition_friction_deg = c.value("deposition_friction_deg", -1.0);
-    if (!valid_deposition_friction(s.deposition_friction_deg))
+    if (!valid_deposition_friction_deg(s.deposition_friction_deg))
       throw Error("soil.deposition_friction_deg is " + number_text(s.deposition_friction_deg) +
-                  "; allowed: 0 <= phi < 60 deg");
+                  "; " + kDepositionFrictionRange);
     status = j.at("status");
     // Soil files written before the delivered soil was measured carry the
     // target as their macro properties, and say nothing.
@@ -120,9 +118,9 @@ void read_soil(StrictTable& so, const fs::path& folder, TillageSoil& s) {
   s.soil_metal_friction_deg = so.number("soil_metal_friction_deg", s.soil_metal_friction_deg);
   s.bulk_density = so.number("bulk_density", s.bulk_density);
   s.deposition_friction_deg = so.number("deposition_friction_deg", s.deposition_friction_deg);
-  if (!valid_deposition_friction(s.deposition_friction_deg))
+  if (!valid_deposition_friction_deg(s.deposition_friction_deg))
     so.fail("deposition_friction_deg",
-            "allowed: 0 <= phi < 60 deg (leave it out: the particles' own)");
+            std::string(kDepositionFrictionRange) + " (leave it out: the particles' own)");
   s.radius_min = positive_number(so, "radius_min", 0, "m");
   s.radius_max = positive_number(so, "radius_max", 0, "m");
   if (s.radius_max < s.radius_min) so.fail("radius_max", "must be >= radius_min");

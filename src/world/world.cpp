@@ -172,9 +172,8 @@ void World::move_walls_and_servos() {
       // platen servo"). Without damping this is the springs-only servo, bit for bit.
       const double eta = s.stiffness_smoothed * (w.contact_damping / w.contact_stiffness);
       const double v_last = w.velocity.dot(w.normal);
-      const double v_try =
-          (s.gain * e + s.integral_gain * (s.error_sum + e) + eta * v_last) /
-          (s.stiffness_smoothed * dt + eta);
+      const double v_try = (s.gain * e + s.integral_gain * (s.error_sum + e) + eta * v_last) /
+                           (s.stiffness_smoothed * dt + eta);
       // Anti-windup: the sum only grows while the wall is not at its speed limit.
       if (std::abs(v_try) < s.max_speed) s.error_sum += e;
       v = v_try;
