@@ -25,9 +25,10 @@ namespace {
 
 // A tiny calibration: 2 micro-frictions x 2 pressures, 2 micro-cohesions,
 // specimens of a few hundred grains. Its targets lie inside what this grid
-// gives (measured: phi = 29.0 + 0.78 phi_mu on the peaks' own normal stress,
-// c/c_mu = 0.033 from the first-failure UCS, c0 about -6 kPa).
-std::string tiny_calibration(const std::string& target_phi = "37.0",
+// gives (measured: phi = 31.1 + 0.39 phi_mu on the peaks' own normal stress
+// since the servo pays for the dashpots, 29.0 + 0.78 phi_mu before; c/c_mu =
+// 0.033-0.040 from the first-failure UCS, c0 about -6 kPa).
+std::string tiny_calibration(const std::string& target_phi = "34.0",
                              const std::string& target_c = "15e3") {
   terron::testing::TinyCalibration t;
   t.target = "friction_angle_deg = " + target_phi + "\ncohesion = " + target_c +
@@ -255,7 +256,7 @@ TEST_F(CalibrationFile, EndToEndOnTinySpecimensAndResumeRerunsNothing) {
       d["cohesion_Pa"].get<double>(), d["verdict"].get<std::string>().c_str());
   // The tuned tests (cohesionless shear, compression) meet the target.
   EXPECT_TRUE(v["within_tolerance"].get<bool>()) << v.dump();
-  EXPECT_NEAR(v["friction_angle_deg"].get<double>(), 37.0, 5.0);
+  EXPECT_NEAR(v["friction_angle_deg"].get<double>(), 34.0, 5.0);
   EXPECT_NEAR(v["cohesion_Pa"].get<double>(), 15e3, 0.25 * 15e3);
   // The delivered soil's envelope, recomputed here by least squares through
   // the reported (sigma, tau) peaks, and the verdict from its parts.
