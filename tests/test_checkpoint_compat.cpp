@@ -30,15 +30,8 @@ World small_world() {
   for (std::uint32_t k = 0; k < 8; ++k)
     w.p.add(k, Vec3(1.5e-3 + 2.6e-3 * (k % 4), 1.5e-3, 1.3e-3 + 2.6e-3 * (k / 4)), 1.2e-3, 2650.0,
             0);
-  Wall lid = floor_plane(8e-3);
-  lid.name = "lid";
-  lid.normal = -Vec3::UnitZ();
-  w.walls = {floor_plane(), lid};
-  Servo s;
-  s.wall = 1;
-  s.target_force = 0.1;
-  s.integral_gain = 0.01;
-  w.servos = {s};
+  add_floor_and_servo_lid(w, 8e-3, 0.1);
+  w.servos[0].integral_gain = 0.01;
   w.prepare();
   w.run_steps(200);
   return w;

@@ -198,15 +198,9 @@ TEST(Stability, HundredTimesStifferRunsAtItsOwnTimeStep) {
 TEST(Stability, ServoOnADampedGrainSettlesOnItsTargetInsteadOfOscillating) {
   World w = world_with(soil(30, 0.3), Vec3::Zero(), 1.0, 2e-4);
   w.p.add(0, Vec3(0, 0, 1e-3), 1e-3, 2650, 0);
-  Wall lid = floor_plane(2.05e-3);
-  lid.name = "lid";
-  lid.normal = -Vec3::UnitZ();
-  w.walls = {floor_plane(), lid};
-  Servo s;
-  s.wall = 1;
-  s.target_force = 0.5;  // N: an overlap of ~2 % of the radius on each side
+  add_floor_and_servo_lid(w, 2.05e-3, 0.5);  // N: an overlap of ~2 % of the radius each side
+  Servo& s = w.servos[0];
   s.gain = 0.3, s.integral_gain = 1e-4, s.max_speed = 0.5;  // the direct shear's
-  w.servos = {s};
   w.prepare();
   w.dt = 0.04 * w.critical_time_step();
   const double eta_over_k_dt = 2 * 0.3 * std::sqrt(w.p.m[0] / w.wall_kn(0, w.walls[1])) / w.dt;

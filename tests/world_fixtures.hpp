@@ -28,6 +28,19 @@ inline Wall floor_plane(double z = 0.0, std::uint16_t mat = 0) {
   return w;
 }
 
+// A plane at height z facing down, wall 1 above floor_plane() (wall 0), and a
+// servo that presses it with `force` [N]: the servo-driven lid of the tests.
+inline void add_floor_and_servo_lid(World& w, double z, double force) {
+  Wall lid = floor_plane(z);
+  lid.name = "lid";
+  lid.normal = -Vec3::UnitZ();
+  w.walls = {floor_plane(), lid};
+  Servo s;
+  s.wall = 1;
+  s.target_force = force;
+  w.servos = {s};
+}
+
 inline World world_with(const Material& m, Vec3 gravity, double dt, double skin = 2e-4) {
   World w;
   w.materials = {m};
