@@ -111,11 +111,11 @@ static DirectShearResult shear(double pressure, double friction_deg) {
 }
 
 // The PI servo on the smoothed contact stiffness holds the platen force,
-// averaged per 0.2 mm of shear: measured 1.5 % on this box at phi_mu 6.4 deg,
-// 2.7-3.6 % at 20 and 35 deg (more dilatancy, ~25 grains under the platen);
-// a proportional servo on the raw stiffness ran 4-11 % high. The 2 % of the
-// paper-sized box is not measured yet; this CI box is held to 6 % (measured
-// worst 4.7 % here and 5.6 % across the calibration sweep, both at 30 kPa).
+// averaged per 0.2 mm of shear. Since it pays for the contacts' dashpots
+// (2026-12-22) it measures 0.7-2.8 % on these three tests and 0.3-3.1 % over
+// 48 bonded calibration tests; before, it oscillated step by step (4.7 % here,
+// a median of 24 % on the bonded tests). This CI box (~25 grains under the
+// platen) is held to 4 %.
 TEST(DirectShear, ServoHoldsPressureAndStrengthGrowsWithPressureAndFriction) {
   // Micro-friction 3 against 30 deg: a gap well above the peak's noise on
   // ~500 grains (20 against 35 deg came out within it: 24.1 and 23.5 kPa).
@@ -125,7 +125,7 @@ TEST(DirectShear, ServoHoldsPressureAndStrengthGrowsWithPressureAndFriction) {
   for (const auto* r : {&low, &high, &rough}) {
     std::printf("servo: max deviation %.4f, consolidated in %.4f s\n",
                 r->normal_pressure_max_deviation, r->consolidation_seconds);
-    EXPECT_LT(r->normal_pressure_max_deviation, 0.06);
+    EXPECT_LT(r->normal_pressure_max_deviation, 0.04);
     EXPECT_GT(r->curve.size(), 10u);
     // At rest on its pressure well before the limit (0.2 s): a servo that
     // oscillated step by step never settled and always ran to it.
