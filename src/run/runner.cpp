@@ -33,8 +33,10 @@ double kinetic_ratio_of(const World& w, bool with_spin) {
   const double g = w.gravity.norm() > 0 ? w.gravity.norm() : 9.81;
   for (std::size_t i = 0; i < w.p.size(); ++i) {
     if (w.p.mobility[i] == Mobility::fixed) continue;
-    ke += 0.5 * w.p.m[i] * w.p.v[i].squaredNorm();
-    if (with_spin) ke += 0.2 * w.p.m[i] * w.p.r[i] * w.p.r[i] * w.p.w[i].squaredNorm();
+    const double translation = 0.5 * w.p.m[i] * w.p.v[i].squaredNorm();
+    // Summed per particle before it joins ke: the order kinetic_ratio always had.
+    ke += with_spin ? translation + 0.2 * w.p.m[i] * w.p.r[i] * w.p.r[i] * w.p.w[i].squaredNorm()
+                    : translation;
     ref += w.p.m[i] * g * w.p.r[i];
   }
   return ref > 0 ? ke / ref : 0.0;
