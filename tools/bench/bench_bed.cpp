@@ -16,6 +16,13 @@
 // A timing run prints particle-steps per second and World::timer's seconds
 // per phase, and writes the numbers as key=value lines to
 // DIR/terron_threads<N>.txt.
+//
+// --blade T puts a flat blade into the settled bed for the timing (issue 16's blade bin):
+// 45 degrees, 60 mm wide (at most 80 % of the box) and 50 mm along its slope (less in a box
+// under 64 mm long), its edge 20 mm below the bed's top, moving along +x at 1 m/s, as T triangles (10: 5 x 1 cells; 2 n^2: n x n
+// cells) of one rectangle; the spheres within 0.1 mm of it are removed. The same blade goes
+// to the peer as DIR/blade.stl (ASCII, metres) with DIR/liggghts_tool.in, and the data file
+// holds the bed without the removed spheres, so both codes start from the same state.
 #include <omp.h>
 #include <sys/stat.h>
 
@@ -35,6 +42,7 @@
 
 #include "core/error.hpp"
 #include "core/rng.hpp"
+#include "geometry/mesh_contact.hpp"
 #include "world/world.hpp"
 
 using namespace terron;
@@ -44,6 +52,8 @@ namespace {
 constexpr double kRmin = 1.0e-3, kRmax = 1.5e-3, kDensity = 2650.0;
 constexpr double kYoung = 53.9e6, kPoisson = 0.28, kFrictionDeg = 30.0, kBeta = 0.3;
 constexpr double kSkin = 5e-4, kGravity = 9.81;
+constexpr double kBladeLength = 0.05, kBladeDepth = 0.02, kBladeSpeed = 1.0;
+constexpr double kBladeClearance = 1e-4;  // spheres nearer the blade than this are removed
 
 struct Options {
   std::size_t particles = 50000;
@@ -55,6 +65,7 @@ struct Options {
   double settle_factor = 0.5;    // settling run's factor: a static bed only needs a stable dt
   double settle_max_time = 2.0;  // [s] simulated time limit of the settling run
   double settle_speed = 1e-3;    // [m/s] mean particle speed that counts as settled
+  int blade_triangles = 0;       // 0: no blade; 10, or 2 n^2 for an n x n plate
 };
 
 [[noreturn]] void usage(const char* msg) {
@@ -62,7 +73,7 @@ struct Options {
                "bench_bed: %s\nusage: bench_bed --particles N --steps S --out DIR [--threads T]\n"
                "                 [--settle-only | --time-only] [--dt-factor F]\n"
                "                 [--settle-factor F] [--settle-max-time SECONDS]\n"
-               "                 [--settle-speed M_PER_S]\n",
+               "                 [--settle-speed M_PER_S] [--blade TRIANGLES]\n",
                msg);
   std::exit(2);
 }
@@ -96,6 +107,8 @@ Options parse(int argc, char** argv) {
         o.settle_max_time = std::stod(val());
       else if (k == "--settle-speed")
         o.settle_speed = std::stod(val());
+      else if (k == "--blade")
+        o.blade_triangles = std::stoi(val());
       else if (k == "-h" || k == "--help")
         usage("help");
       else
@@ -107,6 +120,11 @@ Options parse(int argc, char** argv) {
   if (o.settle_only && o.time_only) usage("--settle-only and --time-only exclude each other");
   if (o.particles < 8) usage("--particles must be at least 8");
   if (o.steps < 1) usage("--steps must be positive");
+  if (o.blade_triangles != 0 && o.blade_triangles != 10) {
+    const int n = int(std::lround(std::sqrt(o.blade_triangles / 2.0)));
+    if (n < 1 || 2 * n * n != o.blade_triangles)
+      usage("--blade: expected 10 or 2 n^2 triangles (2, 8, 18, ..., 20000)");
+  }
   return o;
 }
 
@@ -300,11 +318,114 @@ bool exists(const std::string& path) {
   return ::stat(path.c_str(), &st) == 0;
 }
 
+// --- blade (--blade) ----------------------------------------------------------
+
+double bed_top(const World& w) {
+  double top = 0.0;
+  for (std::size_t i = 0; i < w.p.size(); ++i) top = std::max(top, w.p.x[i].z() + w.p.r[i]);
+  return top;
+}
+
+// The blade's front face: its edge along y, kBladeDepth (at most 60 % of the bed) below the
+// bed's top, rising backwards at 45 degrees to 2 r_max short of the back wall (x = 0), so that
+// it has the box ahead of it; in a small box it is shorter, its edge at most 0.6 of the box
+// length from the back wall (the 20,000-sphere box keeps the full 50 mm).
+TriangleMesh blade_mesh(const Box& b, double top, int triangles) {
+  const double width = std::min(0.06, 0.8 * b.ly), c = std::sqrt(0.5);
+  const double length = std::min(kBladeLength, (0.6 * b.lx - 2.0 * kRmax) / c);
+  const Vec3 edge(length * c + 2.0 * kRmax, 0.5 * (b.ly - width),
+                  top - std::min(kBladeDepth, 0.6 * top));
+  const int nu = triangles == 10 ? 5 : int(std::lround(std::sqrt(triangles / 2.0)));
+  const int nv = triangles == 10 ? 1 : nu;
+  return make_plate_mesh(edge, Vec3(0, width, 0), Vec3(-length * c, 0, length * c), nu, nv);
+}
+
+// Removes the spheres the blade would overlap, adds it as a tool moving along +x at
+// kBladeSpeed, and returns its mesh (world frame). The removal tests the 10-triangle plate,
+// the same rectangle as any finer one, so every mesh starts from the same spheres.
+TriangleMesh insert_blade(World& w, const Box& b, int triangles) {
+  const double top = bed_top(w);
+  const TriangleMesh coarse = blade_mesh(b, top, 10);
+  std::vector<char> remove(w.p.size(), 0);
+  for (std::size_t i = 0; i < w.p.size(); ++i)
+    for (std::size_t t = 0; t < coarse.num_triangles() && !remove[i]; ++t) {
+      const Vec3 q = closest_point_on_triangle(w.p.x[i], coarse.corner(t, 0), coarse.corner(t, 1),
+                                               coarse.corner(t, 2))
+                         .point;
+      remove[i] = (w.p.x[i] - q).norm() < w.p.r[i] + kBladeClearance;
+    }
+  const TriangleMesh mesh = blade_mesh(b, top, triangles);
+  w.tools.push_back(make_tool("blade", make_tool_shape(mesh, MeshSearchKind::kGrid, kRmax + kSkin),
+                              0, mesh.vertices[0]));
+  ToolMotion motion;
+  motion.velocity = Vec3(kBladeSpeed, 0, 0);
+  w.tools.back().set_motion(motion, w.time);
+  w.remove_particles(remove);  // rebuilds the neighbour lists and the blade's candidates
+  return mesh;
+}
+
+// With a blade the lid goes up to 2 r_max above the blade's top: the soil it lifts must not
+// meet a lid the bed alone would not have needed.
+Box box_for(const World& w, Box b, int blade_triangles) {
+  if (blade_triangles > 0)
+    b.h = std::max(b.h, blade_mesh(b, bed_top(w), 10).bounds().max.z() + 2.0 * kRmax);
+  return b;
+}
+
+// The bed loaded into a world of its box, prepared, with the blade (if any) inserted.
+struct Scene {
+  Box box;
+  TriangleMesh blade;
+};
+Scene load_scene(const std::string& bed, World& w, int blade_triangles) {
+  setup_world(w);
+  Scene s;
+  const Box loaded = load_bed(bed, w);
+  s.box = box_for(w, loaded, blade_triangles);
+  set_box(w, s.box);
+  w.prepare();
+  if (blade_triangles > 0) s.blade = insert_blade(w, s.box, blade_triangles);
+  return s;
+}
+
+void write_stl(const std::string& path, const TriangleMesh& m) {
+  std::ofstream f(path);
+  f << std::setprecision(17) << "solid blade\n";
+  for (std::size_t t = 0; t < m.num_triangles(); ++t) {
+    const Vec3 &a = m.corner(t, 0), &b = m.corner(t, 1), &c = m.corner(t, 2);
+    const Vec3 n = (b - a).cross(c - a).normalized();
+    f << "facet normal " << n.x() << ' ' << n.y() << ' ' << n.z() << "\nouter loop\n";
+    for (const Vec3* v : {&a, &b, &c})
+      f << "vertex " << v->x() << ' ' << v->y() << ' ' << v->z() << '\n';
+    f << "endloop\nendfacet\n";
+  }
+  f << "endsolid blade\n";
+  if (!f) throw std::runtime_error("cannot write " + path);
+}
+
+// DIR/liggghts_tool.in: the blade as a moving mesh wall of the walls' material (with its
+// force, for the draft), or nothing; liggghts_bed.in includes it and prints v_draft.
+void write_liggghts_tool(const std::string& dir, const TriangleMesh* blade) {
+  std::ofstream f(dir + "/liggghts_tool.in");
+  if (blade) {
+    write_stl(dir + "/blade.stl", *blade);
+    f << "# written by bench_bed: the blade, " << blade->num_triangles() << " triangles\n"
+      << "fix blade all mesh/surface/stress file ${dir}/blade.stl type 1\n"
+      << "fix wblade all wall/gran model hooke tangential history mesh n_meshes 1 meshes blade\n"
+      << "fix mblade all move/mesh mesh blade linear " << kBladeSpeed << " 0 0\n"
+      << "variable draft equal -f_blade[1]\n";
+  } else {
+    f << "# written by bench_bed: no tool\nvariable draft equal 0\n";
+  }
+  if (!f) throw std::runtime_error("cannot write " + dir + "/liggghts_tool.in");
+}
+
 // LIGGGHTS data file (atom_style sphere: id type diameter density x y z; and
 // Velocities: id vx vy vz wx wy wz), and the variables its input reads.
 void write_liggghts(const std::string& dir, const World& w, const Box& b, double dt,
-                    std::int64_t steps, const ContactStats& cs) {
-  const double margin = 2.0 * kRmax;  // the box only has to contain the atoms
+                    std::int64_t steps, const ContactStats& cs, const TriangleMesh* blade) {
+  const double margin = 2.0 * kRmax;  // the box only has to contain the atoms (and the blade)
+  write_liggghts_tool(dir, blade);
   {
     std::ofstream f(dir + "/liggghts_bed.data");
     f << std::setprecision(17);
@@ -415,11 +536,8 @@ Box settle(World& w, const Options& o) {
 
 int time_run(const Options& o, const std::string& bed) {
   World w;
-  setup_world(w);
-  const Box b = load_bed(bed, w);
-  set_box(w, b);
+  const Box b = load_scene(bed, w, o.blade_triangles).box;
   w.local_damping = 0.0;
-  w.prepare();
   w.dt = o.dt_factor * w.critical_time_step();
   const ContactStats c0 = contact_stats(w);
   const int threads = omp_get_max_threads();
@@ -455,6 +573,12 @@ int time_run(const Options& o, const std::string& bed) {
   std::printf("  particle-steps/s         %.4g\n", psteps);
   std::printf("  ns per contact-step      %.2f (pair + wall contacts)\n", ns_contact);
   std::printf("  mean speed at end        %.3g m/s\n", mean_speed(w));
+  const Tool* blade = w.tools.empty() ? nullptr : &w.tools[0];
+  if (blade)
+    std::printf("  blade                    %zu triangles, %.2f mm of travel, %zu contacts at "
+                "the end, draft %.4g N (the soil's force along -x)\n",
+                blade->shape->mesh().num_triangles(), 1e3 * kBladeSpeed * w.dt * double(o.steps),
+                blade->contacts, -blade->force.x());
   std::printf("  state hash at end        %016llx (the same for any thread count)\n",
               (unsigned long long)w.state_hash());
   std::printf("  peak resident memory     %.1f MB (%.0f bytes per particle, all included)\n",
@@ -476,7 +600,10 @@ int time_run(const Options& o, const std::string& bed) {
     << "\nseconds=" << secs << "\nparticle_steps_per_s=" << psteps
     << "\ncontacts_per_particle=" << cpp << "\nwall_contacts=" << c1.wall
     << "\nns_per_contact_step=" << ns_contact << "\nneighbour_builds=" << builds
-    << "\nkn_mean=" << kn_mean << "\nks_mean=" << ks_mean << '\n';
+    << "\nkn_mean=" << kn_mean << "\nks_mean=" << ks_mean << "\nblade_triangles="
+    << (blade ? blade->shape->mesh().num_triangles() : 0)
+    << "\nblade_contacts=" << (blade ? blade->contacts : 0)
+    << "\ndraft_N=" << (blade ? -blade->force.x() : 0.0) << '\n';
   for (int ph = 0; ph < int(Phase::count); ++ph) {
     std::string name = phase_name(Phase(ph));
     std::replace(name.begin(), name.end(), ' ', '_');
@@ -516,15 +643,13 @@ int main(int argc, char** argv) {
     {
       // The peer's files always follow the bed in use.
       World w;
-      setup_world(w);
-      const Box b = load_bed(bed, w);
-      if (w.p.size() != o.particles)
+      const Scene s = load_scene(bed, w, o.blade_triangles);
+      if (o.blade_triangles == 0 && w.p.size() != o.particles)
         std::printf("note: %s holds %zu particles (asked for %zu); delete it to rebuild\n",
                     bed.c_str(), w.p.size(), o.particles);
-      set_box(w, b);
-      w.prepare();
       const double dt = o.dt_factor * w.critical_time_step();
-      write_liggghts(o.out, w, b, dt, o.steps, contact_stats(w));
+      write_liggghts(o.out, w, s.box, dt, o.steps, contact_stats(w),
+                     o.blade_triangles > 0 ? &s.blade : nullptr);
     }
     if (o.settle_only) return 0;
     return time_run(o, bed);

@@ -9,6 +9,11 @@
 #
 #   tools/bench/run_bed_vs_liggghts.sh [--particles N] [--steps S] [--out DIR]
 #       [--bin PATH/TO/bench_bed] [--threads "1 2"] [--repeat R] [--before PATH/TO/bench_bed]
+#       [--blade TRIANGLES]
+#
+# --blade puts bench_bed's moving blade (10 or 2 n^2 triangles) into the bed, the same
+# mesh in both codes (LIGGGHTS: fix mesh/surface + move/mesh); the table then also gives
+# each code's draft at the end (run_blade_vs_liggghts.sh runs 10 and 20,000).
 #
 # --before adds an older bench_bed (a build of an earlier commit) to every
 # repetition, for a before/after in the same run, with its phase breakdown.
@@ -29,6 +34,7 @@ bin="$root/build/tools/bench/bench_bed"
 threads="1 2"
 repeat=3
 before=""
+blade=()
 settle_threads="${SETTLE_THREADS:-2}"
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -39,11 +45,12 @@ while [ $# -gt 0 ]; do
     --threads) threads="$2"; shift 2 ;;
     --repeat) repeat="$2"; shift 2 ;;
     --before) before="$2"; shift 2 ;;
+    --blade) blade=(--blade "$2"); shift 2 ;;
     -h|--help) sed -n '2,22p' "$0"; exit 0 ;;
     *) echo "run_bed_vs_liggghts.sh: unknown argument $1" >&2; exit 2 ;;
   esac
 done
-command_line="$0 --particles $particles --steps $steps --out $out --bin $bin --threads \"$threads\" --repeat $repeat"
+command_line="$0 --particles $particles --steps $steps --out $out --bin $bin --threads \"$threads\" --repeat $repeat${blade[*]:+ ${blade[*]}}"
 
 if [ ! -x "$bin" ]; then
   echo "run_bed_vs_liggghts.sh: $bin not found; build it first: cmake --build build --target bench_bed" >&2
@@ -64,7 +71,7 @@ get() { sed -n "s/^$2=//p" "$1" 2>/dev/null | head -1; }
 
 echo "== settle (or reuse $out/bed.txt)"
 OMP_NUM_THREADS="$settle_threads" "$bin" --particles "$particles" --steps "$steps" --out "$out" \
-  --settle-only 2>&1 | tee "$out/settle.log" || fail "bench_bed --settle-only"
+  --settle-only "${blade[@]}" 2>&1 | tee "$out/settle.log" || fail "bench_bed --settle-only"
 [ -f "$out/bed_info.txt" ] || { fail "no $out/bed_info.txt"; exit 1; }
 rm -f "$out"/terron_t*_r*.txt "$out"/before_t*_r*.txt "$out"/liggghts_np*_r*.txt "$out"/liggghts_np*_r*.log
 
@@ -73,7 +80,7 @@ run_terron() {  # threads rep [binary tag]
   echo "== $tag, $t thread(s), repetition $r"
   rm -f "$out/terron_threads$t.txt"
   OMP_NUM_THREADS="$t" "$b" --particles "$particles" --steps "$steps" --out "$out" --threads "$t" \
-    --time-only 2>&1 | tee "$out/${tag}_t${t}_r$r.log" || { fail "$tag on $t thread(s)"; return; }
+    --time-only "${blade[@]}" 2>&1 | tee "$out/${tag}_t${t}_r$r.log" || { fail "$tag on $t thread(s)"; return; }
   mv "$out/terron_threads$t.txt" "$out/${tag}_t${t}_r$r.txt" || fail "$tag on $t thread(s) wrote no results"
 }
 
@@ -81,14 +88,15 @@ run_terron() {  # threads rep [binary tag]
 # and last thermo row, neighbour list builds.
 parse_liggghts() {  # log steps
   awk -v steps="$2" '
-    /^ *Step / { inthermo = 1; for (i = 1; i <= NF; i++) if ($i == "cpp" || $i == "v_cpp") col = i; next }
+    /^ *Step / { inthermo = 1; for (i = 1; i <= NF; i++) { if ($i == "cpp" || $i == "v_cpp") col = i; if ($i == "draft" || $i == "v_draft") dcol = i }; next }
     /^Loop time of/ { loop = $4; procs = $6; atoms = $12; inthermo = 0; next }
-    inthermo && $1 ~ /^[0-9]+$/ { if (first == "") first = $col; last = $col; next }
+    inthermo && $1 ~ /^[0-9]+$/ { if (first == "") first = $col; last = $col; if (dcol) draft = $dcol; next }
     /^Neighbor list builds/ { builds = $NF }
     END {
       if (loop == "" || loop <= 0) exit 1
       printf "seconds=%s\nprocs=%s\natoms=%s\nparticle_steps_per_s=%.6g\n", loop, procs, atoms, atoms * steps / loop
       printf "contacts_per_particle=%.4f\ncpp_start=%s\ncpp_end=%s\nneighbour_builds=%s\n", (first + last) / 2, first, last, builds
+      if (dcol) printf "draft_N=%s\n", draft
     }' "$1"
 }
 
@@ -149,6 +157,12 @@ for t in $threads; do
   printf '%-5s %22s %22s %12s %10s %10s %9s\n' "$t" "$tb ($tm)" "$lb ($lm)" "$ratio" "${tc:--}" "${lc:--}" "${tbld:--} / ${lbld:--}"
 done
 echo "(c/p: touching particle-particle contacts per particle, each counted once, mean of the first and last step)"
+if [ ${#blade[@]} -gt 0 ]; then
+  echo "blade:    $(sed -n 's/.*blade  *\([0-9]* triangles, [0-9.]* mm of travel\).*/\1/p' "$out/terron_t${threads%% *}_r1.log")"
+  for t in $threads; do
+    echo "draft at the end, $t core(s): terron $(get "$out/terron_t${t}_r1.txt" draft_N) N ($(get "$out/terron_t${t}_r1.txt" blade_contacts) contacts), LIGGGHTS $(get "$out/liggghts_np${t}_r1.txt" draft_N) N"
+  done
+fi
 if [ -n "$before" ]; then
   echo "before: $before"
   for t in $threads; do
