@@ -54,6 +54,7 @@ constexpr double kYoung = 53.9e6, kPoisson = 0.28, kFrictionDeg = 30.0, kBeta = 
 constexpr double kSkin = 5e-4, kGravity = 9.81;
 constexpr double kBladeLength = 0.05, kBladeDepth = 0.02, kBladeSpeed = 1.0;
 constexpr double kBladeClearance = 1e-4;  // spheres nearer the blade than this are removed
+constexpr std::int64_t kDraftEvery = 100;  // steps between the blade's draft samples
 
 struct Options {
   std::size_t particles = 50000;
@@ -413,7 +414,9 @@ void write_liggghts_tool(const std::string& dir, const TriangleMesh* blade) {
       << "fix blade all mesh/surface/stress file ${dir}/blade.stl type 1\n"
       << "fix wblade all wall/gran model hooke tangential history mesh n_meshes 1 meshes blade\n"
       << "fix mblade all move/mesh mesh blade linear " << kBladeSpeed << " 0 0\n"
-      << "variable draft equal -f_blade[1]\n";
+      << "variable draft equal -f_blade[1]\n"
+      << "fix dblade all ave/time " << kDraftEvery << " 1 " << kDraftEvery
+      << " v_draft file ${dir}/liggghts_draft.txt\n";
   } else {
     f << "# written by bench_bed: no tool\nvariable draft equal 0\n";
   }
@@ -545,7 +548,18 @@ int time_run(const Options& o, const std::string& bed) {
   const std::size_t builds0 = w.nl.builds;
   w.timer = PhaseTimer{};
   const auto t0 = std::chrono::steady_clock::now();
-  w.run_steps(o.steps);
+  // With a blade, its draft every kDraftEvery steps, averaged over the run's second half
+  // (the peer writes its own at the same steps: fix ave/time in liggghts_tool.in).
+  double draft_sum = 0.0;
+  int draft_samples = 0;
+  for (std::int64_t k = 0; k < o.steps; k += kDraftEvery) {
+    const std::int64_t n = w.tools.empty() ? o.steps : std::min(kDraftEvery, o.steps - k);
+    w.run_steps(n);
+    if (!w.tools.empty() && 2 * (k + n) > o.steps) {
+      draft_sum -= w.tools[0].force.x();
+      ++draft_samples;
+    }
+  }
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const ContactStats c1 = contact_stats(w);
   const std::size_t builds = w.nl.builds - builds0;
@@ -576,9 +590,11 @@ int time_run(const Options& o, const std::string& bed) {
   const Tool* blade = w.tools.empty() ? nullptr : &w.tools[0];
   if (blade)
     std::printf("  blade                    %zu triangles, %.2f mm of travel, %zu contacts at "
-                "the end, draft %.4g N (the soil's force along -x)\n",
+                "the end, draft %.4g N (the soil's force along -x; mean of the second half's "
+                "%d samples %.4g N)\n",
                 blade->shape->mesh().num_triangles(), 1e3 * kBladeSpeed * w.dt * double(o.steps),
-                blade->contacts, -blade->force.x());
+                blade->contacts, -blade->force.x(), draft_samples,
+                draft_sum / std::max(draft_samples, 1));
   std::printf("  state hash at end        %016llx (the same for any thread count)\n",
               (unsigned long long)w.state_hash());
   std::printf("  peak resident memory     %.1f MB (%.0f bytes per particle, all included)\n",
@@ -603,7 +619,8 @@ int time_run(const Options& o, const std::string& bed) {
     << "\nkn_mean=" << kn_mean << "\nks_mean=" << ks_mean << "\nblade_triangles="
     << (blade ? blade->shape->mesh().num_triangles() : 0)
     << "\nblade_contacts=" << (blade ? blade->contacts : 0)
-    << "\ndraft_N=" << (blade ? -blade->force.x() : 0.0) << '\n';
+    << "\ndraft_N=" << (blade ? -blade->force.x() : 0.0)
+    << "\ndraft_mean_N=" << draft_sum / std::max(draft_samples, 1) << '\n';
   for (int ph = 0; ph < int(Phase::count); ++ph) {
     std::string name = phase_name(Phase(ph));
     std::replace(name.begin(), name.end(), ' ', '_');

@@ -108,6 +108,10 @@ run_liggghts() {  # np rep
   echo "${cmd[*]}"
   OMP_NUM_THREADS=1 "${cmd[@]}" || { fail "LIGGGHTS on $np process(es) (see $log)"; return; }
   parse_liggghts "$log" "$steps" > "$out/liggghts_np${np}_r$r.txt" || { fail "no loop time in $log"; return; }
+  if [ ${#blade[@]} -gt 0 ]; then  # the blade's draft, every 100 steps: the second half's mean
+    awk -v steps="$steps" '!/^#/ && 2 * $1 > steps { s += $2; n++ } END { if (n) printf "draft_mean_N=%.6g\n", s / n }' \
+      "$out/liggghts_draft.txt" >> "$out/liggghts_np${np}_r$r.txt"
+  fi
   echo "loop time $(get "$out/liggghts_np${np}_r$r.txt" seconds) s, $(get "$out/liggghts_np${np}_r$r.txt" particle_steps_per_s) particle-steps/s"
 }
 
@@ -160,7 +164,7 @@ echo "(c/p: touching particle-particle contacts per particle, each counted once,
 if [ ${#blade[@]} -gt 0 ]; then
   echo "blade:    $(sed -n 's/.*blade  *\([0-9]* triangles, [0-9.]* mm of travel\).*/\1/p' "$out/terron_t${threads%% *}_r1.log")"
   for t in $threads; do
-    echo "draft at the end, $t core(s): terron $(get "$out/terron_t${t}_r1.txt" draft_N) N ($(get "$out/terron_t${t}_r1.txt" blade_contacts) contacts), LIGGGHTS $(get "$out/liggghts_np${t}_r1.txt" draft_N) N"
+    echo "draft, $t core(s), repetition 1: at the end terron $(get "$out/terron_t${t}_r1.txt" draft_N) N ($(get "$out/terron_t${t}_r1.txt" blade_contacts) contacts), LIGGGHTS $(get "$out/liggghts_np${t}_r1.txt" draft_N) N; mean of the second half terron $(get "$out/terron_t${t}_r1.txt" draft_mean_N) N, LIGGGHTS $(get "$out/liggghts_np${t}_r1.txt" draft_mean_N) N"
   done
 fi
 if [ -n "$before" ]; then
