@@ -245,6 +245,14 @@ TEST(TillagePass, DraftGrowsWithCohesion) {
                 r->draft_blocked.converged ? "converged" : "a lower bound", r->draft_std);
     EXPECT_NEAR(r->draft_blocked.standard_error, se, 1e-9 * se);
     EXPECT_NEAR(r->draft_blocked.mean, r->draft_mean, 1e-9 * std::abs(r->draft_mean));
+    // Where the draft acts: the profile's bins (every step of the window) sum to the
+    // window's mean force (its recorded samples: the window's edges differ by one record).
+    ASSERT_FALSE(r->profile.empty());
+    EXPECT_NEAR(r->profile_bin, 4.0e-3, 1e-15);
+    double draft = 0, vertical = 0;
+    for (const auto& b : r->profile) draft += b[0], vertical += b[1];
+    EXPECT_NEAR(draft, r->draft_mean, 0.02 * std::abs(r->draft_mean));
+    EXPECT_NEAR(vertical, r->vertical_mean, 0.02 * std::abs(r->draft_mean));
   }
 }
 

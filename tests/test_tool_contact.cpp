@@ -3,8 +3,9 @@
 // rolling across many edges keeps exactly one contact and the analytic plane's force every
 // step (the tangential spring follows it from triangle to triangle); edge and vertex contacts
 // on a box against hand-computed geometry; the force and torque on a moving tool equal minus
-// what it puts on the particles, every step; a rotating plate drags a sphere with the
-// velocity omega x (p - p_ref) of its surface.
+// what it puts on the particles, every step; the force profile bins each contact by its
+// contact point's height; a rotating plate drags a sphere with the velocity omega x (p - p_ref)
+// of its surface.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -130,6 +131,57 @@ TEST(ToolContact, EdgeAndVertexContactsOnABoxMatchHandGeometry) {
     const Vec3 torque = (c.closest - w.tools[0].reference).cross(-expected);
     EXPECT_LE((w.tools[0].torque - torque).norm(), 1e-9 * expected.norm() * 0.01);
   }
+}
+
+// The force profile (ToolForceProfile): five spheres pressed on a box [0, 10 mm]^3, bins of
+// 2 mm up z from z = 1 mm: each contact's force lands in the bin of its contact point's height
+// (hand geometry: the face, bottom and top contact points), one below the origin in the first
+// bin and one beyond the last bin in the last; off (no bins) it stays empty.
+TEST(ToolContact, ForceProfileBinsEachContactByTheHeightOfItsContactPoint) {
+  const double hi = 0.01;
+  const auto box = make_tool_shape(make_box_mesh(Vec3::Zero(), Vec3::Constant(hi)),
+                                   MeshSearchKind::kGrid, kR + kSkin);
+  struct Case {
+    Vec3 centre, closest;
+    std::size_t bin;
+  };
+  const Case cases[] = {
+      {Vec3(hi + 6e-4, 0.005, 0.0015), Vec3(hi, 0.005, 0.0015), 0},  // s = 0.25 bins
+      {Vec3(hi + 7e-4, 0.005, 0.0042), Vec3(hi, 0.005, 0.0042), 1},  // s = 1.6
+      {Vec3(hi + 8e-4, 0.005, 0.0087), Vec3(hi, 0.005, 0.0087), 3},  // s = 3.85
+      {Vec3(0.005, 0.004, -7e-4), Vec3(0.005, 0.004, 0), 0},         // s = -0.5: first bin
+      {Vec3(0.004, 0.005, hi + 9e-4), Vec3(0.004, 0.005, hi), 3},    // s = 4.5: last bin
+  };
+  World w = world_with(soil(30, 0.0), Vec3::Zero(), 1e-7, kSkin);
+  w.tools.push_back(make_tool("box", box, 0, Vec3(0.005, 0.005, 0.005)));
+  ToolForceProfile& prof = w.tools[0].profile;
+  prof.origin = Vec3(0, 0, 0.001);
+  prof.bin = 0.002;
+  prof.force.assign(4, Vec3::Constant(99.0));  // stale values must be cleared each step
+  std::uint32_t id = 0;
+  for (const Case& c : cases) w.p.add(id++, c.centre, kR, 2650.0, 0);
+  w.prepare();
+  w.step();
+  ASSERT_EQ(w.tools[0].contacts, 5u);
+  std::vector<Vec3> expected(4, Vec3::Zero());
+  for (const Case& c : cases) {
+    const Vec3 d = c.centre - c.closest;
+    expected[c.bin] -= kn_wall(w) * (kR - d.norm()) * d.normalized();  // on the tool
+  }
+  Vec3 sum = Vec3::Zero();
+  for (std::size_t k = 0; k < 4; ++k) {
+    EXPECT_LE((prof.force[k] - expected[k]).norm(), 1e-9 * expected[0].norm()) << "bin " << k;
+    sum += prof.force[k];
+  }
+  EXPECT_LE((sum - w.tools[0].force).norm(), 1e-12 * sum.norm());
+
+  World off = world_with(soil(30, 0.0), Vec3::Zero(), 1e-7, kSkin);
+  off.tools.push_back(make_tool("box", box, 0, Vec3(0.005, 0.005, 0.005)));
+  off.p.add(0, cases[0].centre, kR, 2650.0, 0);
+  off.prepare();
+  off.step();
+  EXPECT_EQ(off.tools[0].contacts, 1u);
+  EXPECT_TRUE(off.tools[0].profile.force.empty());
 }
 
 // A tilted box moving (and turning) through a cloud of spheres, no gravity, no walls: every

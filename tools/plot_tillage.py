@@ -1,9 +1,11 @@
 #!/usr/bin/env python3
 """PNG plots of a tillage result folder (terron run on a tillage file).
 
-Usage: plot_tillage.py RESULT_DIR   (reads summary.json, forces.csv, furrow.csv)
+Usage: plot_tillage.py RESULT_DIR   (reads summary.json, forces.csv, furrow.csv,
+profile.csv)
 Writes forces.png (draft, vertical, side force against distance, with the
-analytical draft and the steady-state window), furrow.png, speed.png
+analytical draft and the steady-state window), furrow.png, profile.png (where
+on the tool the steady draft acts: by height above the cutting edge), speed.png
 (DEM and analytical draft against speed) when the run had a speed study, and
 failure.png (plot_failure.py: side views of the soil round the tool from the
 VTK frames, with the wedge model's failure plane) when the run wrote frames.
@@ -18,6 +20,31 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import plot_failure  # noqa: E402
 from plot_common import read, save  # noqa: E402
+
+
+def profile_figure(folder, s):
+    """profile.png: the steady draft and vertical force per bin of height above the edge."""
+    path = os.path.join(folder, "profile.csv")
+    p = read(path) if os.path.exists(path) else {}  # folders of older runs have none
+    if not p:
+        return
+    top = [v * 1e3 for v in p["height_to_m"]]
+    bottom = [max(v * 1e3, 0.0) for v in p["height_from_m"]]
+    mid = [(a + b) / 2 for a, b in zip(bottom, top)]
+    fig, ax = plt.subplots(figsize=(5.5, 5))
+    ax.barh(mid, p["draft_N"], height=[b - a for a, b in zip(bottom, top)], alpha=0.7,
+            label="draft (DEM, steady window)")
+    ax.plot(p["vertical_N"], mid, "o-", ms=3, label="vertical, up (DEM)")
+    depth = s["tool"]["working_depth_m"] * 1e3
+    ax.axhline(depth, color="k", ls=":", label=f"soil surface ({depth:g} mm above the edge)")
+    share = s["dem"].get("draft_profile", {}).get("draft_within_one_grain_diameter_of_edge_share")
+    ax.set_xlabel("force on the tool per bin [N]")
+    ax.set_ylabel("height above the cutting edge [mm]")
+    if share is not None:
+        ax.set_title(f"{s['till']}: {100 * share:.0f} % of the draft within one grain "
+                     f"diameter of the edge", fontsize=9)
+    ax.legend(fontsize=8)
+    save(fig, folder, "profile.png")
 
 
 def main(folder):
@@ -49,6 +76,7 @@ def main(folder):
         ax.set_ylabel("soil surface [mm]")
         ax.legend(fontsize=8)
         save(fig, folder, "furrow.png")
+    profile_figure(folder, s)
     study = s.get("speed_study")
     if study:
         fig, ax = plt.subplots(figsize=(6, 4))

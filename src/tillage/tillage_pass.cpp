@@ -203,6 +203,37 @@ void mount_tool(World& w, const TillageSpec& t, ToolMesh tm, const SoilBinReport
   w.tools = {tool};
 }
 
+// The tool's force profile (ToolForceProfile) by height above its cutting edge at edge_z, one
+// bin per `bin` metres up to the tool's top: the body frame is the world's at placement.
+void enable_force_profile(Tool& tool, double edge_z, double top_z, double bin) {
+  tool.profile.origin = Vec3(0, 0, edge_z);
+  tool.profile.axis = Vec3::UnitZ();
+  tool.profile.bin = bin;
+  tool.profile.force.assign(std::size_t(std::ceil((top_z - edge_z) / bin)) + 1, Vec3::Zero());
+}
+
+// The force profile summed over the steady window's steps.
+struct ProfileAccumulator {
+  double from, to;  // m of travel
+  std::vector<Vec3> sum;
+  std::size_t steps = 0;
+
+  void add(const Tool& tl, double d) {
+    if (d < from || d > to) return;
+    sum.resize(tl.profile.force.size(), Vec3::Zero());
+    for (std::size_t k = 0; k < sum.size(); ++k) sum[k] += tl.profile.force[k];
+    ++steps;
+  }
+  void store(TillageResult& res, double bin) const {
+    res.profile_bin = bin;
+    res.profile.clear();
+    for (const Vec3& f : sum) {
+      const Vec3 m = f / double(std::max<std::size_t>(steps, 1));
+      res.profile.push_back({-m.x(), m.z(), m.y()});
+    }
+  }
+};
+
 // Anchored grains by id (rebuilds re-sort the grains); see anchored_base.
 std::vector<char> anchor_base(World& w, const TillageSpec& t, std::size_t& anchored_count) {
   std::vector<char> anchored(*std::max_element(w.p.id.begin(), w.p.id.end()) + 1, 0);
@@ -272,6 +303,7 @@ double drive_tool(World& w, const TillageSpec& t, const std::vector<char>& ancho
   double next_vtk = 0, frozen_sum = 0;
   std::size_t frozen_n = 0;
   ForceRecorder rec{record_every};
+  ProfileAccumulator profile{t.steady_from * t.distance, t.distance, {}};
   ProgressMeter meter;
   if (!quiet) meter = ProgressMeter("pass", 5.0);
   if (vtk && t.vtk_every > 0) write_vtk_frame(*vtk, w), next_vtk = t.vtk_every;
@@ -288,6 +320,7 @@ double drive_tool(World& w, const TillageSpec& t, const std::vector<char>& ancho
     if (on_step) on_step(w);
     const double d = w.tools[0].reference.x() - x0;
     rec.add(w.tools[0], w.time, d, res.forces);
+    profile.add(w.tools[0], d);
     if (vtk && t.vtk_every > 0 && d >= next_vtk) write_vtk_frame(*vtk, w), next_vtk += t.vtk_every;
     meter.update(d / t.distance, res.steps, [&] {
       char text[64];
@@ -296,6 +329,7 @@ double drive_tool(World& w, const TillageSpec& t, const std::vector<char>& ancho
     });
   }
   if (vtk && t.vtk_every > 0) write_vtk_frame(*vtk, w);
+  profile.store(res, w.tools[0].profile.bin);
   return frozen_n ? frozen_sum / double(frozen_n) : 0.0;
 }
 
@@ -349,6 +383,8 @@ TillageResult run_tillage_pass(const TillageSpec& spec, World w, const SoilBinRe
   const Aabb tool_at_start = tm.mesh.bounds();
   res.removed_at_start = remove_grains_in_tool(w, tm.mesh);
   mount_tool(w, t, std::move(tm), bin);
+  enable_force_profile(w.tools[0], bin.surface_z - res.cutting_edge_depth, tool_at_start.max.z(),
+                       t.soil.radius_max);
   const std::vector<char> anchored = anchor_base(w, t, res.anchored);
   w.skip_frozen_pairs = res.anchored > 0 || t.active_behind > 0 || t.active_ahead > 0;
   w.prepare();

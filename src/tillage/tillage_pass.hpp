@@ -4,6 +4,7 @@
 // steady-state mean and spread, the surface and furrow after the pass, the
 // disturbed volume, and the analytical draft of the wedge models beside it.
 #pragma once
+#include <array>
 #include <functional>
 #include <string>
 #include <vector>
@@ -45,6 +46,11 @@ struct TillageResult {
   double tool_width = 0;       // m, as used by the reference
   // m below the surface where the tool was placed: its cutting edge and its lowest point.
   double cutting_edge_depth = 0, lowest_point_depth = 0;
+  // Where the steady force acts: its mean over the window by the contact point's height
+  // above the cutting edge, in bins of profile_bin (one grain radius) from the edge up; the
+  // first bin also holds what acts below the edge. Per bin: draft, vertical, side [N].
+  double profile_bin = 0;
+  std::vector<std::array<double, 3>> profile;
 };
 
 // The analytical reference of the spec's tool in its soil at a speed: for the

@@ -48,6 +48,36 @@ void write_furrow(const fs::path& file, const TillageResult& r) {
   write_file_atomically(file, f.str());
 }
 
+void write_profile(const fs::path& file, const TillageResult& r) {
+  std::ostringstream f;
+  f << "height_from_m,height_to_m,draft_N,vertical_N,side_N\n";
+  for (std::size_t k = 0; k < r.profile.size(); ++k)
+    f << (k == 0 ? -r.cutting_edge_depth : double(k) * r.profile_bin) << ","
+      << double(k + 1) * r.profile_bin << "," << r.profile[k][0] << "," << r.profile[k][1] << ","
+      << r.profile[k][2] << "\n";
+  write_file_atomically(file, f.str());
+}
+
+// Where the draft acts: the share within one grain diameter (two bins) of the cutting edge,
+// and above the soil's surface (the soil heaped on the face).
+json profile_json(const TillageResult& r) {
+  double total = 0, at_edge = 0, above_surface = 0;
+  for (std::size_t k = 0; k < r.profile.size(); ++k) {
+    total += r.profile[k][0];
+    if (k < 2) at_edge += r.profile[k][0];
+    if (double(k) * r.profile_bin >= r.cutting_edge_depth) above_surface += r.profile[k][0];
+  }
+  const double share = total != 0 ? 1.0 / total : 0.0;
+  return {{"file", "profile.csv"},
+          {"bin_m", r.profile_bin},
+          {"draft_within_one_grain_diameter_of_edge_share", at_edge * share},
+          {"draft_above_surface_share", above_surface * share},
+          {"note", "the steady window's mean force by the contact point's height above the "
+                   "cutting edge; bins of one grain radius, the first also holding what acts "
+                   "below the edge; a bin counts as above the surface when it starts at or "
+                   "above the working depth"}};
+}
+
 // Draft against speed: the same bed passed at each speed of the study.
 using SpeedRuns = std::vector<std::pair<double, TillageResult>>;
 
@@ -153,6 +183,7 @@ json dem_json(const TillageResult& r) {
           {"window_note", "steady state: mean over this range of travel"},
           {"disturbed_volume_m3", r.disturbed_volume},
           {"furrow_x_range_m", {r.furrow_from, r.furrow_to}}};
+  if (!r.profile.empty()) j["draft_profile"] = profile_json(r);
   add_standard_error(j, "draft", r.draft_blocked);
   add_standard_error(j, "vertical", r.vertical_blocked);
   add_standard_error(j, "side", r.side_blocked);
@@ -296,6 +327,7 @@ int run_tillage_file(const std::string& path, const RunOptions& o) {
   }
   write_forces(tmp / "forces.csv", passes.main);
   write_furrow(tmp / "furrow.csv", passes.main);
+  write_profile(tmp / "profile.csv", passes.main);
   add_finished_summary(j, spec, bin, passes);
   write_result_json(tmp / "summary.json", j);
   if (o.make_figures) o.make_figures(tmp, "plot_tillage.py", "the PNG plots");

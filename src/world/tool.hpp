@@ -67,6 +67,18 @@ struct ToolMotion {
   double max_linear_speed() const;
 };
 
+// A diagnostic, off unless `force` has bins: the reaction on the tool this step, binned by
+// where it acts, the contact point's coordinate along `axis` from `origin` (both in the body
+// frame), in bins of `bin` metres from 0; points below 0 count in the first bin and beyond the
+// last in the last, so the bins always sum to Tool::force. Tillage uses it for the draft's
+// distribution up the blade (does it act at the cutting edge or along the face?).
+struct ToolForceProfile {
+  Vec3 origin = Vec3::Zero();
+  Vec3 axis = Vec3::UnitZ();  // unit
+  double bin = 0.0;           // [m]
+  std::vector<Vec3> force;    // [N] per bin, this step
+};
+
 // One tool in the World: pose, motion, contact candidates and history, reaction.
 struct Tool {
   std::string name;
@@ -100,6 +112,7 @@ struct Tool {
   std::size_t contacts = 0;        // touching contacts this step
   double energy_normal = 0.0;      // elastic energy in its normal springs this step [J]
   double energy_tangential = 0.0;  // ... and in its tangential springs [J]
+  ToolForceProfile profile;         // off (no bins) unless a caller sizes it
 
   // Derived from orientation and reference (recomputed by update_pose()).
   RigidPose pose;

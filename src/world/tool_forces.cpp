@@ -192,6 +192,8 @@ void World::compute_tool_forces() {
     tool.force.setZero();
     tool.torque.setZero();
     tool.energy_normal = tool.energy_tangential = 0.0;
+    ToolForceProfile& prof = tool.profile;
+    for (Vec3& f : prof.force) f.setZero();
     std::size_t count = 0;
     for (const auto& s : tool_scratch_) count += s.size();
     std::vector<Index> hist_start(tool.cand.size() + 1, 0);
@@ -206,6 +208,11 @@ void World::compute_tool_forces() {
         p.t[i] += c.torque;
         tool.force -= c.force;
         tool.torque -= (c.point - tool.reference).cross(c.force) + c.rolling;
+        if (!prof.force.empty()) {
+          const double s = (tool.pose.to_body(c.point) - prof.origin).dot(prof.axis) / prof.bin;
+          const double last = double(prof.force.size() - 1);
+          prof.force[std::size_t(std::clamp(std::floor(s), 0.0, last))] -= c.force;
+        }
         tool.energy_normal += c.energy_n;
         tool.energy_tangential += c.energy_t;
         ++hist_start[c.q + 1];
