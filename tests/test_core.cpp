@@ -240,6 +240,36 @@ TEST(BlockAverage, CorrelatedSeriesMatchesTheClosedFormAndTheSpreadOfIndependent
   EXPECT_LT(std::sqrt(v / double(n - 1) / double(n)), 0.35 * one.standard_error);
 }
 
+// The window check (halves_check): steady AR(1) series of 4,096 samples (rho 0.9: a
+// correlation time of about 19 samples, each half's error by its own block averages) pass it
+// in at least 38 of 40 seeds (the rule's false alarm rate is ~0.3 % for exact errors; the
+// block-average maximum is a little conservative); the same series with the second
+// half shifted by 6 of its halves' combined standard errors fails it, and the halves' means are
+// the plain means of the two halves (hand sums).
+TEST(BlockAverage, HalvesCheckPassesASteadySeriesAndFlagsAStepInIt) {
+  const std::size_t n = 4096;
+  int flagged = 0;
+  for (int k = 0; k < 40; ++k) {
+    const terron::HalvesCheck h = terron::halves_check(ar1_series(0.9, n, 300 + k));
+    ASSERT_TRUE(h.known);
+    flagged += !h.agree;
+  }
+  EXPECT_LE(flagged, 2);
+  std::vector<double> x = ar1_series(0.9, n, 77);
+  const terron::HalvesCheck steady = terron::halves_check(x);
+  const double se = std::hypot(steady.first.standard_error, steady.second.standard_error);
+  for (std::size_t i = n / 2; i < n; ++i) x[i] += 6.0 * se;
+  const terron::HalvesCheck step = terron::halves_check(x);
+  double s1 = 0, s2 = 0;
+  for (std::size_t i = 0; i < n; ++i) (i < n / 2 ? s1 : s2) += x[i];
+  EXPECT_NEAR(step.first.mean, s1 / double(n / 2), 1e-12);
+  EXPECT_NEAR(step.second.mean, s2 / double(n / 2), 1e-12);
+  EXPECT_FALSE(step.agree);
+  EXPECT_GT(step.gap_sigmas, 3.0);
+  EXPECT_FALSE(terron::halves_check(std::vector<double>(20, 1.0)).known);  // 10 a half
+  EXPECT_TRUE(terron::halves_check(std::vector<double>(20, 1.0)).agree);
+}
+
 TEST(BlockAverage, ASeriesShorterThanItsCorrelationTimeIsALowerBound) {
   // rho 0.999: a correlation time of ~2,000 samples in 1,024 samples.
   const terron::BlockedMean b = terron::blocked_mean(ar1_series(0.999, 1024, 5));

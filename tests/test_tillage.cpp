@@ -253,6 +253,13 @@ TEST(TillagePass, DraftGrowsWithCohesion) {
     for (const auto& b : r->profile) draft += b[0], vertical += b[1];
     EXPECT_NEAR(draft, r->draft_mean, 0.02 * std::abs(r->draft_mean));
     EXPECT_NEAR(vertical, r->vertical_mean, 0.02 * std::abs(r->draft_mean));
+    // The window's halves (the steadiness check) average, by their sizes, to the draft mean.
+    const HalvesCheck& h = r->draft_halves;
+    ASSERT_TRUE(h.known);
+    std::size_t n = 0;
+    for (const auto& f : r->forces) n += f.distance >= r->window_from && f.distance <= r->window_to;
+    EXPECT_NEAR((double(n / 2) * h.first.mean + double(n - n / 2) * h.second.mean) / double(n),
+                r->draft_mean, 1e-9 * std::abs(r->draft_mean));
   }
 }
 

@@ -45,4 +45,17 @@ BlockedMean blocked_mean(const std::vector<double>& samples) {
   return r;
 }
 
+HalvesCheck halves_check(const std::vector<double>& x) {
+  HalvesCheck h;
+  const auto mid = x.begin() + std::ptrdiff_t(x.size() / 2);
+  h.first = blocked_mean(std::vector<double>(x.begin(), mid));
+  h.second = blocked_mean(std::vector<double>(mid, x.end()));
+  const double se = std::hypot(h.first.standard_error, h.second.standard_error);
+  h.known = std::isfinite(se) && se > 0;
+  if (!h.known) return h;
+  h.gap_sigmas = std::abs(h.second.mean - h.first.mean) / se;
+  h.agree = h.gap_sigmas <= HalvesCheck::kSigmas;
+  return h;
+}
+
 }  // namespace terron

@@ -28,4 +28,19 @@ struct BlockedMean {
 
 BlockedMean blocked_mean(const std::vector<double>& x);
 
+// Is the series one steady state? Its first and second halves' means, each with its own
+// block-average standard error, and whether they agree within kSigmas combined standard
+// errors (3: a false alarm about 0.3 % of the time for a steady series). A series that
+// changes state in its window (a block of soil thrown clear of a tool) fails it; so does one
+// whose halves' errors are lower bounds more readily, which errs on the side of saying so.
+// With too few samples for either half's error, `known` is false and `agree` true.
+struct HalvesCheck {
+  BlockedMean first, second;
+  double gap_sigmas = 0;  // |second - first| / sqrt(se_1^2 + se_2^2)
+  bool known = false, agree = true;
+  static constexpr double kSigmas = 3.0;
+};
+
+HalvesCheck halves_check(const std::vector<double>& x);
+
 }  // namespace terron

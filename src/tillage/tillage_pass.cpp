@@ -344,13 +344,15 @@ void steady_forces(const TillageSpec& t, double record_every, TillageResult& res
            res.vertical_std);
   mean_std(res.forces, res.window_from, res.window_to, &ForceSample::side, res.side_mean,
            res.side_std);
-  auto blocked = [&](double ForceSample::*field) {
+  auto window = [&](double ForceSample::*field) {
     std::vector<double> x;
     for (const auto& f : res.forces)
       if (f.distance >= res.window_from && f.distance <= res.window_to) x.push_back(f.*field);
-    return blocked_mean(x);
+    return x;
   };
+  auto blocked = [&](double ForceSample::*field) { return blocked_mean(window(field)); };
   res.draft_blocked = blocked(&ForceSample::draft);
+  res.draft_halves = halves_check(window(&ForceSample::draft));
   res.vertical_blocked = blocked(&ForceSample::vertical);
   res.side_blocked = blocked(&ForceSample::side);
 }

@@ -184,6 +184,17 @@ json dem_json(const TillageResult& r) {
           {"disturbed_volume_m3", r.disturbed_volume},
           {"furrow_x_range_m", {r.furrow_from, r.furrow_to}}};
   if (!r.profile.empty()) j["draft_profile"] = profile_json(r);
+  const HalvesCheck& h = r.draft_halves;
+  auto finite_or_null = [](double x) { return std::isfinite(x) ? json(x) : json(nullptr); };
+  j["draft_window_halves"] = {
+      {"first_mean_N", h.first.mean},
+      {"second_mean_N", h.second.mean},
+      {"first_standard_error_N", finite_or_null(h.first.standard_error)},
+      {"second_standard_error_N", finite_or_null(h.second.standard_error)},
+      {"gap_standard_errors", h.known ? json(h.gap_sigmas) : json(nullptr)},
+      {"steady", h.agree},
+      {"rule", "steady when the window's two halves' mean drafts agree within 3 combined "
+               "block-average standard errors; null gap: too few samples to tell"}};
   add_standard_error(j, "draft", r.draft_blocked);
   add_standard_error(j, "vertical", r.vertical_blocked);
   add_standard_error(j, "side", r.side_blocked);
@@ -280,6 +291,14 @@ void print_result(const TillageSpec& spec, const Passes& passes) {
                 r.reference_measured_bed.draft,
                 spec.tool_kind == "tine" ? "McKyes-Ali" : "McKyes wedge",
                 r.draft_mean / r.reference_measured_bed.draft);
+  for (const auto& [v, q] : passes.by_speed.empty() ? SpeedRuns{{spec.speed, r}} : passes.by_speed)
+    if (!q.draft_halves.agree)
+      std::fprintf(stderr,
+                   "terron: warning: %s at %.2f m/s: the draft is not steady over the window: "
+                   "%.1f N in its first half, %.1f N in its second (%.1f standard errors apart); "
+                   "its mean mixes two states (failure.png shows the soil round the tool)\n",
+                   spec.name.c_str(), v, q.draft_halves.first.mean, q.draft_halves.second.mean,
+                   q.draft_halves.gap_sigmas);
   if (passes.by_speed.size() > 1)
     for (const auto& [v, q] : passes.by_speed)
       std::printf("  at %4.2f m/s: draft %.1f N, standard error %.1f, spread +- %.1f (DEM) | "
