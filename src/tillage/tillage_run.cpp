@@ -296,7 +296,8 @@ void print_result(const TillageSpec& spec, const Passes& passes) {
       std::fprintf(stderr,
                    "terron: warning: %s at %.2f m/s: the draft is not steady over the window: "
                    "%.1f N in its first half, %.1f N in its second (%.1f standard errors apart); "
-                   "its mean mixes two states (failure.png shows the soil round the tool)\n",
+                   "its mean mixes two states (a pass with VTK frames shows the soil round the "
+                   "tool in failure.png)\n",
                    spec.name.c_str(), v, q.draft_halves.first.mean, q.draft_halves.second.mean,
                    q.draft_halves.gap_sigmas);
   if (passes.by_speed.size() > 1)
