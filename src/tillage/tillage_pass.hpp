@@ -10,9 +10,9 @@
 #include <vector>
 
 #include "core/block_average.hpp"
+#include "run/runner.hpp"
 #include "tillage/soil_bin.hpp"
 #include "tillage/soil_wedge.hpp"
-#include "run/runner.hpp"
 
 namespace terron {
 
@@ -31,7 +31,7 @@ struct TillageResult {
   // The steady means' standard errors by block averages (core/block_average.hpp):
   // the force samples are correlated over a failure cycle, so sd/sqrt(n) would understate them.
   BlockedMean draft_blocked, vertical_blocked, side_blocked;
-  HalvesCheck draft_halves;  // one steady state over the window, or a change within it
+  HalvesCheck draft_halves;               // one steady state over the window, or a change within it
   WedgeResult reference;                  // analytical, at the travel speed
   WedgeResult reference_measured_bed;     // the same for the bed's measured phi and c, if given
   std::vector<std::pair<double, WedgeResult>> reference_by_speed;

@@ -72,10 +72,11 @@ json profile_json(const TillageResult& r) {
           {"bin_m", r.profile_bin},
           {"draft_within_one_grain_diameter_of_edge_share", at_edge * share},
           {"draft_above_surface_share", above_surface * share},
-          {"note", "the steady window's mean force by the contact point's height above the "
-                   "cutting edge; bins of one grain radius, the first also holding what acts "
-                   "below the edge; a bin counts as above the surface when it starts at or "
-                   "above the working depth"}};
+          {"note",
+           "the steady window's mean force by the contact point's height above the "
+           "cutting edge; bins of one grain radius, the first also holding what acts "
+           "below the edge; a bin counts as above the surface when it starts at or "
+           "above the working depth"}};
 }
 
 // Draft against speed: the same bed passed at each speed of the study.
@@ -193,8 +194,9 @@ json dem_json(const TillageResult& r) {
       {"second_standard_error_N", finite_or_null(h.second.standard_error)},
       {"gap_standard_errors", h.known ? json(h.gap_sigmas) : json(nullptr)},
       {"steady", h.agree},
-      {"rule", "steady when the window's two halves' mean drafts agree within 3 combined "
-               "block-average standard errors; null gap: too few samples to tell"}};
+      {"rule",
+       "steady when the window's two halves' mean drafts agree within 3 combined "
+       "block-average standard errors; null gap: too few samples to tell"}};
   add_standard_error(j, "draft", r.draft_blocked);
   add_standard_error(j, "vertical", r.vertical_blocked);
   add_standard_error(j, "side", r.side_blocked);

@@ -112,7 +112,7 @@ struct Tool {
   std::size_t contacts = 0;        // touching contacts this step
   double energy_normal = 0.0;      // elastic energy in its normal springs this step [J]
   double energy_tangential = 0.0;  // ... and in its tangential springs [J]
-  ToolForceProfile profile;         // off (no bins) unless a caller sizes it
+  ToolForceProfile profile;        // off (no bins) unless a caller sizes it
 
   // Derived from orientation and reference (recomputed by update_pose()).
   RigidPose pose;

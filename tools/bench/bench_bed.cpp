@@ -19,10 +19,11 @@
 //
 // --blade T puts a flat blade into the settled bed for the timing (issue 16's blade bin):
 // 45 degrees, 60 mm wide (at most 80 % of the box) and 50 mm along its slope (less in a box
-// under 64 mm long), its edge 20 mm below the bed's top, moving along +x at 1 m/s, as T triangles (10: 5 x 1 cells; 2 n^2: n x n
-// cells) of one rectangle; the spheres within 0.1 mm of it are removed. The same blade goes
-// to the peer as DIR/blade.stl (ASCII, metres) with DIR/liggghts_tool.in, and the data file
-// holds the bed without the removed spheres, so both codes start from the same state.
+// under 64 mm long), its edge 20 mm below the bed's top, moving along +x at 1 m/s, as T triangles
+// (10: 5 x 1 cells; 2 n^2: n x n cells) of one rectangle; the spheres within 0.1 mm of it are
+// removed. The same blade goes to the peer as DIR/blade.stl (ASCII, metres) with
+// DIR/liggghts_tool.in, and the data file holds the bed without the removed spheres, so both codes
+// start from the same state.
 #include <omp.h>
 #include <sys/stat.h>
 
@@ -53,7 +54,7 @@ constexpr double kRmin = 1.0e-3, kRmax = 1.5e-3, kDensity = 2650.0;
 constexpr double kYoung = 53.9e6, kPoisson = 0.28, kFrictionDeg = 30.0, kBeta = 0.3;
 constexpr double kSkin = 5e-4, kGravity = 9.81;
 constexpr double kBladeLength = 0.05, kBladeDepth = 0.02, kBladeSpeed = 1.0;
-constexpr double kBladeClearance = 1e-4;  // spheres nearer the blade than this are removed
+constexpr double kBladeClearance = 1e-4;   // spheres nearer the blade than this are removed
 constexpr std::int64_t kDraftEvery = 100;  // steps between the blade's draft samples
 
 struct Options {
@@ -589,12 +590,12 @@ int time_run(const Options& o, const std::string& bed) {
   std::printf("  mean speed at end        %.3g m/s\n", mean_speed(w));
   const Tool* blade = w.tools.empty() ? nullptr : &w.tools[0];
   if (blade)
-    std::printf("  blade                    %zu triangles, %.2f mm of travel, %zu contacts at "
-                "the end, draft %.4g N (the soil's force along -x; mean of the second half's "
-                "%d samples %.4g N)\n",
-                blade->shape->mesh().num_triangles(), 1e3 * kBladeSpeed * w.dt * double(o.steps),
-                blade->contacts, -blade->force.x(), draft_samples,
-                draft_sum / std::max(draft_samples, 1));
+    std::printf(
+        "  blade                    %zu triangles, %.2f mm of travel, %zu contacts at "
+        "the end, draft %.4g N (the soil's force along -x; mean of the second half's "
+        "%d samples %.4g N)\n",
+        blade->shape->mesh().num_triangles(), 1e3 * kBladeSpeed * w.dt * double(o.steps),
+        blade->contacts, -blade->force.x(), draft_samples, draft_sum / std::max(draft_samples, 1));
   std::printf("  state hash at end        %016llx (the same for any thread count)\n",
               (unsigned long long)w.state_hash());
   std::printf("  peak resident memory     %.1f MB (%.0f bytes per particle, all included)\n",
@@ -616,8 +617,8 @@ int time_run(const Options& o, const std::string& bed) {
     << "\nseconds=" << secs << "\nparticle_steps_per_s=" << psteps
     << "\ncontacts_per_particle=" << cpp << "\nwall_contacts=" << c1.wall
     << "\nns_per_contact_step=" << ns_contact << "\nneighbour_builds=" << builds
-    << "\nkn_mean=" << kn_mean << "\nks_mean=" << ks_mean << "\nblade_triangles="
-    << (blade ? blade->shape->mesh().num_triangles() : 0)
+    << "\nkn_mean=" << kn_mean << "\nks_mean=" << ks_mean
+    << "\nblade_triangles=" << (blade ? blade->shape->mesh().num_triangles() : 0)
     << "\nblade_contacts=" << (blade ? blade->contacts : 0)
     << "\ndraft_N=" << (blade ? -blade->force.x() : 0.0)
     << "\ndraft_mean_N=" << draft_sum / std::max(draft_samples, 1) << '\n';
