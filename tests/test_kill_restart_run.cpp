@@ -120,6 +120,8 @@ TEST(KillRestartRun, SameBitsAsAnUninterruptedRun) {
     EXPECT_EQ(summary(out)["state_hash"], summary(d / "whole")["state_hash"]) << k.name;
     const auto resumed = files_below(out);
     EXPECT_EQ(resumed.size(), whole.size()) << k.name;
+    for (const auto& [name, bytes] : resumed)
+      EXPECT_TRUE(whole.count(name)) << k.name << ": " << name << " is not in the whole run's";
     for (const auto& [name, bytes] : whole) {
       auto it = resumed.find(name);
       ASSERT_NE(it, resumed.end()) << k.name << ": " << name << " missing";

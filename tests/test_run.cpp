@@ -103,9 +103,18 @@ TEST_F(OutputFolderRules, PublishMovesTheWorkFolderAndReplacesOnlyWithForce) {
   ASSERT_TRUE(fs::is_regular_file(fs::path(f.work_dir) / terron::kOutputMarker));
   EXPECT_FALSE(fs::exists(out)) << "nothing is published before the run finished";
   touch(fs::path(f.work_dir) / "result.txt", "first");
+  // What a run killed mid-write leaves (checked_file's and the VTK series' temporaries) is not
+  // published; a file that only looks alike is.
+  fs::create_directories(fs::path(f.work_dir) / "vtk");
+  touch(fs::path(f.work_dir) / "history.csv.tmpnode7-4242_3", "half");
+  touch(fs::path(f.work_dir) / "vtk" / "run.pvd.tmp", "half");
+  touch(fs::path(f.work_dir) / "notes.tmp.txt", "kept");
   terron::publish_output(f);
   EXPECT_FALSE(fs::exists(f.work_dir));
   EXPECT_EQ(slurp(out / "result.txt"), "first");
+  EXPECT_FALSE(fs::exists(out / "history.csv.tmpnode7-4242_3"));
+  EXPECT_FALSE(fs::exists(out / "vtk" / "run.pvd.tmp"));
+  EXPECT_EQ(slurp(out / "notes.tmp.txt"), "kept");
   EXPECT_TRUE(fs::is_regular_file(out / terron::kOutputMarker));
 
   EXPECT_THROW(check_output_folders(out.string(), false, "x"), Error);

@@ -2,7 +2,9 @@
 
 #include <filesystem>
 #include <fstream>
+#include <regex>
 #include <system_error>
+#include <vector>
 
 #include "core/error.hpp"
 
@@ -139,9 +141,28 @@ void prepare_work_folder(const OutputFolders& f) {
   if (!marker) throw Error((work / kOutputMarker).string() + ": cannot write");
 }
 
+// A run killed while writing a file leaves its temporary (checked_file's NAME.tmpHOST-PID_N, the
+// VTK series' NAME.tmp) in the work folder, and the rerun that finishes the folder has other
+// names for its own: at publishing every write has been renamed into place, so any temporary
+// left is such a leftover, and it would be published as junk beside the results.
+void remove_stale_temporaries(const fs::path& work) {
+  static const std::regex temporary(R"(.*\.tmp([^/]*-[0-9]+_[0-9]+)?)");
+  std::vector<fs::path> stale;
+  std::error_code ec;
+  for (auto it = fs::recursive_directory_iterator(work, ec); !ec && it != fs::end(it);
+       it.increment(ec))
+    if (it->is_regular_file(ec) && std::regex_match(it->path().filename().string(), temporary))
+      stale.push_back(it->path());
+  if (ec) throw Error(work.string() + ": cannot list the work folder (" + ec.message() + ")");
+  for (const fs::path& p : stale)
+    if (!fs::remove(p, ec) && ec)
+      throw Error(p.string() + ": cannot remove a leftover temporary (" + ec.message() + ")");
+}
+
 void publish_output(const OutputFolders& f) {
   const fs::path out = f.final_dir, work = f.work_dir;
   if (!has_marker(work)) throw Error(work.string() + ": the work folder lost its marker");
+  remove_stale_temporaries(work);
   // The folder may have appeared while the run went on: check it again.
   check_slot(out, f.force, "output folder");
   std::error_code ec;

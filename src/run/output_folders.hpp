@@ -32,7 +32,8 @@ void prepare_work_folder(const OutputFolders& f);
 
 // Moves the finished work folder into place. An earlier OUT (allowed by
 // --force and marked) is moved aside first and deleted only after the new
-// result is in place, so a failure here never leaves neither.
+// result is in place, so a failure here never leaves neither. Temporaries that
+// a killed earlier attempt left in the work folder are removed first.
 void publish_output(const OutputFolders& f);
 
 // True when `name` can be used as one path component on any file system.
