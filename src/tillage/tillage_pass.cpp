@@ -7,6 +7,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <tuple>
 
 #include "core/error.hpp"
 #include "core/number_text.hpp"
@@ -264,6 +265,11 @@ double follow_active_window(World& w, const TillageSpec& t, const std::vector<ch
   return double(frozen) / double(w.p.size());
 }
 
+// The steady window, in m of travel: from steady_from of the distance to its end.
+std::pair<double, double> steady_window(const TillageSpec& t) {
+  return {t.steady_from * t.distance, t.distance};
+}
+
 // Tool forces averaged over the steps between records (one every record_every m of travel).
 struct ForceRecorder {
   double record_every, next_record = 0;
@@ -303,7 +309,8 @@ double drive_tool(World& w, const TillageSpec& t, const std::vector<char>& ancho
   double next_vtk = 0, frozen_sum = 0;
   std::size_t frozen_n = 0;
   ForceRecorder rec{record_every};
-  ProfileAccumulator profile{t.steady_from * t.distance, t.distance, {}};
+  const auto [from, to] = steady_window(t);
+  ProfileAccumulator profile{from, to, {}};
   ProgressMeter meter;
   if (!quiet) meter = ProgressMeter("pass", 5.0);
   if (vtk && t.vtk_every > 0) write_vtk_frame(*vtk, w), next_vtk = t.vtk_every;
@@ -335,8 +342,7 @@ double drive_tool(World& w, const TillageSpec& t, const std::vector<char>& ancho
 
 // Steady-state means and spreads of the forces over the window.
 void steady_forces(const TillageSpec& t, double record_every, TillageResult& res) {
-  res.window_from = t.steady_from * t.distance;
-  res.window_to = t.distance;
+  std::tie(res.window_from, res.window_to) = steady_window(t);
   check_steady_window(t, res.forces, res.window_from, res.window_to, record_every);
   mean_std(res.forces, res.window_from, res.window_to, &ForceSample::draft, res.draft_mean,
            res.draft_std);

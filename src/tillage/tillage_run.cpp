@@ -52,7 +52,8 @@ void write_profile(const fs::path& file, const TillageResult& r) {
   std::ostringstream f;
   f << "height_from_m,height_to_m,draft_N,vertical_N,side_N\n";
   for (std::size_t k = 0; k < r.profile.size(); ++k)
-    f << (k == 0 ? -r.cutting_edge_depth : double(k) * r.profile_bin) << ","
+    // The first bin reaches down to the tool's lowest point (a raked plate's heel).
+    f << (k == 0 ? r.cutting_edge_depth - r.lowest_point_depth : double(k) * r.profile_bin) << ","
       << double(k + 1) * r.profile_bin << "," << r.profile[k][0] << "," << r.profile[k][1] << ","
       << r.profile[k][2] << "\n";
   write_file_atomically(file, f.str());
@@ -273,6 +274,17 @@ void add_finished_summary(json& j, const TillageSpec& spec, const SoilBinReport&
 }
 
 // The one-line result on stdout, and a line per speed of a study.
+void warn_if_unsteady(const std::string& name, double speed, const TillageResult& q) {
+  if (q.draft_halves.agree) return;
+  std::fprintf(stderr,
+               "terron: warning: %s at %.2f m/s: the draft is not steady over the window: %.1f N "
+               "in its first half, %.1f N in its second (%.1f standard errors apart); its mean "
+               "mixes two states (a pass with VTK frames shows the soil round the tool in "
+               "failure.png)\n",
+               name.c_str(), speed, q.draft_halves.first.mean, q.draft_halves.second.mean,
+               q.draft_halves.gap_sigmas);
+}
+
 void print_result(const TillageSpec& spec, const Passes& passes) {
   const TillageResult& r = passes.main;
   char ratio[32] = "-";
@@ -293,15 +305,8 @@ void print_result(const TillageSpec& spec, const Passes& passes) {
                 r.reference_measured_bed.draft,
                 spec.tool_kind == "tine" ? "McKyes-Ali" : "McKyes wedge",
                 r.draft_mean / r.reference_measured_bed.draft);
-  for (const auto& [v, q] : passes.by_speed.empty() ? SpeedRuns{{spec.speed, r}} : passes.by_speed)
-    if (!q.draft_halves.agree)
-      std::fprintf(stderr,
-                   "terron: warning: %s at %.2f m/s: the draft is not steady over the window: "
-                   "%.1f N in its first half, %.1f N in its second (%.1f standard errors apart); "
-                   "its mean mixes two states (a pass with VTK frames shows the soil round the "
-                   "tool in failure.png)\n",
-                   spec.name.c_str(), v, q.draft_halves.first.mean, q.draft_halves.second.mean,
-                   q.draft_halves.gap_sigmas);
+  if (passes.by_speed.empty()) warn_if_unsteady(spec.name, spec.speed, r);
+  for (const auto& [v, q] : passes.by_speed) warn_if_unsteady(spec.name, v, q);
   if (passes.by_speed.size() > 1)
     for (const auto& [v, q] : passes.by_speed)
       std::printf("  at %4.2f m/s: draft %.1f N, standard error %.1f, spread +- %.1f (DEM) | "
