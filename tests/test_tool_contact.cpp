@@ -41,6 +41,13 @@ World sphere_world(std::shared_ptr<const ToolShape> tool, const Vec3& x, double 
 
 double kn_wall(const World& w) { return w.wall_constants(0, 0).k_coef * M_PI * kR; }
 
+// The box [0, kBoxEdge]^3 as a tool: crease edges and corners for hand geometry.
+constexpr double kBoxEdge = 0.01;
+std::shared_ptr<const ToolShape> box_tool() {
+  return make_tool_shape(make_box_mesh(Vec3::Zero(), Vec3::Constant(kBoxEdge)),
+                         MeshSearchKind::kGrid, kR + kSkin);
+}
+
 }  // namespace
 
 TEST(ToolContact, RestingSphereFeelsTheSameForceOnCoarseFineAndAnalyticFloors) {
@@ -102,9 +109,8 @@ TEST(ToolContact, SphereSlidingAcrossManyEdgesKeepsOneContactAndTheAnalyticForce
 // A box [0, 10 mm]^3 (crease edges and corners), one fixed-in-place sphere per case; the
 // first step's force is the law's k_n overlap along the hand-computed normal.
 TEST(ToolContact, EdgeAndVertexContactsOnABoxMatchHandGeometry) {
-  const double hi = 0.01;
-  const auto box = make_tool_shape(make_box_mesh(Vec3::Zero(), Vec3::Constant(hi)),
-                                   MeshSearchKind::kGrid, kR + kSkin);
+  const double hi = kBoxEdge;
+  const auto box = box_tool();
   struct Case {
     Vec3 centre, closest;
   };
@@ -138,9 +144,8 @@ TEST(ToolContact, EdgeAndVertexContactsOnABoxMatchHandGeometry) {
 // (hand geometry: the face, bottom and top contact points), one below the origin in the first
 // bin and one beyond the last bin in the last; off (no bins) it stays empty.
 TEST(ToolContact, ForceProfileBinsEachContactByTheHeightOfItsContactPoint) {
-  const double hi = 0.01;
-  const auto box = make_tool_shape(make_box_mesh(Vec3::Zero(), Vec3::Constant(hi)),
-                                   MeshSearchKind::kGrid, kR + kSkin);
+  const double hi = kBoxEdge;
+  const auto box = box_tool();
   struct Case {
     Vec3 centre, closest;
     std::size_t bin;
