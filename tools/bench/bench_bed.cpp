@@ -553,8 +553,9 @@ int time_run(const Options& o, const std::string& bed) {
   // (the peer writes its own at the same steps: fix ave/time in liggghts_tool.in).
   double draft_sum = 0.0;
   int draft_samples = 0;
-  for (std::int64_t k = 0; k < o.steps; k += kDraftEvery) {
-    const std::int64_t n = w.tools.empty() ? o.steps : std::min(kDraftEvery, o.steps - k);
+  // Without a blade, one call for all the steps (the loop advances by the steps it ran).
+  for (std::int64_t k = 0, n = 0; k < o.steps; k += n) {
+    n = w.tools.empty() ? o.steps : std::min(kDraftEvery, o.steps - k);
     w.run_steps(n);
     if (!w.tools.empty() && 2 * (k + n) > o.steps) {
       draft_sum -= w.tools[0].force.x();
