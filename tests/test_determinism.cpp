@@ -46,7 +46,13 @@ TEST(Determinism, OneAndTwoThreadsGiveTheSameBits) {
 // interacts from the first step: 8,000 grains, ~23,000 bonded pairs, far above kParallelMin,
 // so the pair law, the two-thread gather of the pair forces and the integration all run on
 // both threads. Random starting velocities break the lattice's symmetry.
-static std::uint64_t run_dense_lattice(int threads, std::size_t* contacts) {
+struct LatticeRun {
+  bool lane_law = true;  // World::lane_law
+  bool periodic = false;  // periodic in x, across the lattice's width
+};
+
+static std::uint64_t run_dense_lattice(int threads, std::size_t* contacts, LatticeRun how = {},
+                                       std::size_t* bonds_broken = nullptr) {
   omp_set_num_threads(threads);
   Material m = soil(20.0, 0.3);
   m.cohesion = 50e3;
@@ -64,10 +70,13 @@ static std::uint64_t run_dense_lattice(int threads, std::size_t* contacts) {
         w.p.v.back() = 0.05 * Vec3(rng.uniform() - 0.5, rng.uniform() - 0.5, rng.uniform() - 0.5);
       }
   w.walls.push_back(floor_plane());
+  w.lane_law = how.lane_law;
+  if (how.periodic) w.periodic = PeriodicAxis{0, -0.5 * a, 19.5 * a};
   w.prepare();
-  w.form_bonds();
+  const std::size_t bonds = w.form_bonds();
   w.run_steps(200);
   *contacts = w.contact_count();
+  if (bonds_broken) *bonds_broken = bonds - w.bond_count();
   return w.state_hash();
 }
 
@@ -78,5 +87,22 @@ TEST(Determinism, DenseBondedLatticeOneAndTwoThreadsGiveTheSameBits) {
   EXPECT_GT(c2, std::size_t(4 * kParallelMin));
   EXPECT_EQ(c1, c2);
   EXPECT_EQ(one, two);
+  omp_set_num_threads(omp_get_num_procs());
+}
+
+// The pair law four pairs at a time (contact/law_batch.hpp) against one at a time,
+// on the squeezed bonded lattice whose bonds break as it springs apart, with and
+// without a periodic axis: the same bits (the lanes' own test compares the law on
+// every branch; this one the kernel's gathers, the tail batch and the history).
+TEST(Determinism, DenseBondedLatticeFourPairsAtATimeGiveTheBitsOfOneAtATime) {
+  for (bool periodic : {false, true}) {
+    std::size_t c1 = 0, c4 = 0, broken1 = 0, broken4 = 0;
+    const auto one = run_dense_lattice(1, &c1, {false, periodic}, &broken1);
+    const auto four = run_dense_lattice(1, &c4, {true, periodic}, &broken4);
+    EXPECT_EQ(c1, c4);
+    EXPECT_EQ(broken1, broken4);
+    EXPECT_GT(broken4, 100u) << "the lattice should break bonds (periodic " << periodic << ")";
+    EXPECT_EQ(one, four) << "periodic " << periodic;
+  }
   omp_set_num_threads(omp_get_num_procs());
 }

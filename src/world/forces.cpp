@@ -12,115 +12,51 @@
 #include "contact/surface_dispatch.hpp"
 #include "core/error.hpp"
 #include "core/parallel.hpp"
+#include "world/pair_kernels.hpp"
 #include "world/world.hpp"
 
 namespace terron {
 
 namespace {
 
-struct PairKernelArgs {
-  const ParticleStore& p;
+// Pass 1 of the pair forces on the listed pairs [lo, hi): writes the pairs that
+// interact (touching or bonded) to out in list order, returns how many, and
+// clears the history of contacts that were lost. The arrays are read through
+// local pointers and the scene's switches are template arguments: through the
+// containers, every store (out, the history) made the compiler reload them all.
+struct InContactPass {
   NeighbourList& nl;
-  const std::vector<Index>& active;
-  const std::vector<PairConstants>& table;
-  std::size_t nmat;
-  NormalModel normal;
-  bool reform;
-  bool unloaded;
-  double dt;
-  std::vector<Vec3>& F;
-  std::vector<Vec3>& Ti;
-  std::vector<Vec3>& Tj;
+  const ParticleStore& p;
+  PeriodicAxis per;
 };
 
-// Out of line on purpose: inlined, the periodic branch tipped GCC into
-// calling Eigen's 3-vector assignments out of line in the whole kernel (19 %
-// slower without any periodic axis, measured on a tillage pass).
-__attribute__((noinline)) void fold_periodic(Vec3& d, const PeriodicAxis& per) { per.fold(d); }
-
-// The pair law on every interacting pair. With contraction off (CMakeLists.txt)
-// the law's bits do not depend on the loop's form, so one thread runs a plain loop
-// (no OpenMP team, whose end costs a futex call per step).
-template <DampingModel D, TangentialModel T, CohesionModel C, RollingModel R>
-double pair_kernel(PairKernelArgs& a) {
-  const auto& p = a.p;
-  const std::int64_t n = std::int64_t(a.active.size());
-  const PeriodicAxis per = a.nl.periodic;
-  const bool periodic = per.on();
-  // The largest overlap relative to the smaller radius.
-  return parallel_max(n, [&](std::int64_t q, double& worst) {
-    const Index k = a.active[q];
-    const Index i = a.nl.pi[k], j = a.nl.pj[k];
-    const PairConstants& pc = a.table[p.material[i] * a.nmat + p.material[j]];
-    Vec3 dx = p.x[j] - p.x[i];
-    if (periodic) [[unlikely]]
-      fold_periodic(dx, per);
-    const double d = dx.norm();
-    const double ri = p.r[i], rj = p.r[j];
-    ContactInput in;
-    in.n = dx / d;
-    in.delta = ri + rj - d;
-    const double ai = ri - 0.5 * in.delta, aj = rj - 0.5 * in.delta;
-    in.vc = p.v[i] - p.v[j] + (ai * p.w[i] + aj * p.w[j]).cross(in.n);
-    in.spin_n = 0.5 * (p.w[i] + p.w[j]).dot(in.n);
-    in.w_rel = p.w[i] - p.w[j];
-    const double rmin = std::min(ri, rj);
-    in.area = pair_interface_area(ri, rj);
-    in.kn = pair_normal_stiffness(pc, a.normal, ri, rj);
-    const double inv_sum = p.inv_m[i] + p.inv_m[j];
-    in.m_eff = inv_sum > 0 ? 1.0 / inv_sum : 0.5 * (p.m[i] + p.m[j]);
-    in.r_eff = ri * rj / (ri + rj);
-    std::uint8_t& flags = a.nl.history.flags[k];
-    if (C == CohesionModel::bond && a.reform && in.delta > 0 && !(flags & (kTouching | kBonded)) &&
-        pc.tensile > 0) {
-      flags |= kBonded;
-      a.nl.history.delta0[k] = a.unloaded ? in.delta : 0.0;
+template <bool Periodic, bool SkipFrozen>
+std::size_t keep_interacting(const InContactPass& a, std::int64_t lo, std::int64_t hi,
+                             Index* out) {
+  const Index* pi = a.nl.pi.data();
+  const Index* pj = a.nl.pj.data();
+  std::uint8_t* flags = a.nl.history.flags.data();
+  Vec3* shear = a.nl.history.shear.data();
+  const Vec3* x = a.p.x.data();
+  const double* r = a.p.r.data();
+  const Mobility* mobility = a.p.mobility.data();
+  std::size_t kept = 0;
+  for (std::int64_t k = lo; k < hi; ++k) {
+    const Index i = pi[k], j = pj[k];
+    // Frozen far field: two frozen grains cannot move apart, so their
+    // contact keeps its history and needs no force.
+    if (SkipFrozen && mobility[i] == Mobility::fixed && mobility[j] == Mobility::fixed) continue;
+    const double s = r[i] + r[j];
+    Vec3 d = x[j] - x[i];
+    if (Periodic) a.per.fold(d);
+    if (d.squaredNorm() < s * s || (flags[k] & kBonded)) {
+      out[kept++] = Index(k);
+    } else if (flags[k] & kTouching) {
+      flags[k] = 0;
+      shear[k].setZero();
     }
-    ContactOutput out;
-    if (evaluate_contact<D, T, C, R>(in, pc, a.dt, a.nl.history.shear[k], flags,
-                                     a.nl.history.delta0[k], out)) {
-      flags |= kTouching;
-      a.F[q] = out.force;
-      a.Ti[q] = ai * out.torque_i_per_arm + out.rolling_torque;
-      a.Tj[q] = aj * out.torque_i_per_arm - out.rolling_torque;
-      worst = std::max(worst, in.delta / rmin);
-    } else {
-      flags = 0;
-      a.nl.history.shear[k].setZero();
-      a.F[q].setZero();
-      a.Ti[q].setZero();
-      a.Tj[q].setZero();
-    }
-  });
-}
-
-using PairKernelFn = double (*)(PairKernelArgs&);
-
-template <DampingModel D, TangentialModel T, CohesionModel C>
-PairKernelFn pick_rolling(RollingModel r) {
-  return r == RollingModel::none ? &pair_kernel<D, T, C, RollingModel::none>
-                                 : &pair_kernel<D, T, C, RollingModel::constant>;
-}
-template <DampingModel D, TangentialModel T>
-PairKernelFn pick_cohesion(CohesionModel c, RollingModel r) {
-  switch (c) {
-    case CohesionModel::none:
-      return pick_rolling<D, T, CohesionModel::none>(r);
-    case CohesionModel::contact:
-      return pick_rolling<D, T, CohesionModel::contact>(r);
-    default:
-      return pick_rolling<D, T, CohesionModel::bond>(r);
   }
-}
-template <DampingModel D>
-PairKernelFn pick_tangential(const ContactModel& m) {
-  return m.tangential == TangentialModel::none
-             ? pick_cohesion<D, TangentialModel::none>(m.cohesion, m.rolling)
-             : pick_cohesion<D, TangentialModel::history>(m.cohesion, m.rolling);
-}
-PairKernelFn pick_pair_kernel(const ContactModel& m) {
-  return m.damping == DampingModel::none ? pick_tangential<DampingModel::none>(m)
-                                         : pick_tangential<DampingModel::viscous>(m);
+  return kept;
 }
 
 // Particle-wall contacts use the same law with the wall as an infinitely
@@ -184,24 +120,14 @@ void World::compute_pair_forces() {
   parallel_slabs(npairs, kParallelMin, [&](int t, int nt) {
     const std::int64_t lo = npairs * t / nt, hi = npairs * (t + 1) / nt;
     auto& out = local[t];
-    out.clear();
-    for (std::int64_t k = lo; k < hi; ++k) {
-      const Index i = nl.pi[k], j = nl.pj[k];
-      // Frozen far field: two frozen grains cannot move apart, so their
-      // contact keeps its history and needs no force.
-      if (skip_frozen_pairs && p.mobility[i] == Mobility::fixed && p.mobility[j] == Mobility::fixed)
-        continue;
-      const double s = p.r[i] + p.r[j];
-      std::uint8_t& fl = nl.history.flags[k];
-      Vec3 d = p.x[j] - p.x[i];
-      if (is_periodic) per.fold(d);
-      if (d.squaredNorm() < s * s || (fl & kBonded)) {
-        out.push_back(Index(k));
-      } else if (fl & kTouching) {
-        fl = 0;
-        nl.history.shear[k].setZero();
-      }
-    }
+    out.resize(std::size_t(hi - lo));
+    const InContactPass pass{nl, p, per};
+    const std::size_t kept =
+        is_periodic ? (skip_frozen_pairs ? keep_interacting<true, true>(pass, lo, hi, out.data())
+                                         : keep_interacting<true, false>(pass, lo, hi, out.data()))
+                    : (skip_frozen_pairs ? keep_interacting<false, true>(pass, lo, hi, out.data())
+                                         : keep_interacting<false, false>(pass, lo, hi, out.data()));
+    out.resize(kept);
   });
   active_.clear();
   for (auto& l : local) {
@@ -225,7 +151,7 @@ void World::compute_pair_forces() {
                       pair_force_,
                       pair_torque_i_,
                       pair_torque_j_};
-  const double worst = pick_pair_kernel(model)(args);
+  const double worst = pick_pair_kernel(model, lane_law)(args);
   timer.stop(Phase::pair_forces);
 
   // Pass 3: onto the particles, in list order (world/pair_scatter.cpp).

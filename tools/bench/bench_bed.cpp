@@ -68,6 +68,7 @@ struct Options {
   double settle_max_time = 2.0;  // [s] simulated time limit of the settling run
   double settle_speed = 1e-3;    // [m/s] mean particle speed that counts as settled
   int blade_triangles = 0;       // 0: no blade; 10, or 2 n^2 for an n x n plate
+  bool scalar_law = false;       // the pair law one pair at a time (World::lane_law off)
 };
 
 [[noreturn]] void usage(const char* msg) {
@@ -75,7 +76,7 @@ struct Options {
                "bench_bed: %s\nusage: bench_bed --particles N --steps S --out DIR [--threads T]\n"
                "                 [--settle-only | --time-only] [--dt-factor F]\n"
                "                 [--settle-factor F] [--settle-max-time SECONDS]\n"
-               "                 [--settle-speed M_PER_S] [--blade TRIANGLES]\n",
+               "                 [--settle-speed M_PER_S] [--blade TRIANGLES] [--scalar-law]\n",
                msg);
   std::exit(2);
 }
@@ -111,6 +112,8 @@ Options parse(int argc, char** argv) {
         o.settle_speed = std::stod(val());
       else if (k == "--blade")
         o.blade_triangles = std::stoi(val());
+      else if (k == "--scalar-law")
+        o.scalar_law = true;
       else if (k == "-h" || k == "--help")
         usage("help");
       else
@@ -542,6 +545,7 @@ int time_run(const Options& o, const std::string& bed) {
   World w;
   const Box b = load_scene(bed, w, o.blade_triangles).box;
   w.local_damping = 0.0;
+  w.lane_law = !o.scalar_law;
   w.dt = o.dt_factor * w.critical_time_step();
   const ContactStats c0 = contact_stats(w);
   const int threads = omp_get_max_threads();

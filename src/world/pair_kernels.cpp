@@ -1,0 +1,257 @@
+// The pair-law kernels (world/pair_kernels.hpp): one pair at a time for every
+// model, four at a time (contact/law_batch.hpp) for the history spring without
+// rolling resistance. Each pair's result depends on its own inputs only, so the
+// bits do not depend on the thread count or on which kernel ran it.
+#include "world/pair_kernels.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "contact/interface.hpp"
+#include "contact/law.hpp"
+#include "contact/law_batch.hpp"
+#include "core/parallel.hpp"
+
+namespace terron {
+
+namespace {
+
+// Out of line on purpose: inlined, the periodic branch tipped GCC into
+// calling Eigen's 3-vector assignments out of line in the whole kernel (19 %
+// slower without any periodic axis, measured on a tillage pass).
+__attribute__((noinline)) void fold_periodic(Vec3& d, const PeriodicAxis& per) { per.fold(d); }
+
+// The pair law on every interacting pair. With contraction off (CMakeLists.txt)
+// the law's bits do not depend on the loop's form, so one thread runs a plain loop
+// (no OpenMP team, whose end costs a futex call per step).
+template <DampingModel D, TangentialModel T, CohesionModel C, RollingModel R>
+double pair_kernel(PairKernelArgs& a) {
+  const auto& p = a.p;
+  const std::int64_t n = std::int64_t(a.active.size());
+  const PeriodicAxis per = a.nl.periodic;
+  const bool periodic = per.on();
+  // The largest overlap relative to the smaller radius.
+  return parallel_max(n, [&](std::int64_t q, double& worst) {
+    const Index k = a.active[q];
+    const Index i = a.nl.pi[k], j = a.nl.pj[k];
+    const PairConstants& pc = a.table[p.material[i] * a.nmat + p.material[j]];
+    Vec3 dx = p.x[j] - p.x[i];
+    if (periodic) [[unlikely]]
+      fold_periodic(dx, per);
+    const double d = dx.norm();
+    const double ri = p.r[i], rj = p.r[j];
+    ContactInput in;
+    in.n = dx / d;
+    in.delta = ri + rj - d;
+    const double ai = ri - 0.5 * in.delta, aj = rj - 0.5 * in.delta;
+    in.vc = p.v[i] - p.v[j] + (ai * p.w[i] + aj * p.w[j]).cross(in.n);
+    in.spin_n = 0.5 * (p.w[i] + p.w[j]).dot(in.n);
+    in.w_rel = p.w[i] - p.w[j];
+    const double rmin = std::min(ri, rj);
+    in.area = pair_interface_area(ri, rj);
+    in.kn = pair_normal_stiffness(pc, a.normal, ri, rj);
+    const double inv_sum = p.inv_m[i] + p.inv_m[j];
+    in.m_eff = inv_sum > 0 ? 1.0 / inv_sum : 0.5 * (p.m[i] + p.m[j]);
+    in.r_eff = ri * rj / (ri + rj);
+    std::uint8_t& flags = a.nl.history.flags[k];
+    if (C == CohesionModel::bond && a.reform && in.delta > 0 && !(flags & (kTouching | kBonded)) &&
+        pc.tensile > 0) {
+      flags |= kBonded;
+      a.nl.history.delta0[k] = a.unloaded ? in.delta : 0.0;
+    }
+    ContactOutput out;
+    if (evaluate_contact<D, T, C, R>(in, pc, a.dt, a.nl.history.shear[k], flags,
+                                     a.nl.history.delta0[k], out)) {
+      flags |= kTouching;
+      a.F[q] = out.force;
+      a.Ti[q] = ai * out.torque_i_per_arm + out.rolling_torque;
+      a.Tj[q] = aj * out.torque_i_per_arm - out.rolling_torque;
+      worst = std::max(worst, in.delta / rmin);
+    } else {
+      flags = 0;
+      a.nl.history.shear[k].setZero();
+      a.F[q].setZero();
+      a.Ti[q].setZero();
+      a.Tj[q].setZero();
+    }
+  });
+}
+
+using PairKernelFn = double (*)(PairKernelArgs&);
+
+template <DampingModel D, TangentialModel T, CohesionModel C>
+PairKernelFn pick_rolling(RollingModel r) {
+  return r == RollingModel::none ? &pair_kernel<D, T, C, RollingModel::none>
+                                 : &pair_kernel<D, T, C, RollingModel::constant>;
+}
+template <DampingModel D, TangentialModel T>
+PairKernelFn pick_cohesion(CohesionModel c, RollingModel r) {
+  switch (c) {
+    case CohesionModel::none:
+      return pick_rolling<D, T, CohesionModel::none>(r);
+    case CohesionModel::contact:
+      return pick_rolling<D, T, CohesionModel::contact>(r);
+    default:
+      return pick_rolling<D, T, CohesionModel::bond>(r);
+  }
+}
+template <DampingModel D>
+PairKernelFn pick_tangential(const ContactModel& m) {
+  return m.tangential == TangentialModel::none
+             ? pick_cohesion<D, TangentialModel::none>(m.cohesion, m.rolling)
+             : pick_cohesion<D, TangentialModel::history>(m.cohesion, m.rolling);
+}
+PairKernelFn pick_scalar_kernel(const ContactModel& m) {
+  return m.damping == DampingModel::none ? pick_tangential<DampingModel::none>(m)
+                                         : pick_tangential<DampingModel::viscous>(m);
+}
+
+// The pairs of one batch and their inputs, lane by lane; pairs past the batch's
+// end repeat its first pair (computed, never stored). Lanes are built from
+// scalar loads in registers: four scalar stores read back as one vector would
+// stall on store forwarding.
+struct PairLanes {
+  Index k[kLanes], i[kLanes], j[kLanes];
+  Lanes3 dx, vi, vj, wi, wj;
+  Lanes ri, rj, inv_mi, inv_mj, mi, mj, k_coef;
+  ContactLanes law;
+};
+
+inline Lanes3 lanes_of(const std::vector<Vec3>& v, const Index* at) {
+  const Vec3 &a = v[at[0]], &b = v[at[1]], &c = v[at[2]], &d = v[at[3]];
+  return {Lanes{a.x(), b.x(), c.x(), d.x()}, Lanes{a.y(), b.y(), c.y(), d.y()},
+          Lanes{a.z(), b.z(), c.z(), d.z()}};
+}
+inline Lanes lanes_of(const std::vector<double>& v, const Index* at) {
+  return Lanes{v[at[0]], v[at[1]], v[at[2]], v[at[3]]};
+}
+template <class Field>
+inline Lanes lanes_of(const PairConstants* const* pc, Field field) {
+  return Lanes{pc[0]->*field, pc[1]->*field, pc[2]->*field, pc[3]->*field};
+}
+
+inline void gather_lanes(const PairKernelArgs& a, std::int64_t q0, int m, PairLanes& g) {
+  const ParticleStore& p = a.p;
+  const PairConstants* pc[kLanes];
+  for (int l = 0; l < kLanes; ++l) {
+    const Index k = a.active[q0 + (l < m ? l : 0)];
+    g.k[l] = k, g.i[l] = a.nl.pi[k], g.j[l] = a.nl.pj[k];
+    pc[l] = &a.table[p.material[g.i[l]] * a.nmat + p.material[g.j[l]]];
+  }
+  g.dx = lanes_of(p.x, g.j) - lanes_of(p.x, g.i);  // p.x[j] - p.x[i], as the scalar kernel
+  if (a.nl.periodic.on()) [[unlikely]] {
+    const PeriodicAxis& per = a.nl.periodic;
+    for (int l = 0; l < kLanes; ++l) {
+      Vec3 d(g.dx.x[l], g.dx.y[l], g.dx.z[l]);
+      fold_periodic(d, per);
+      g.dx.x[l] = d.x(), g.dx.y[l] = d.y(), g.dx.z[l] = d.z();
+    }
+  }
+  g.vi = lanes_of(p.v, g.i), g.vj = lanes_of(p.v, g.j);
+  g.wi = lanes_of(p.w, g.i), g.wj = lanes_of(p.w, g.j);
+  g.ri = lanes_of(p.r, g.i), g.rj = lanes_of(p.r, g.j);
+  g.inv_mi = lanes_of(p.inv_m, g.i), g.inv_mj = lanes_of(p.inv_m, g.j);
+  g.mi = lanes_of(p.m, g.i), g.mj = lanes_of(p.m, g.j);
+  g.k_coef = lanes_of(pc, &PairConstants::k_coef);
+  g.law.ks_ratio = lanes_of(pc, &PairConstants::ks_ratio);
+  g.law.beta_n = lanes_of(pc, &PairConstants::beta_n);
+  g.law.beta_s = lanes_of(pc, &PairConstants::beta_s);
+  g.law.tan_phi = lanes_of(pc, &PairConstants::tan_phi);
+  g.law.cohesion = lanes_of(pc, &PairConstants::cohesion);
+  g.law.tensile = lanes_of(pc, &PairConstants::tensile);
+}
+
+// The scalar kernel's ContactInput, four lanes at once, in its operation order.
+inline void contact_geometry(NormalModel normal, PairLanes& g, Lanes& rmin) {
+  ContactLanes& in = g.law;
+  const Lanes d = lane_sqrt(squared_norm(g.dx));
+  in.n = g.dx / d;
+  in.delta = g.ri + g.rj - d;
+  const Lanes ai = g.ri - 0.5 * in.delta, aj = g.rj - 0.5 * in.delta;
+  in.vc = (g.vi - g.vj) + cross(ai * g.wi + aj * g.wj, in.n);
+  in.spin_n = 0.5 * dot(g.wi + g.wj, in.n);
+  rmin = g.rj < g.ri ? g.rj : g.ri;  // std::min(ri, rj)
+  in.area = M_PI * rmin * rmin;
+  in.kn = normal == NormalModel::hentz ? g.k_coef * in.area / (g.ri + g.rj) : g.k_coef;
+  const Lanes inv_sum = g.inv_mi + g.inv_mj;
+  in.m_eff = inv_sum > 0.0 ? 1.0 / inv_sum : 0.5 * (g.mi + g.mj);
+}
+
+// The pair law four pairs at a time (contact/law_batch.hpp); the same bits as
+// pair_kernel<D, history, C, none>.
+template <DampingModel D, CohesionModel C>
+double pair_kernel_lanes(PairKernelArgs& a) {
+  const std::int64_t n = std::int64_t(a.active.size());
+  auto& hist = a.nl.history;
+  return parallel_max((n + kLanes - 1) / kLanes, [&](std::int64_t b, double& worst) {
+    const std::int64_t q0 = b * kLanes;
+    const int m = int(std::min<std::int64_t>(kLanes, n - q0));
+    PairLanes g;
+    gather_lanes(a, q0, m, g);
+    Lanes rmin;
+    contact_geometry(a.normal, g, rmin);
+    HistoryLanes h;
+    for (int l = 0; l < kLanes; ++l) {
+      const Index k = g.k[l];
+      std::uint8_t& flags = hist.flags[k];
+      if (C == CohesionModel::bond && a.reform && l < m && g.law.delta[l] > 0 &&
+          !(flags & (kTouching | kBonded)) && g.law.tensile[l] > 0) {
+        flags |= kBonded;
+        hist.delta0[k] = a.unloaded ? g.law.delta[l] : 0.0;
+      }
+      const Vec3& s = hist.shear[k];
+      h.shear.x[l] = s.x(), h.shear.y[l] = s.y(), h.shear.z[l] = s.z();
+      h.delta0[l] = hist.delta0[k];
+      h.bonded[l] = (flags & kBonded) ? -1 : 0;
+    }
+    const LaneMask present = Lanes{0, 1, 2, 3} < double(m);
+    const OutputLanes out = evaluate_contact_lanes<D, C>(g.law, a.dt, present, h);
+    const Lanes ai = g.ri - 0.5 * g.law.delta, aj = g.rj - 0.5 * g.law.delta;
+    const Lanes3 ti = ai * out.torque_i_per_arm + Lanes3{}, tj = aj * out.torque_i_per_arm - Lanes3{};
+    const Lanes overlap = g.law.delta / rmin;
+    for (int l = 0; l < m; ++l) {
+      const std::int64_t q = q0 + l;
+      const Index k = g.k[l];
+      std::uint8_t& flags = hist.flags[k];
+      if (out.interacting[l]) {
+        if (C == CohesionModel::bond && !h.bonded[l]) flags &= std::uint8_t(~kBonded);
+        flags |= kTouching;
+        hist.shear[k] = Vec3(h.shear.x[l], h.shear.y[l], h.shear.z[l]);
+        a.F[q] = Vec3(out.force.x[l], out.force.y[l], out.force.z[l]);
+        a.Ti[q] = Vec3(ti.x[l], ti.y[l], ti.z[l]);
+        a.Tj[q] = Vec3(tj.x[l], tj.y[l], tj.z[l]);
+        worst = std::max(worst, overlap[l]);
+      } else {
+        flags = 0;
+        hist.shear[k].setZero();
+        a.F[q].setZero();
+        a.Ti[q].setZero();
+        a.Tj[q].setZero();
+      }
+    }
+  });
+}
+
+template <DampingModel D>
+PairKernelFn pick_lanes_cohesion(CohesionModel c) {
+  switch (c) {
+    case CohesionModel::none:
+      return &pair_kernel_lanes<D, CohesionModel::none>;
+    case CohesionModel::contact:
+      return &pair_kernel_lanes<D, CohesionModel::contact>;
+    default:
+      return &pair_kernel_lanes<D, CohesionModel::bond>;
+  }
+}
+
+}  // namespace
+
+PairKernelFn pick_pair_kernel(const ContactModel& m, bool lanes) {
+  if (!lanes || m.tangential != TangentialModel::history || m.rolling != RollingModel::none)
+    return pick_scalar_kernel(m);
+  return m.damping == DampingModel::none ? pick_lanes_cohesion<DampingModel::none>(m.cohesion)
+                                         : pick_lanes_cohesion<DampingModel::viscous>(m.cohesion);
+}
+
+
+}  // namespace terron
