@@ -49,9 +49,16 @@ std::size_t keep_interacting(const InContactPass& a, std::int64_t lo, std::int64
     const double s = r[i] + r[j];
     Vec3 d = x[j] - x[i];
     if (Periodic) a.per.fold(d);
-    if (d.squaredNorm() < s * s || (flags[k] & kBonded)) {
-      out[kept++] = Index(k);
-    } else if (flags[k] & kTouching) {
+    // Without a branch on whether the pair touches: about a third of the listed
+    // pairs do, in no order a predictor can learn, and each miss cost ~20 cycles
+    // (the pass's largest cost, measured). Only a contact just lost branches.
+    const std::uint8_t fl = flags[k];
+    const bool keep = (d.squaredNorm() < s * s) | bool(fl & kBonded);
+    out[kept] = Index(k);
+    kept += keep;
+    // Touching before and not now, as one integer test (a && of the two
+    // became a branch on `keep` again).
+    if (int(fl & kTouching) - int(keep) > 0) [[unlikely]] {
       flags[k] = 0;
       shear[k].setZero();
     }
