@@ -130,6 +130,26 @@ inline Lanes lanes_of(const PairConstants* const* pc, Field field) {
   return Lanes{pc[0]->*field, pc[1]->*field, pc[2]->*field, pc[3]->*field};
 }
 
+// The material pair's constants in each lane; where the four pairs share one
+// material pair (every pair of a one-material soil), broadcast once.
+inline void set_constant_lanes(const PairConstants* const* pc, PairLanes& g) {
+  if (pc[0] == pc[1] && pc[0] == pc[2] && pc[0] == pc[3]) {
+    const PairConstants& c = *pc[0];
+    g.k_coef = Lanes{} + c.k_coef, g.law.ks_ratio = Lanes{} + c.ks_ratio;
+    g.law.beta_n = Lanes{} + c.beta_n, g.law.beta_s = Lanes{} + c.beta_s;
+    g.law.tan_phi = Lanes{} + c.tan_phi, g.law.cohesion = Lanes{} + c.cohesion;
+    g.law.tensile = Lanes{} + c.tensile;
+    return;
+  }
+  g.k_coef = lanes_of(pc, &PairConstants::k_coef);
+  g.law.ks_ratio = lanes_of(pc, &PairConstants::ks_ratio);
+  g.law.beta_n = lanes_of(pc, &PairConstants::beta_n);
+  g.law.beta_s = lanes_of(pc, &PairConstants::beta_s);
+  g.law.tan_phi = lanes_of(pc, &PairConstants::tan_phi);
+  g.law.cohesion = lanes_of(pc, &PairConstants::cohesion);
+  g.law.tensile = lanes_of(pc, &PairConstants::tensile);
+}
+
 inline void gather_lanes(const PairKernelArgs& a, std::int64_t q0, int m, PairLanes& g) {
   const ParticleStore& p = a.p;
   const PairConstants* pc[kLanes];
@@ -152,13 +172,7 @@ inline void gather_lanes(const PairKernelArgs& a, std::int64_t q0, int m, PairLa
   g.ri = lanes_of(p.r, g.i), g.rj = lanes_of(p.r, g.j);
   g.inv_mi = lanes_of(p.inv_m, g.i), g.inv_mj = lanes_of(p.inv_m, g.j);
   g.mi = lanes_of(p.m, g.i), g.mj = lanes_of(p.m, g.j);
-  g.k_coef = lanes_of(pc, &PairConstants::k_coef);
-  g.law.ks_ratio = lanes_of(pc, &PairConstants::ks_ratio);
-  g.law.beta_n = lanes_of(pc, &PairConstants::beta_n);
-  g.law.beta_s = lanes_of(pc, &PairConstants::beta_s);
-  g.law.tan_phi = lanes_of(pc, &PairConstants::tan_phi);
-  g.law.cohesion = lanes_of(pc, &PairConstants::cohesion);
-  g.law.tensile = lanes_of(pc, &PairConstants::tensile);
+  set_constant_lanes(pc, g);
 }
 
 // The scalar kernel's ContactInput, four lanes at once, in its operation order.
