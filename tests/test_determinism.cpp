@@ -47,7 +47,7 @@ TEST(Determinism, OneAndTwoThreadsGiveTheSameBits) {
 // so the pair law, the two-thread gather of the pair forces and the integration all run on
 // both threads. Random starting velocities break the lattice's symmetry.
 struct LatticeRun {
-  bool lane_law = true;  // World::lane_law
+  bool lane_law = true;   // World::lane_law
   bool periodic = false;  // periodic in x, across the lattice's width
 };
 

@@ -51,7 +51,8 @@ Case random_case(Rng& rng) {
   c.pc.tensile = u(0, 1e5);
   const double kind = rng.uniform();  // no spring, a small one, one beyond the cap
   c.shear = kind < 0.2 ? Vec3::Zero() : vec(kind < 0.6 ? 0.02 : 0.5);
-  c.flags = std::uint8_t((rng.uniform() < 0.5 ? kBonded : 0) | (rng.uniform() < 0.7 ? kTouching : 0));
+  c.flags =
+      std::uint8_t((rng.uniform() < 0.5 ? kBonded : 0) | (rng.uniform() < 0.7 ? kTouching : 0));
   c.delta0 = u(-2e-6, 4e-6);
   return c;
 }

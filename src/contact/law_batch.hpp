@@ -47,8 +47,12 @@ inline Lanes lane_max0(Lanes a) { return a < 0.0 ? Lanes{} : a; }
 struct Lanes3 {
   Lanes x, y, z;
 };
-inline Lanes3 operator+(const Lanes3& a, const Lanes3& b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
-inline Lanes3 operator-(const Lanes3& a, const Lanes3& b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+inline Lanes3 operator+(const Lanes3& a, const Lanes3& b) {
+  return {a.x + b.x, a.y + b.y, a.z + b.z};
+}
+inline Lanes3 operator-(const Lanes3& a, const Lanes3& b) {
+  return {a.x - b.x, a.y - b.y, a.z - b.z};
+}
 inline Lanes3 operator*(Lanes s, const Lanes3& a) { return {s * a.x, s * a.y, s * a.z}; }
 inline Lanes3 operator*(const Lanes3& a, Lanes s) { return {a.x * s, a.y * s, a.z * s}; }
 inline Lanes3 operator/(const Lanes3& a, Lanes s) { return {a.x / s, a.y / s, a.z / s}; }
@@ -84,7 +88,8 @@ struct OutputLanes {
 // evaluate_contact<D, history, C, none> on each lane whose `present` is set.
 template <DampingModel D, CohesionModel C>
 inline __attribute__((always_inline)) OutputLanes evaluate_contact_lanes(const ContactLanes& in,
-                                                                         double dt, LaneMask present,
+                                                                         double dt,
+                                                                         LaneMask present,
                                                                          HistoryLanes& h) {
   const LaneMask touching = in.delta > 0.0;
   LaneMask bonded = C == CohesionModel::bond ? h.bonded : LaneMask{};

@@ -31,8 +31,7 @@ struct InContactPass {
 };
 
 template <bool Periodic, bool SkipFrozen>
-std::size_t keep_interacting(const InContactPass& a, std::int64_t lo, std::int64_t hi,
-                             Index* out) {
+std::size_t keep_interacting(const InContactPass& a, std::int64_t lo, std::int64_t hi, Index* out) {
   const Index* pi = a.nl.pi.data();
   const Index* pj = a.nl.pj.data();
   std::uint8_t* flags = a.nl.history.flags.data();
@@ -50,8 +49,9 @@ std::size_t keep_interacting(const InContactPass& a, std::int64_t lo, std::int64
     Vec3 d = x[j] - x[i];
     if (Periodic) a.per.fold(d);
     // Without a branch on whether the pair touches: about a third of the listed
-    // pairs do, in no order a predictor can learn, and each miss cost ~20 cycles
-    // (the pass's largest cost, measured). Only a contact just lost branches.
+    // pairs do, in no order a predictor can learn; the mispredictions were the
+    // pass's largest cost (the pair forces 1.43x faster without them, BENCHMARKS.md).
+    // Only a contact just lost branches.
     const std::uint8_t fl = flags[k];
     const bool keep = (d.squaredNorm() < s * s) | bool(fl & kBonded);
     out[kept] = Index(k);
@@ -130,10 +130,11 @@ void World::compute_pair_forces() {
     out.resize(std::size_t(hi - lo));
     const InContactPass pass{nl, p, per};
     const std::size_t kept =
-        is_periodic ? (skip_frozen_pairs ? keep_interacting<true, true>(pass, lo, hi, out.data())
-                                         : keep_interacting<true, false>(pass, lo, hi, out.data()))
-                    : (skip_frozen_pairs ? keep_interacting<false, true>(pass, lo, hi, out.data())
-                                         : keep_interacting<false, false>(pass, lo, hi, out.data()));
+        is_periodic
+            ? (skip_frozen_pairs ? keep_interacting<true, true>(pass, lo, hi, out.data())
+                                 : keep_interacting<true, false>(pass, lo, hi, out.data()))
+            : (skip_frozen_pairs ? keep_interacting<false, true>(pass, lo, hi, out.data())
+                                 : keep_interacting<false, false>(pass, lo, hi, out.data()));
     out.resize(kept);
   });
   active_.clear();

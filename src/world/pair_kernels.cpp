@@ -221,7 +221,8 @@ double pair_kernel_lanes(PairKernelArgs& a) {
     const LaneMask present = Lanes{0, 1, 2, 3} < double(m);
     const OutputLanes out = evaluate_contact_lanes<D, C>(g.law, a.dt, present, h);
     const Lanes ai = g.ri - 0.5 * g.law.delta, aj = g.rj - 0.5 * g.law.delta;
-    const Lanes3 ti = ai * out.torque_i_per_arm + Lanes3{}, tj = aj * out.torque_i_per_arm - Lanes3{};
+    const Lanes3 ti = ai * out.torque_i_per_arm + Lanes3{},
+                 tj = aj * out.torque_i_per_arm - Lanes3{};
     const Lanes overlap = g.law.delta / rmin;
     for (int l = 0; l < m; ++l) {
       const std::int64_t q = q0 + l;
@@ -266,6 +267,5 @@ PairKernelFn pick_pair_kernel(const ContactModel& m, bool lanes) {
   return m.damping == DampingModel::none ? pick_lanes_cohesion<DampingModel::none>(m.cohesion)
                                          : pick_lanes_cohesion<DampingModel::viscous>(m.cohesion);
 }
-
 
 }  // namespace terron

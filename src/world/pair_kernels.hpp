@@ -28,7 +28,6 @@ struct PairKernelArgs {
   std::vector<Vec3>& Tj;
 };
 
-
 // Returns the largest overlap relative to the smaller radius; writes each
 // pair's force on i and the torques on i and j into F, Ti, Tj (by position in
 // `active`) and updates the pairs' history.
