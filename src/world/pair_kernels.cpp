@@ -114,6 +114,7 @@ struct PairLanes {
   Index k[kLanes], i[kLanes], j[kLanes];
   Lanes3 dx, vi, vj, wi, wj;
   Lanes ri, rj, inv_mi, inv_mj, mi, mj, k_coef;
+  Lanes ai, aj, rmin;  // the contact point's arms from i and j, the smaller radius
   ContactLanes law;
 };
 
@@ -176,16 +177,16 @@ inline void gather_lanes(const PairKernelArgs& a, std::int64_t q0, int m, PairLa
 }
 
 // The scalar kernel's ContactInput, four lanes at once, in its operation order.
-inline void contact_geometry(NormalModel normal, PairLanes& g, Lanes& rmin) {
+inline void contact_geometry(NormalModel normal, PairLanes& g) {
   ContactLanes& in = g.law;
   const Lanes d = lane_sqrt(squared_norm(g.dx));
   in.n = g.dx / d;
   in.delta = g.ri + g.rj - d;
-  const Lanes ai = g.ri - 0.5 * in.delta, aj = g.rj - 0.5 * in.delta;
-  in.vc = (g.vi - g.vj) + cross(ai * g.wi + aj * g.wj, in.n);
+  g.ai = g.ri - 0.5 * in.delta, g.aj = g.rj - 0.5 * in.delta;
+  in.vc = (g.vi - g.vj) + cross(g.ai * g.wi + g.aj * g.wj, in.n);
   in.spin_n = 0.5 * dot(g.wi + g.wj, in.n);
-  rmin = g.rj < g.ri ? g.rj : g.ri;  // std::min(ri, rj)
-  in.area = M_PI * rmin * rmin;
+  g.rmin = g.rj < g.ri ? g.rj : g.ri;  // std::min(ri, rj)
+  in.area = M_PI * g.rmin * g.rmin;
   in.kn = normal == NormalModel::hentz ? g.k_coef * in.area / (g.ri + g.rj) : g.k_coef;
   const Lanes inv_sum = g.inv_mi + g.inv_mj;
   in.m_eff = inv_sum > 0.0 ? 1.0 / inv_sum : 0.5 * (g.mi + g.mj);
@@ -202,8 +203,7 @@ double pair_kernel_lanes(PairKernelArgs& a) {
     const int m = int(std::min<std::int64_t>(kLanes, n - q0));
     PairLanes g;
     gather_lanes(a, q0, m, g);
-    Lanes rmin;
-    contact_geometry(a.normal, g, rmin);
+    contact_geometry(a.normal, g);
     HistoryLanes h;
     for (int l = 0; l < kLanes; ++l) {
       const Index k = g.k[l];
@@ -220,10 +220,9 @@ double pair_kernel_lanes(PairKernelArgs& a) {
     }
     const LaneMask present = Lanes{0, 1, 2, 3} < double(m);
     const OutputLanes out = evaluate_contact_lanes<D, C>(g.law, a.dt, present, h);
-    const Lanes ai = g.ri - 0.5 * g.law.delta, aj = g.rj - 0.5 * g.law.delta;
-    const Lanes3 ti = ai * out.torque_i_per_arm + Lanes3{},
-                 tj = aj * out.torque_i_per_arm - Lanes3{};
-    const Lanes overlap = g.law.delta / rmin;
+    const Lanes3 ti = g.ai * out.torque_i_per_arm + Lanes3{},
+                 tj = g.aj * out.torque_i_per_arm - Lanes3{};
+    const Lanes overlap = g.law.delta / g.rmin;
     for (int l = 0; l < m; ++l) {
       const std::int64_t q = q0 + l;
       const Index k = g.k[l];
