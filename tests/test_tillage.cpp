@@ -386,6 +386,13 @@ TEST(TillageFile, BadValuesAreRefusedNamingKeyAndRange) {
   EXPECT_NE(twice.find("twice"), std::string::npos) << twice;
   EXPECT_EQ(refusal(tillage_text("working_depth = 0.015\n[output]\nspeed_study = [1.0, 2.0]\n")),
             "");
+  for (const char* beds : {"beds = 0\n", "beds = 17\n"}) {
+    const std::string why =
+        refusal(tillage_text(std::string("working_depth = 0.015\n[output]\n") + beds));
+    EXPECT_NE(why.find("beds"), std::string::npos) << why;
+    EXPECT_NE(why.find("allowed: 1 to 16"), std::string::npos) << why;
+  }
+  EXPECT_EQ(refusal(tillage_text("working_depth = 0.015\n[output]\nbeds = 3\n")), "");
   const std::string dep = refusal(std::string(text).replace(
       text.find("[soil]\n"), 7, "[soil]\ndeposition_friction_deg = -5\n"));
   EXPECT_NE(dep.find("deposition_friction_deg"), std::string::npos) << dep;

@@ -26,6 +26,8 @@
 #include <string>
 #include <vector>
 
+#include "core/student_t.hpp"
+
 namespace terron {
 
 // Ordinary least squares y = intercept + slope x.
@@ -111,11 +113,6 @@ AchievedProperties achieved_properties(const std::vector<double>& sigma_n_pa,
 AchievedProperties achieved_properties(const std::vector<std::vector<double>>& sigma_pa,
                                        const std::vector<std::vector<double>>& peaks_pa,
                                        const std::vector<double>& ucs_pa);
-
-// The 95 % quantile of Student's t with `dof` degrees of freedom: the half
-// width of a two-sided 90 % interval is t * se. Tabulated to 3 decimals for
-// 1-30, interpolated in 1/dof beyond (1.645 in the limit); NaN for dof < 1.
-double student_t_95(double dof);
 
 // A two-sided 90 % interval value +- t_95(dof) se lies within target +- tolerance.
 // A NaN standard error (no degrees of freedom) never does.

@@ -60,16 +60,43 @@ bool read_own_cpu(long long& own) {
 ThreadGovernor::ThreadGovernor(int max_threads, bool report)
     : max_threads_(max_threads < 1 ? 1 : max_threads),
       threads_(omp_get_max_threads()),
+      allowed_(threads_),
       report_(report),
-      last_(std::chrono::steady_clock::now()) {}
+      last_(std::chrono::steady_clock::now()),
+      last_read_(last_) {}
 
 int ThreadGovernor::threads_for(double others_busy, int cores, int max_threads) {
   const int left = int(std::lround(cores - others_busy));
   return left < 1 ? 1 : (left > max_threads ? max_threads : left);
 }
 
-void ThreadGovernor::sample_if_due() {
+void ThreadGovernor::on_clock_read() {
   const auto now = std::chrono::steady_clock::now();
+  const double seconds = std::chrono::duration<double>(now - last_read_).count();
+  last_read_ = now;
+  sample_load_if_due(now);
+  const int want = probe_.update(kStepsBetweenClockReads, seconds, allowed_);
+  if (want != threads_) {
+    threads_ = want;
+    omp_set_num_threads(want);
+  }
+  report_probe_choice();
+}
+
+void ThreadGovernor::report_probe_choice() {
+  const int chosen = probe_.chosen();
+  if (chosen == 0 || chosen == reported_choice_) return;
+  // Quiet while the choice is the allowed count it started from: nothing changed.
+  const bool news = chosen < allowed_ || reported_choice_ != 0;
+  reported_choice_ = chosen;
+  if (!report_ || !news) return;
+  std::fprintf(stderr,
+               "terron: measured on this run: %.0f steps/s on 1 thread, %.0f on %d: running on "
+               "%d thread%s\n",
+               probe_.rate_one(), probe_.rate_allowed(), allowed_, chosen, chosen == 1 ? "" : "s");
+}
+
+void ThreadGovernor::sample_load_if_due(std::chrono::steady_clock::time_point now) {
   if (have_sample_ && std::chrono::duration<double>(now - last_).count() < kSampleSeconds) return;
   long long total = 0, idle = 0, own = 0;
   if (!read_machine_cpu(total, idle) || !read_own_cpu(own)) return;
@@ -82,7 +109,7 @@ void ThreadGovernor::sample_if_due() {
   const double others = double(dt - di - down) / (double(dt) / cores);
   const int want = threads_for(others, cores, max_threads_);
   // Two samples in a row (about a second) before a change: a short job does not flap it.
-  if (want == threads_) {
+  if (want == allowed_) {
     pending_count_ = 0;
     return;
   }
@@ -91,9 +118,9 @@ void ThreadGovernor::sample_if_due() {
   if (report_)
     std::fprintf(stderr, "terron: other processes now keep %.1f of %d cores busy: %d thread%s\n",
                  others < 0 ? 0.0 : others, cores, want, want == 1 ? "" : "s");
-  threads_ = want;
+  allowed_ = want;
+  reported_choice_ = 0;  // the probe measures again within the new allowance
   pending_count_ = 0;
-  omp_set_num_threads(want);
 }
 
 }  // namespace terron

@@ -6,12 +6,18 @@
 // BENCHMARKS.md "Threads on a shared machine"). Results are bitwise the same
 // for any thread count, so the count may change between any two steps.
 //
+// Within what the load allows, the count is also measured on the run
+// (core/thread_probe.hpp): one thread where it steps faster than the allowed
+// count, as it does for some scenes of a few thousand grains.
+//
 // Enabled only for a run whose user named no thread count, and only on the
 // thread that enabled it (a calibration's case threads set their own counts).
 #pragma once
 #include <chrono>
 #include <cstdint>
 #include <memory>
+
+#include "core/thread_probe.hpp"
 
 namespace terron {
 
@@ -20,11 +26,12 @@ class ThreadGovernor {
   // max_threads: the most threads to use (the machine's cores); report: say on stderr when
   // the count changes. Starts from the calling thread's current count (omp_get_max_threads).
   ThreadGovernor(int max_threads, bool report);
-  // Called once per step; samples the machine's load about twice a second.
+  // Called once per step; reads the clock every few steps for the probe, and samples the
+  // machine's load about twice a second.
   void tick() {
     if (++steps_ < kStepsBetweenClockReads) return;
     steps_ = 0;
-    sample_if_due();
+    on_clock_read();
   }
   int threads() const { return threads_; }
   // The thread count for `others_busy` cores held by other processes out of `cores`
@@ -32,12 +39,17 @@ class ThreadGovernor {
   static int threads_for(double others_busy, int cores, int max_threads);
 
  private:
-  static constexpr int kStepsBetweenClockReads = 64;
-  void sample_if_due();
-  int max_threads_, threads_, pending_ = 0, pending_count_ = 0;
+  // A clock read costs tens of nanoseconds, a step at least microseconds.
+  static constexpr int kStepsBetweenClockReads = 16;
+  void on_clock_read();
+  void sample_load_if_due(std::chrono::steady_clock::time_point now);
+  void report_probe_choice();
+  int max_threads_, threads_, allowed_, pending_ = 0, pending_count_ = 0;
   bool report_;
   int steps_ = 0;
-  std::chrono::steady_clock::time_point last_;
+  ThreadProbe probe_;
+  int reported_choice_ = 0;
+  std::chrono::steady_clock::time_point last_, last_read_;
   long long total0_ = 0, idle0_ = 0, own0_ = 0;
   bool have_sample_ = false;
 };

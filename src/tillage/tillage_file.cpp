@@ -210,6 +210,9 @@ void read_tool(StrictTable& tl, TillageSpec& t) {
   }
 }
 
+// More beds than this is a study, not a run (each is one more bin to settle and pass).
+constexpr std::int64_t kMostBeds = 16;
+
 void read_output(StrictTable& o, const toml::table& root, TillageSpec& t) {
   t.steady_from = o.number("steady_from", t.steady_from);
   if (!(t.steady_from >= 0 && t.steady_from < 0.95))
@@ -226,6 +229,13 @@ void read_output(StrictTable& o, const toml::table& root, TillageSpec& t) {
         if (t.speed_study[m] == t.speed_study[k])
           o.fail("speed_study", "a speed is given twice; each speed is one pass");
     }
+  }
+  if (o.has("beds")) {
+    const std::int64_t beds = o.integer("beds", 1);
+    if (beds < 1 || beds > kMostBeds)
+      o.fail("beds", "got " + std::to_string(beds) + "; allowed: 1 to " +
+                         std::to_string(kMostBeds) + " beds (each one more bin and pass)");
+    t.beds = int(beds);
   }
   o.finish();
 }
@@ -332,6 +342,10 @@ std::string describe_tillage(const TillageSpec& t) {
      << (t.depth_at == "cutting_edge" ? "cutting edge" : "lowest point") << ", " << t.speed
      << " m/s over " << t.distance << " m\n"
      << "    mesh               " << t.tool_triangles << " triangles; " << t.tool_mesh_check << "\n";
+  if (t.beds > 1)
+    os << "  beds                 " << t.beds << " (seeds " << t.seed << " to "
+       << t.seed + std::uint64_t(t.beds - 1) << "): the pass at " << t.speed
+       << " m/s on each, the draft's mean over them\n";
   describe_reference(os, t);
   os << "tillage file is valid\n";
   return os.str();

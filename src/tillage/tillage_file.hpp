@@ -80,6 +80,10 @@ struct TillageSpec {
   double vtk_every = 0.02;               // m of travel between VTK frames; 0: none
   std::vector<double> reference_speeds;  // m/s, analytical draft against speed
   std::vector<double> speed_study;       // m/s: further DEM passes on the same bed (no VTK)
+  // Beds the pass at the file's speed runs on (seeds seed, seed + 1, ...; the first is the
+  // bed of the VTK series and the speed study): the draft's mean over them and its standard
+  // error from their spread (tillage/mean_over_beds.hpp).
+  int beds = 1;
   // Shortcuts
   double active_behind = 0;  // m; > 0: particles further behind the tool are frozen
   double active_ahead = 0;   // m; > 0: particles further ahead are frozen

@@ -11,6 +11,7 @@
 #include "io/checked_file.hpp"
 #include "io/result_json.hpp"
 #include "io/vtk_writer.hpp"
+#include "tillage/mean_over_beds.hpp"
 #include "tillage/tillage_pass.hpp"
 
 namespace fs = std::filesystem;
@@ -83,10 +84,25 @@ json profile_json(const TillageResult& r) {
 // Draft against speed: the same bed passed at each speed of the study.
 using SpeedRuns = std::vector<std::pair<double, TillageResult>>;
 
+// The pass at the file's speed on one further bed of the same bin.
+struct BedPass {
+  std::uint64_t seed = 0;
+  SoilBinReport bin;
+  TillageResult pass;
+};
+
 struct Passes {
   TillageResult main;  // at the file's speed: forces, furrow and the summary's figures
   SpeedRuns by_speed;  // every pass, the main one included, in increasing speed
+  std::vector<BedPass> further_beds;  // beds 2, 3, ... of [output] beds (seeds seed + 1, ...)
 };
+
+// The mean draft of the file's pass on every bed, the first bed's first.
+std::vector<double> bed_drafts(const Passes& p) {
+  std::vector<double> d{p.main.draft_mean};
+  for (const BedPass& b : p.further_beds) d.push_back(b.pass.draft_mean);
+  return d;
+}
 
 // The pass at the file's speed, then one more per other speed of the study, on the same bed.
 Passes run_passes(const TillageSpec& spec, const World& w, const SoilBinReport& bin,
@@ -108,6 +124,26 @@ Passes run_passes(const TillageSpec& spec, const World& w, const SoilBinReport& 
   std::sort(p.by_speed.begin(), p.by_speed.end(),
             [](const auto& a, const auto& b) { return a.first < b.first; });
   return p;
+}
+
+// The pass at the file's speed on beds 2, 3, ... (seeds seed + 1, ...), each bed made or
+// reused like the first (in the same folder, keyed by its seed), without VTK.
+std::vector<BedPass> run_further_beds(const TillageSpec& spec, const fs::path& beds, bool quiet) {
+  std::vector<BedPass> out;
+  for (int k = 1; k < spec.beds; ++k) {
+    TillageSpec at = spec;
+    at.seed = spec.seed + std::uint64_t(k);
+    at.progress = !quiet;
+    if (!quiet)
+      std::fprintf(stderr, "terron: bed %d of %d (seed %llu): preparing the soil bin\n", k + 1,
+                   spec.beds, static_cast<unsigned long long>(at.seed));
+    BedPass b;
+    b.seed = at.seed;
+    const World w = load_or_make_soil_bin(at, beds.string(), b.bin);
+    b.pass = run_tillage_pass(at, w, b.bin, nullptr, quiet);
+    out.push_back(std::move(b));
+  }
+  return out;
 }
 
 json soil_json(const TillageSpec& spec) {
@@ -254,6 +290,42 @@ json speed_study_json(const SpeedRuns& by_speed) {
   return study;
 }
 
+// The draft over the beds: each bed's pass, and their mean with the standard error and 90 %
+// interval of their spread; the ratios to the first bed's references.
+json beds_json(const TillageSpec& spec, const SoilBinReport& first_bin, const Passes& p) {
+  json per = json::array();
+  auto one = [&](std::uint64_t seed, const SoilBinReport& bin, const TillageResult& r) {
+    json b = {{"seed", seed},
+              {"particles", bin.particles},
+              {"porosity", bin.porosity},
+              {"bulk_density", bin.bulk_density},
+              {"reused", bin.reused},
+              {"draft_mean_N", r.draft_mean},
+              {"steady", r.draft_halves.agree},
+              {"wall_seconds", r.wall_seconds}};
+    add_standard_error(b, "draft", r.draft_blocked);
+    per.push_back(b);
+  };
+  one(spec.seed, first_bin, p.main);
+  for (const BedPass& b : p.further_beds) one(b.seed, b.bin, b.pass);
+  const MeanOverBeds m = mean_over_beds(bed_drafts(p));
+  json j = {{"count", m.beds},
+            {"draft_mean_N", m.mean},
+            {"draft_standard_error_N", m.standard_error},
+            {"draft_standard_error_share_of_mean", m.standard_error / m.mean},
+            {"draft_interval_90_N", {m.mean - m.half_width_90, m.mean + m.half_width_90}},
+            {"per_bed", per},
+            {"method",
+             "mean of the beds' steady mean drafts; standard error sd / sqrt(beds) of those "
+             "means (it holds the force's noise along the window and the packing's); 90 % "
+             "interval mean +- t_95(beds - 1) standard errors"}};
+  if (p.main.reference.draft > 0) j["dem_over_reference"] = m.mean / p.main.reference.draft;
+  if (spec.soil.bed_measured && p.main.reference_measured_bed.draft > 0)
+    j["dem_over_reference_measured_bed"] = m.mean / p.main.reference_measured_bed.draft;
+  j["reference_note"] = "the ratios divide by the first bed's references (its bulk density)";
+  return j;
+}
+
 // Everything summary.json holds after a finished pass (j has the run's identity already).
 void add_finished_summary(json& j, const TillageSpec& spec, const SoilBinReport& bin,
                           const Passes& passes) {
@@ -265,6 +337,7 @@ void add_finished_summary(json& j, const TillageSpec& spec, const SoilBinReport&
   j["dem"] = dem_json(r);
   add_reference(j, spec, r);
   if (passes.by_speed.size() > 1) j["speed_study"] = speed_study_json(passes.by_speed);
+  if (!passes.further_beds.empty()) j["beds"] = beds_json(spec, bin, passes);
   j["shortcuts"] = {{"active_behind_m", spec.active_behind},
                     {"active_ahead_m", spec.active_ahead},
                     {"frozen_fraction_mean", r.frozen_fraction}};
@@ -283,6 +356,27 @@ void warn_if_unsteady(const std::string& name, double speed, const TillageResult
                "failure.png)\n",
                name.c_str(), speed, q.draft_halves.first.mean, q.draft_halves.second.mean,
                q.draft_halves.gap_sigmas);
+}
+
+// The mean over the beds, then each further bed's pass (the first bed's is the line above).
+void print_beds(const TillageSpec& spec, const Passes& passes) {
+  const TillageResult& r = passes.main;
+  const MeanOverBeds m = mean_over_beds(bed_drafts(passes));
+  std::printf(
+      "  over %zu beds (seeds %llu-%llu): draft %.1f N, standard error %.1f (%.1f %% of the "
+      "mean, from the beds' spread), 90 %% interval %.1f-%.1f N",
+      m.beds, static_cast<unsigned long long>(spec.seed),
+      static_cast<unsigned long long>(spec.seed + m.beds - 1), m.mean, m.standard_error,
+      100.0 * m.standard_error / m.mean, m.mean - m.half_width_90, m.mean + m.half_width_90);
+  if (r.reference.draft > 0) std::printf(" | ratio %.2f", m.mean / r.reference.draft);
+  if (spec.soil.bed_measured && r.reference_measured_bed.draft > 0)
+    std::printf(", %.2f for the bed's measured properties",
+                m.mean / r.reference_measured_bed.draft);
+  std::printf("\n");
+  for (const BedPass& b : passes.further_beds)
+    std::printf("    bed seed %llu: draft %.1f N, standard error %.1f, spread +- %.1f (DEM)\n",
+                static_cast<unsigned long long>(b.seed), b.pass.draft_mean,
+                b.pass.draft_blocked.standard_error, b.pass.draft_std);
 }
 
 void print_result(const TillageSpec& spec, const Passes& passes) {
@@ -305,8 +399,10 @@ void print_result(const TillageSpec& spec, const Passes& passes) {
                 r.reference_measured_bed.draft,
                 spec.tool_kind == "tine" ? "McKyes-Ali" : "McKyes wedge",
                 r.draft_mean / r.reference_measured_bed.draft);
+  if (!passes.further_beds.empty()) print_beds(spec, passes);
   if (passes.by_speed.empty()) warn_if_unsteady(spec.name, spec.speed, r);
   for (const auto& [v, q] : passes.by_speed) warn_if_unsteady(spec.name, v, q);
+  for (const BedPass& b : passes.further_beds) warn_if_unsteady(spec.name, spec.speed, b.pass);
   if (passes.by_speed.size() > 1)
     for (const auto& [v, q] : passes.by_speed)
       std::printf("  at %4.2f m/s: draft %.1f N, standard error %.1f, spread +- %.1f (DEM) | "
@@ -342,6 +438,7 @@ int run_tillage_file(const std::string& path, const RunOptions& o) {
   Passes passes;
   try {
     passes = run_passes(spec, w, bin, spec.vtk_every > 0 ? &vtk : nullptr, o.quiet);
+    passes.further_beds = run_further_beds(spec, beds, o.quiet);
   } catch (const InstabilityError& e) {
     j["status"] = "unstable";
     j["error"] = e.what();
