@@ -19,11 +19,11 @@ set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/test_calibration_fits.cp
 # layer (terron_lib) unless listed here with the one layer its includes reach.
 set(TERRON_ENGINE_TESTS test_contact_law test_law_lanes test_core test_energy test_mesh_contact test_mesh_load
     test_mesh_search test_motion test_neighbour_list test_particles test_stability
-    test_tillage_meshes test_tool_contact)
+    test_tillage_meshes test_tool_contact test_thread_probe)
 set(TERRON_RUN_TESTS test_run)
 set(TERRON_LAB_TESTS test_lab)
 set(TERRON_CALIBRATE_TESTS test_calibration_fits test_sweep_routes)
-set(TERRON_TILLAGE_TESTS test_soil_wedge)
+set(TERRON_TILLAGE_TESTS test_soil_wedge test_mean_over_beds)
 # The layering check reads the sources as text: it links no layer.
 set(TERRON_SOURCE_ONLY_TESTS test_layering)
 # Tests that write or damage HDF5 files themselves (the library keeps HDF5 private).

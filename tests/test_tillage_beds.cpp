@@ -1,0 +1,105 @@
+// [output] beds end to end on a bin of a few hundred grains: the pass runs on
+// each bed (seeds seed, seed + 1, ...), and summary.json's mean over beds and
+// its standard error are the beds' own drafts' mean and sd / sqrt(n),
+// recomputed here from the per-bed drafts it lists.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string tiny_tillage(int beds) {
+  return std::string(R"(till = "tiny"
+seed = 4
+[soil]
+radius_min = 3e-3
+radius_max = 4e-3
+macro_friction_angle_deg = 22.2
+macro_cohesion = 72.6e3
+soil_metal_friction_deg = 15.3
+[soil.particles]
+name = "soil"
+cohesion = 40e3
+[bin]
+length = 0.12
+width = 0.03
+soil_depth = 0.03
+settle_kinetic_ratio = 1e-2
+[tool]
+mesh = ")") +
+         TERRON_SOURCE_DIR + R"(/meshes/flat_blade.stl"
+rake_angle_deg = 45
+working_depth = 0.012
+distance = 0.03
+start_x = 0.04
+[output]
+vtk_every = 0.0
+beds = )" +
+         std::to_string(beds) + "\n";
+}
+
+int run_terron(const std::string& args) {
+  const std::string cmd = std::string(TERRON_BINARY) + " " + args + " > /dev/null 2>&1";
+  const int rc = std::system(cmd.c_str());
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+nlohmann::json run_tiny(const fs::path& dir, int beds) {
+  std::ofstream(dir / "till.toml") << tiny_tillage(beds);
+  const fs::path out = dir / "out";
+  EXPECT_EQ(run_terron("run -q " + (dir / "till.toml").string() + " -o " + out.string() +
+                       " --force --threads 1"),
+            0);
+  std::ifstream in(out / "summary.json");
+  return nlohmann::json::parse(in);
+}
+
+}  // namespace
+
+TEST(TillageBeds, MeanOverBedsIsThePerBedDraftsMeanWithTheirSpread) {
+  const fs::path d = fs::temp_directory_path() / "terron_tillage_beds";
+  fs::remove_all(d);
+  fs::create_directories(d);
+  const nlohmann::json j = run_tiny(d, 3);
+  ASSERT_TRUE(j.contains("beds")) << j.dump(1);
+  const nlohmann::json& b = j["beds"];
+  ASSERT_EQ(b["count"], 3);
+  ASSERT_EQ(b["per_bed"].size(), 3u);
+  double sum = 0;
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_EQ(b["per_bed"][k]["seed"], 4 + k);
+    EXPECT_FALSE(b["per_bed"][k]["reused"].get<bool>());
+    sum += b["per_bed"][k]["draft_mean_N"].get<double>();
+  }
+  // The first bed is the one of the main pass.
+  EXPECT_EQ(b["per_bed"][0]["draft_mean_N"].get<double>(), j["dem"]["draft_mean_N"].get<double>());
+  // Different seeds, different packings: the drafts differ.
+  EXPECT_NE(b["per_bed"][0]["draft_mean_N"], b["per_bed"][1]["draft_mean_N"]);
+  EXPECT_NE(b["per_bed"][1]["draft_mean_N"], b["per_bed"][2]["draft_mean_N"]);
+  const double mean = sum / 3;
+  double ss = 0;
+  for (int k = 0; k < 3; ++k)
+    ss += std::pow(b["per_bed"][k]["draft_mean_N"].get<double>() - mean, 2);
+  const double se = std::sqrt(ss / 2) / std::sqrt(3.0);
+  EXPECT_NEAR(b["draft_mean_N"].get<double>(), mean, 1e-9 * std::abs(mean));
+  EXPECT_NEAR(b["draft_standard_error_N"].get<double>(), se, 1e-9 * se);
+  EXPECT_NEAR(b["draft_interval_90_N"][1].get<double>() - mean, 2.920 * se, 1e-6 * se);  // t_95(2)
+  EXPECT_NEAR(b["dem_over_reference"].get<double>(), mean / j["reference"]["draft_N"].get<double>(),
+              1e-12);
+
+  // Again: every bed is reused from the cache, with the same drafts to the bit.
+  const nlohmann::json again = run_tiny(d, 3);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_TRUE(again["beds"]["per_bed"][k]["reused"].get<bool>());
+    EXPECT_EQ(again["beds"]["per_bed"][k]["draft_mean_N"], b["per_bed"][k]["draft_mean_N"]);
+  }
+  // One bed: no beds block, the main pass as before.
+  EXPECT_FALSE(run_tiny(d, 1).contains("beds"));
+  fs::remove_all(d);
+}
