@@ -312,13 +312,18 @@ json beds_json(const TillageSpec& spec, const SoilBinReport& first_bin, const Pa
   json j = {{"count", m.beds},
             {"draft_mean_N", m.mean},
             {"draft_standard_error_N", m.standard_error},
-            {"draft_standard_error_share_of_mean", m.standard_error / m.mean},
             {"draft_interval_90_N", {m.mean - m.half_width_90, m.mean + m.half_width_90}},
             {"per_bed", per},
             {"method",
              "mean of the beds' steady mean drafts; standard error sd / sqrt(beds) of those "
              "means (it holds the force's noise along the window and the packing's); 90 % "
              "interval mean +- t_95(beds - 1) standard errors"}};
+  if (m.mean != 0) {
+    j["draft_standard_error_share_of_mean"] = m.standard_error / std::abs(m.mean);
+  } else {
+    j["draft_standard_error_share_of_mean"] = nullptr;
+    j["draft_standard_error_share_of_mean_undefined"] = "the mean draft is 0 N";
+  }
   if (p.main.reference.draft > 0) j["dem_over_reference"] = m.mean / p.main.reference.draft;
   if (spec.soil.bed_measured && p.main.reference_measured_bed.draft > 0)
     j["dem_over_reference_measured_bed"] = m.mean / p.main.reference_measured_bed.draft;
