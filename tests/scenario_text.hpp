@@ -129,4 +129,35 @@ struct TinyCalibration {
   }
 };
 
+// A bin of a few hundred 3-4 mm grains and a short pass, no VTK frames (the
+// disk-full and beds tests); `output_extra` goes into [output].
+inline std::string tiny_tillage(int seed = 1, const std::string& output_extra = "") {
+  return "till = \"tiny\"\nseed = " + std::to_string(seed) + R"(
+[soil]
+radius_min = 3e-3
+radius_max = 4e-3
+macro_friction_angle_deg = 22.2
+macro_cohesion = 72.6e3
+soil_metal_friction_deg = 15.3
+[soil.particles]
+name = "soil"
+cohesion = 40e3
+[bin]
+length = 0.12
+width = 0.03
+soil_depth = 0.03
+settle_kinetic_ratio = 1e-2
+[tool]
+mesh = ")" +
+         std::string(TERRON_SOURCE_DIR) +
+         R"(/meshes/flat_blade.stl"
+rake_angle_deg = 45
+working_depth = 0.012
+distance = 0.03
+start_x = 0.04
+[output]
+vtk_every = 0.0
+)" + output_extra;
+}
+
 }  // namespace terron::testing

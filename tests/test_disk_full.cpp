@@ -131,36 +131,9 @@ settle_max_time = 0.05
 )" + test_table;
 }
 
-// A bin of a few hundred 3-4 mm grains and a short pass; no VTK frames, so
-// that a result file (forces.csv, summary.json) is the largest.
-std::string tillage_text() {
-  return std::string(R"(till = "tiny"
-seed = 1
-[soil]
-radius_min = 3e-3
-radius_max = 4e-3
-macro_friction_angle_deg = 22.2
-macro_cohesion = 72.6e3
-soil_metal_friction_deg = 15.3
-[soil.particles]
-name = "soil"
-cohesion = 40e3
-[bin]
-length = 0.12
-width = 0.03
-soil_depth = 0.03
-settle_kinetic_ratio = 1e-2
-[tool]
-mesh = ")") +
-         TERRON_SOURCE_DIR + R"(/meshes/flat_blade.stl"
-rake_angle_deg = 45
-working_depth = 0.012
-distance = 0.03
-start_x = 0.04
-[output]
-vtk_every = 0.0
-)";
-}
+// The tiny tillage pass (scenario_text.hpp) has no VTK frames, so that a
+// result file (forces.csv, summary.json) is the largest.
+std::string tillage_text() { return terron::testing::tiny_tillage(); }
 
 // test_calibrate.cpp's tiny calibration (2 x 2 shear and 2 x 2 compression
 // cases) on still fewer and larger grains, loaded faster, verified once; its

@@ -10,39 +10,11 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "scenario_text.hpp"
+
 namespace fs = std::filesystem;
 
 namespace {
-
-std::string tiny_tillage(int beds) {
-  return std::string(R"(till = "tiny"
-seed = 4
-[soil]
-radius_min = 3e-3
-radius_max = 4e-3
-macro_friction_angle_deg = 22.2
-macro_cohesion = 72.6e3
-soil_metal_friction_deg = 15.3
-[soil.particles]
-name = "soil"
-cohesion = 40e3
-[bin]
-length = 0.12
-width = 0.03
-soil_depth = 0.03
-settle_kinetic_ratio = 1e-2
-[tool]
-mesh = ")") +
-         TERRON_SOURCE_DIR + R"(/meshes/flat_blade.stl"
-rake_angle_deg = 45
-working_depth = 0.012
-distance = 0.03
-start_x = 0.04
-[output]
-vtk_every = 0.0
-beds = )" +
-         std::to_string(beds) + "\n";
-}
 
 int run_terron(const std::string& args) {
   const std::string cmd = std::string(TERRON_BINARY) + " " + args + " > /dev/null 2>&1";
@@ -51,7 +23,8 @@ int run_terron(const std::string& args) {
 }
 
 nlohmann::json run_tiny(const fs::path& dir, int beds) {
-  std::ofstream(dir / "till.toml") << tiny_tillage(beds);
+  std::ofstream(dir / "till.toml")
+      << terron::testing::tiny_tillage(4, "beds = " + std::to_string(beds) + "\n");
   const fs::path out = dir / "out";
   EXPECT_EQ(run_terron("run -q " + (dir / "till.toml").string() + " -o " + out.string() +
                        " --force --threads 1"),
