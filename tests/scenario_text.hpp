@@ -129,11 +129,10 @@ struct TinyCalibration {
   }
 };
 
-// A bin of a few hundred 3-4 mm grains and a short pass, no VTK frames (the
-// disk-full and beds tests); `output_extra` goes into [output].
-inline std::string tiny_tillage(int seed = 1, const std::string& output_extra = "") {
-  return "till = \"tiny\"\nseed = " + std::to_string(seed) + R"(
-[soil]
+// The tillage tests' soil: 3-4 mm grains of explicit micro parameters, with
+// Table 1's macro properties for the reference.
+inline std::string tillage_test_soil() {
+  return R"([soil]
 radius_min = 3e-3
 radius_max = 4e-3
 macro_friction_angle_deg = 22.2
@@ -142,7 +141,13 @@ soil_metal_friction_deg = 15.3
 [soil.particles]
 name = "soil"
 cohesion = 40e3
-[bin]
+)";
+}
+
+// A bin of a few hundred 3-4 mm grains and a short pass, no VTK frames (the
+// disk-full and beds tests); `output_extra` goes into [output].
+inline std::string tiny_tillage(int seed = 1, const std::string& output_extra = "") {
+  return "till = \"tiny\"\nseed = " + std::to_string(seed) + "\n" + tillage_test_soil() + R"([bin]
 length = 0.12
 width = 0.03
 soil_depth = 0.03

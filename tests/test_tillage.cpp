@@ -308,27 +308,18 @@ TEST(TillagePass, SteeperBladeNeedsMoreDraft) {
 #include <fstream>
 
 #include "core/error.hpp"
+#include "scenario_text.hpp"
 #include "tillage/tillage_file.hpp"
 
 namespace {
 
 std::string tillage_text(const std::string& tool_extra) {
-  return std::string(R"(till = "bad"
-[soil]
-radius_min = 3e-3
-radius_max = 4e-3
-macro_friction_angle_deg = 22.2
-macro_cohesion = 72.6e3
-soil_metal_friction_deg = 15.3
-[soil.particles]
-name = "soil"
-cohesion = 40e3
-[bin]
+  return "till = \"bad\"\n" + terron::testing::tillage_test_soil() + R"([bin]
 length = 0.2
 width = 0.05
 soil_depth = 0.045
 [tool]
-mesh = ")") +
+mesh = ")" +
          TERRON_SOURCE_DIR + R"(/meshes/flat_blade.stl"
 rake_angle_deg = 45
 distance = 0.08
