@@ -17,7 +17,7 @@ set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/test_calibration_fits.cp
                             COMPILE_OPTIONS -Wno-maybe-uninitialized)
 # What each test links (README.md: which src/ folder each test covers): every
 # layer (terron_lib) unless listed here with the one layer its includes reach.
-set(TERRON_ENGINE_TESTS test_contact_law test_law_lanes test_core test_energy test_mesh_contact test_mesh_load
+set(TERRON_ENGINE_TESTS test_contact_law test_bond_softening test_law_lanes test_core test_energy test_mesh_contact test_mesh_load
     test_mesh_search test_motion test_neighbour_list test_particles test_stability
     test_tillage_meshes test_tool_contact test_thread_probe)
 set(TERRON_RUN_TESTS test_run)

@@ -133,6 +133,7 @@ void expect_same_world(const World& a, const World& b) {
   EXPECT_SAME_BITS(a, b, nl.history.shear);
   EXPECT_SAME_BITS(a, b, nl.history.flags);
   EXPECT_SAME_BITS(a, b, nl.history.delta0);
+  EXPECT_SAME_BITS(a, b, nl.history.bond_damage);
   EXPECT_SAME_BITS(a, b, nl.x_ref);
   EXPECT_SAME_BITS(a, b, nl.skin);
   EXPECT_EQ(a.nl.builds, b.nl.builds);

@@ -79,6 +79,7 @@ TEST(NeighbourList, HistoryCarriedExactlyThroughReorderAndRemoval) {
     ref.nl.history.shear[k] = tagged_shear(a, b);
     ref.nl.history.flags[k] = kTouching | ((a + b) % 3 == 0 ? kBonded : 0);
     ref.nl.history.delta0[k] = 1e-9 * (a + b);
+    ref.nl.history.bond_damage[k] = 1e-4 * (a + b);
   }
   std::vector<char> rm(ref.p.size(), 0);
   std::set<std::uint32_t> removed;
@@ -92,6 +93,7 @@ TEST(NeighbourList, HistoryCarriedExactlyThroughReorderAndRemoval) {
     ASSERT_EQ(ref.nl.history.shear[k], expected) << a << "-" << b;  // bitwise
     ASSERT_EQ(ref.nl.history.flags[k], kTouching | ((a + b) % 3 == 0 ? kBonded : 0));
     ASSERT_EQ(ref.nl.history.delta0[k], 1e-9 * (a + b));
+    ASSERT_EQ(ref.nl.history.bond_damage[k], 1e-4 * (a + b));
     ++checked;
   }
   EXPECT_GT(checked, 800u);

@@ -176,6 +176,7 @@ void NeighbourList::build(const ParticleStore& p, const std::vector<Index>& prev
       h.shear[k] = (a < b) ? history.shear[q] : Vec3(-history.shear[q]);
       h.flags[k] = history.flags[q];
       h.delta0[k] = history.delta0[q];
+      h.bond_damage[k] = history.bond_damage[q];
       if (h.flags[k] & 2) ++carried_bonds;
       break;
     }

@@ -16,10 +16,12 @@ struct PairHistory {
   std::vector<Vec3> shear;          // tangential spring force on i from j [N]
   std::vector<std::uint8_t> flags;  // kTouching | kBonded
   std::vector<double> delta0;       // bond rest overlap [m]
+  std::vector<double> bond_damage;  // softening bond's lost strength fraction (contact/law.hpp)
   void resize(std::size_t n) {
     shear.assign(n, Vec3::Zero());
     flags.assign(n, 0);
     delta0.assign(n, 0.0);
+    bond_damage.assign(n, 0.0);
   }
 };
 

@@ -19,6 +19,14 @@
 //   cohesion "bond": bonded pairs also carry tension up to t A_int and shear
 //     up to F_n tan(phi_mu) + c_mu A_int; exceeding either breaks the bond
 //     irreversibly; a broken pair is purely frictional.
+//   softening bond (bond_softening lambda > 1): past its peak a bond does not
+//     break but yields, and its strength (t and c_mu together) falls linearly with
+//     the plastic opening or slip, to zero after lambda times the elastic opening
+//     at the peak (t A_int/k_n; in shear c_mu A_int/k_s); its fracture energy is
+//     lambda times the elastic energy at the peak. Each step is the consistent
+//     return onto the softened cap, so a monotonic path dissipates exactly
+//     t A_int u_s/2 whatever the step (tests/test_bond_softening.cpp). Why: a bond that
+//     breaks at its peak makes a brittle soil (BENCHMARKS.md, the depth row).
 //   rolling "constant": M_r = -mu_r R_eff |F_n| w_roll/|w_roll|, R_eff = r_a r_b/(r_a + r_b).
 #pragma once
 #include <cmath>
@@ -44,12 +52,45 @@ struct ContactInput {
   double r_eff;   // rolling lever [m]
 };
 
+// Where a softening bond keeps its state; the law updates both while it yields.
+struct BondYield {
+  double* delta0;  // rest overlap: moves with the plastic opening [m]
+  double* damage;  // lost fraction of the bond's strength, 0 (intact) to 1 (broken)
+};
+
 struct ContactOutput {
   Vec3 force;             // on i [N]
   Vec3 torque_i_per_arm;  // (n x F_t): torque on i is a_i times this, on j a_j times this
   Vec3 rolling_torque;    // on i; j gets the opposite [N m]
   double fn_elastic;      // k_n (u_n - u_0), for the energy and the servo
 };
+
+// A softening bond pulled past its softened tensile strength: the consistent return onto the
+// softening line, damage += excess / (t A_int (lambda - 1)), for which the spring's force
+// after the step equals the strength that is left. Sets fn_el to it (a tension) and moves
+// the rest overlap so that k_n (delta - delta0) = fn_el. False when no strength is left.
+inline bool soften_in_tension(const ContactInput& in, const PairConstants& pc, double& fn_el,
+                              BondYield y) {
+  const double peak = pc.tensile * in.area;
+  if (!(peak > 0.0)) return false;
+  const double excess = -fn_el - (1.0 - *y.damage) * peak;
+  const double damage = *y.damage + excess / (peak * (pc.softening - 1.0));
+  if (damage >= 1.0) return false;
+  *y.damage = damage;
+  fn_el = -(1.0 - damage) * peak;
+  *y.delta0 = in.delta - fn_el / in.kn;
+  return true;
+}
+
+// The same in shear: a tangential force ft above the softened cap (the bond's cohesion
+// c_mu A_int being `cohesive`) softens it by (ft - cap) / (c_mu A_int (lambda - 1)).
+inline bool soften_in_shear(double ft, double cap, double cohesive, double softening, BondYield y) {
+  if (!(cohesive > 0.0)) return false;
+  const double damage = *y.damage + (ft - cap) / (cohesive * (softening - 1.0));
+  if (damage >= 1.0) return false;
+  *y.damage = damage;
+  return true;
+}
 
 // Returns false when the pair does not interact this step (not touching and
 // not bonded); the caller then clears the history.
@@ -59,17 +100,24 @@ template <DampingModel D, TangentialModel T, CohesionModel C, RollingModel R>
 inline __attribute__((always_inline)) bool evaluate_contact(const ContactInput& in,
                                                             const PairConstants& pc, double dt,
                                                             Vec3& shear, std::uint8_t& flags,
-                                                            double delta0, ContactOutput& out) {
+                                                            double delta0, ContactOutput& out,
+                                                            BondYield yield = {nullptr, nullptr}) {
   bool bonded = (C == CohesionModel::bond) && (flags & kBonded);
   if (in.delta <= 0.0 && !bonded) return false;
   const double ks = pc.ks_ratio * in.kn;
   const double vn = in.vc.dot(in.n);  // rate of overlap
+  const bool softens = C == CohesionModel::bond && bonded && yield.damage && pc.softening > 1.0;
+  const double strength = softens ? 1.0 - *yield.damage : 1.0;  // left of the bond's strength
   double fn_el = in.kn * (in.delta - (bonded ? delta0 : 0.0));
-  if (C == CohesionModel::bond && bonded && -fn_el > pc.tensile * in.area) {
-    bonded = false;  // tensile failure
-    flags &= ~kBonded;
-    if (in.delta <= 0.0) return false;
-    fn_el = in.kn * in.delta;
+  if (C == CohesionModel::bond && bonded && -fn_el > strength * pc.tensile * in.area) {
+    if (softens && soften_in_tension(in, pc, fn_el, yield)) {
+      // fn_el is now the softened tensile strength; the bond holds
+    } else {
+      bonded = false;  // tensile failure
+      flags &= ~kBonded;
+      if (in.delta <= 0.0) return false;
+      fn_el = in.kn * in.delta;
+    }
   }
   double fn_damp = 0.0;
   double eta_s = 0.0;
@@ -96,10 +144,14 @@ inline __attribute__((always_inline)) bool evaluate_contact(const ContactInput& 
     shear -= ks * dt * vt;
     ft = shear - eta_s * vt;
     const double cohesive = (C == CohesionModel::contact || bonded) ? pc.cohesion * in.area : 0.0;
-    double cap = (bonded ? fn_el : std::max(fn_el, 0.0)) * pc.tan_phi + cohesive;
+    const double left = softens ? 1.0 - *yield.damage : 1.0;  // tension may have softened it
+    double cap = (bonded ? fn_el : std::max(fn_el, 0.0)) * pc.tan_phi + left * cohesive;
     const double ft2 = ft.squaredNorm();
     if (ft2 > cap * cap || cap < 0.0) {
-      if (bonded) {  // shear failure of the bond
+      if (softens && cap >= 0.0 &&
+          soften_in_shear(std::sqrt(ft2), cap, cohesive, pc.softening, yield)) {
+        cap = (fn_el * pc.tan_phi + (1.0 - *yield.damage) * cohesive);  // the softened cap
+      } else if (bonded) {                                              // shear failure of the bond
         bonded = false;
         flags &= ~kBonded;
         if (in.delta <= 0.0) {

@@ -12,8 +12,9 @@
 // scalar law a lane mask that selects what that branch would have stored.
 // tests/test_contact_law.cpp compares both on contacts from every branch.
 //
-// Covers the history spring without rolling resistance (the models every
-// soil scenario uses); the kernels run the scalar law for the others.
+// Covers the history spring without rolling resistance and bonds that break at
+// their peak (the models every soil scenario uses); the kernels run the scalar
+// law for the others (rolling resistance, softening bonds).
 #pragma once
 #include <cmath>
 #include <cstdint>

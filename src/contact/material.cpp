@@ -66,6 +66,8 @@ PairConstants particle_pair_constants(const Material& a, const Material& b, Norm
   c.tan_phi = std::min(tan_deg(a.friction_angle_deg), tan_deg(b.friction_angle_deg));
   c.cohesion = std::min(a.cohesion, b.cohesion);
   c.tensile = std::min(a.tensile_strength, b.tensile_strength);
+  // The more brittle of two materials breaks their bond first.
+  c.softening = std::min(a.bond_softening, b.bond_softening);
   c.rolling = 0.5 * (a.rolling_friction + b.rolling_friction);
   return c;
 }

@@ -15,6 +15,8 @@ struct Material {
   double friction_angle_deg = 30.0;  // phi_mu (for a wall: particle-wall friction, delta)
   double cohesion = 0.0;             // Pa, c_mu (for a wall: adhesion c_a), force cap c*A_int
   double tensile_strength = 0.0;     // Pa, bond tensile strength, force t*A_int
+  double bond_softening = 0.0;       // lambda: > 1 a bond softens to zero over lambda x its
+                                     // elastic displacement at peak; <= 1 breaks at the peak
   double damping_normal = 0.0;       // beta_n, fraction of critical (eq. 6 corrected)
   double damping_tangential = 0.0;   // beta_s
   double rolling_friction = 0.0;     // mu_r, dimensionless rolling resistance coefficient
@@ -56,6 +58,7 @@ struct PairConstants {
   double tan_phi = 0;   // tan(micro-friction angle)
   double cohesion = 0;  // Pa, times A_int gives the cohesive part of the shear cap
   double tensile = 0;   // Pa, times A_int gives the bond's tensile strength
+  double softening = 0;  // lambda of a softening bond (contact/law.hpp); <= 1: brittle
   double rolling = 0;   // mu_r
 };
 

@@ -38,7 +38,11 @@ const std::vector<SubModel>& contact_registry() {
        "bonds formed by a stage (form_bonds) carry tension up to t A_int and shear up to F_n "
        "tan(phi_mu) + c_mu A_int; broken irreversibly",
        {{"cohesion", "Pa", "c_mu, shear strength of a bond"},
-        {"tensile_strength", "Pa", "t, tensile strength of a bond"}}},
+        {"tensile_strength", "Pa", "t, tensile strength of a bond"},
+        {"bond_softening", "-",
+         "lambda: above 1 a bond past its peak softens linearly to zero over lambda times its "
+         "elastic displacement at the peak (its fracture energy lambda times the elastic "
+         "energy at the peak); at most 1 (the default 0) it breaks at the peak"}}},
       {"rolling", "none", "no rolling resistance", {}},
       {"rolling",
        "constant",
@@ -64,6 +68,10 @@ const std::vector<MaterialField>& material_fields() {
        &Material::cohesion, 0.0, NAN, true, false},
       {"tensile_strength", "Pa", "t", "bond tensile strength, times A_int",
        &Material::tensile_strength, 0.0, NAN, true, false},
+      {"bond_softening", "-", "lambda",
+       "softening of a bond past its peak, in units of its elastic displacement there (<= 1: "
+       "breaks at the peak)",
+       &Material::bond_softening, 0.0, NAN, true, false},
       {"damping_normal", "-", "beta", "normal damping, a fraction of critical",
        &Material::damping_normal, 0.0, 1.0, true, false},
       {"damping_tangential", "-", "beta", "tangential damping, a fraction of critical",

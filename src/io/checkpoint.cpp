@@ -106,7 +106,8 @@ void check_particles(const std::string& path, const ParticleStore& p, std::size_
 void check_neighbours(const std::string& path, const NeighbourList& nl, std::size_t n) {
   const std::size_t npairs = nl.pi.size();
   if (nl.pj.size() != npairs || nl.history.shear.size() != npairs ||
-      nl.history.flags.size() != npairs || nl.history.delta0.size() != npairs)
+      nl.history.flags.size() != npairs || nl.history.delta0.size() != npairs ||
+      nl.history.bond_damage.size() != npairs)
     fail(path, "neighbour list arrays have different lengths");
   for (std::size_t k = 0; k < npairs; ++k)
     if (nl.pi[k] < 0 || nl.pj[k] <= nl.pi[k] || std::size_t(nl.pj[k]) >= n)
@@ -185,6 +186,8 @@ void read_all(const H5Reader& in, std::int32_t version, const World& w, World& n
   check_particles(path, next.p, w.materials.size());
   const std::size_t n = next.p.id.size();
   neighbour_fields(ar, next.nl);
+  if (!in.exists("/neighbours/bond_damage"))
+    next.nl.history.bond_damage.assign(next.nl.pi.size(), 0.0);
   check_neighbours(path, next.nl, n);
   world_fields(ar, next);
   check_active(path, next.active_, next.nl.pi.size());

@@ -13,7 +13,8 @@
 // and read it, in this order:
 //   /                  attributes program = "terron", format_version, scenario_hash
 //   /particles/        id x v w f t r m inv_m inv_I material mobility   (n or n x 3)
-//   /neighbours/       pi pj shear flags delta0 x_ref skin builds bonds_lost_to_stretch
+//   /neighbours/       pi pj shear flags delta0 bond_damage (absent from files written before
+//                      the softening bond) x_ref skin builds bonds_lost_to_stretch
 //   /world/            dt time step_count local_damping gravity last_build_step
 //                      reorder_on_build rng_state active
 //   /servos/           integral_gain error_sum stiffness_smoothed (absent from files written

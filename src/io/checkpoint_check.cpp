@@ -54,6 +54,7 @@ void check_checkpoint_state(const std::string& path, const CheckpointState& s) {
                   " has a radius or mass that is not > 0");
   f.all("/neighbours/shear", s.nl.history.shear);
   f.all("/neighbours/delta0", s.nl.history.delta0);
+  f.all("/neighbours/bond_damage", s.nl.history.bond_damage);
   f.all("/neighbours/x_ref", s.nl.x_ref);
   f.scalar("/neighbours/skin", s.nl.skin);
   for (const Wall& w : s.walls) {

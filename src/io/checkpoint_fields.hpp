@@ -45,6 +45,10 @@ void neighbour_fields(Ar& ar, N& nl) {
   ar.field("/neighbours/shear", nl.history.shear);
   ar.field("/neighbours/flags", nl.history.flags);
   ar.field("/neighbours/delta0", nl.history.delta0);
+  // Files from before the softening bond lack it (their bonds were all intact: the
+  // reader then sets zeros, checkpoint.cpp).
+  if (ar.has("/neighbours/bond_damage"))
+    ar.field("/neighbours/bond_damage", nl.history.bond_damage);
   // x_ref decides when the list is next rebuilt, hence which pairs exist later.
   ar.field("/neighbours/x_ref", nl.x_ref);
   ar.field("/neighbours/skin", nl.skin);

@@ -11,10 +11,11 @@ namespace terron {
 
 namespace {
 
-// calibration.json files written before the constant-model and rolling keys
-// were part of the soil lack them: those take the Material defaults.
+// calibration.json files written before the constant-model, rolling and softening
+// keys were part of the soil lack them: those take the Material defaults.
 bool optional_in_json(const std::string& key) {
-  return key == "rolling_friction" || key == "stiffness_normal" || key == "stiffness_ratio";
+  return key == "rolling_friction" || key == "stiffness_normal" || key == "stiffness_ratio" ||
+         key == "bond_softening";
 }
 
 }  // namespace

@@ -159,7 +159,7 @@ void World::compute_pair_forces() {
                       pair_force_,
                       pair_torque_i_,
                       pair_torque_j_};
-  const double worst = pick_pair_kernel(model, lane_law)(args);
+  const double worst = pick_pair_kernel(model, lane_law && !softening_bonds_)(args);
   timer.stop(Phase::pair_forces);
 
   // Pass 3: onto the particles, in list order (world/pair_scatter.cpp).

@@ -58,10 +58,12 @@ double pair_kernel(PairKernelArgs& a) {
         pc.tensile > 0) {
       flags |= kBonded;
       a.nl.history.delta0[k] = a.unloaded ? in.delta : 0.0;
+      a.nl.history.bond_damage[k] = 0.0;
     }
     ContactOutput out;
+    const BondYield yield{&a.nl.history.delta0[k], &a.nl.history.bond_damage[k]};
     if (evaluate_contact<D, T, C, R>(in, pc, a.dt, a.nl.history.shear[k], flags,
-                                     a.nl.history.delta0[k], out)) {
+                                     a.nl.history.delta0[k], out, yield)) {
       flags |= kTouching;
       a.F[q] = out.force;
       a.Ti[q] = ai * out.torque_i_per_arm + out.rolling_torque;
@@ -212,6 +214,7 @@ double pair_kernel_lanes(PairKernelArgs& a) {
           !(flags & (kTouching | kBonded)) && g.law.tensile[l] > 0) {
         flags |= kBonded;
         hist.delta0[k] = a.unloaded ? g.law.delta[l] : 0.0;
+        hist.bond_damage[k] = 0.0;
       }
       const Vec3& s = hist.shear[k];
       h.shear.x[l] = s.x(), h.shear.y[l] = s.y(), h.shear.z[l] = s.z();

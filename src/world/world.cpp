@@ -16,10 +16,13 @@ void World::prepare() {
   const std::size_t nm = materials.size();
   pp_table_.assign(nm * nm, {});
   pw_table_.assign(nm * nm, {});
+  softening_bonds_ = false;
   for (std::size_t a = 0; a < nm; ++a)
     for (std::size_t b = 0; b < nm; ++b) {
       pp_table_[a * nm + b] =
           particle_pair_constants(materials[a], materials[b], model.normal, model.hentz);
+      if (model.cohesion == CohesionModel::bond && pp_table_[a * nm + b].softening > 1.0)
+        softening_bonds_ = true;
       pw_table_[a * nm + b] =
           particle_wall_constants(materials[a], materials[b], model.normal, model.hentz);
     }
@@ -306,6 +309,7 @@ std::size_t World::form_bonds() {
       if (!(nl.history.flags[k] & kBonded)) ++n;
       nl.history.flags[k] |= kBonded;
       nl.history.delta0[k] = model.bond_starts_unloaded ? s - d : 0.0;
+      nl.history.bond_damage[k] = 0.0;
     }
   }
   return n;

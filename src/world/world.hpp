@@ -123,6 +123,8 @@ class World {
 
  private:
   std::vector<PairConstants> pp_table_, pw_table_;
+  // A material pair with softening bonds: the four-lane law does not carry their damage.
+  bool softening_bonds_ = false;
   double min_radius_ = 0.0;  // cached at each neighbour build
   std::vector<Vec3> pair_force_, pair_torque_i_, pair_torque_j_;
   std::vector<Vec3> wall_force_, wall_torque_;

@@ -13,7 +13,10 @@
 #   RAKE (deg, 45) and SPEED (m/s, 1) where they are not the axis; SCALE (0.001: the
 #   mesh in mm; 0.0015 makes the 150 mm blade 225 mm tall and 1.5x as thick);
 #   SOIL_DEPTH and BIN_LENGTH (m; 0.10 and 0.50; a deeper cut needs both larger: the
-#   wedge's rupture line reaches d (cot rake + cot beta) ahead of the tool); TAG.
+#   wedge's rupture line reaches d (cot rake + cot beta) ahead of the tool); TAG;
+#   SOIL (a calibration.json for the bed's soil; default the main job's, e.g. a copy
+#   with bond_softening set); BEDS (beds per pass, 1: the main job's 5 are its own);
+#   RADIUS_MIN and RADIUS_MAX (m; the bed's grains, 4e-3 and 5e-3).
 set -e
 T=${1:-build}/terron
 AXIS=${2:-rake}
@@ -31,10 +34,15 @@ SCALE=${SCALE:-0.001}
 SOIL_DEPTH=${SOIL_DEPTH:-0.10}
 BIN_LENGTH=${BIN_LENGTH:-0.50}
 TAG=${TAG:-$(basename $MESH .stl)}
+SOIL=${SOIL:-$PWD/scenarios/table1_soil_calibration.json}
+BEDS=${BEDS:-1}
+RADIUS_MIN=${RADIUS_MIN:-4.0e-3}
+RADIUS_MAX=${RADIUS_MAX:-5.0e-3}
 O=out/bench/rows
 mkdir -p $O
 echo "# $(date -u +%Y-%m-%dT%H:%MZ) $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2), $(nproc) cores;" \
-  "axis $AXIS, mesh $MESH x $SCALE, rake $RAKE deg, speed $SPEED m/s, bin $BIN_LENGTH x $SOIL_DEPTH m"
+  "axis $AXIS, mesh $MESH x $SCALE, rake $RAKE deg, speed $SPEED m/s, bin $BIN_LENGTH x $SOIL_DEPTH m," \
+  "grains $RADIUS_MIN-$RADIUS_MAX m, soil $(basename $SOIL), $BEDS bed(s)"
 for v in $VALUES; do
   rake=$RAKE; speed=$SPEED; depth=0.05
   case $AXIS in
@@ -49,7 +57,8 @@ for v in $VALUES; do
     -e "s/^speed = .*/speed = $speed/" -e "s/^working_depth = .*/working_depth = $depth/" \
     -e "s/^scale = .*/scale = $SCALE/" -e "s/^soil_depth = .*/soil_depth = $SOIL_DEPTH/" \
     -e "s/^length = .*/length = $BIN_LENGTH/" \
-    -e "s|^calibration = \"|calibration = \"$PWD/scenarios/|" -e "s|^mesh = .*|mesh = \"$PWD/meshes/$MESH\"|" \
+    -e "s|^calibration = .*|calibration = \"$SOIL\"|" -e "s/^beds = .*/beds = $BEDS/" \
+    -e "s/^radius_min = .*/radius_min = $RADIUS_MIN/" -e "s/^radius_max = .*/radius_max = $RADIUS_MAX/" -e "s|^mesh = .*|mesh = \"$PWD/meshes/$MESH\"|" \
     -e '/^speed_study/d' -e 's/^vtk_every = .*/vtk_every = 0/' scenarios/tillage_blade45.toml > $f
   /usr/bin/time -f "$name: %e s wall" $T run -q $f -o $O/$name --threads 1 --force
   python3 -c "
@@ -58,4 +67,10 @@ m = j.get('reference_measured_bed', {}).get('draft_N', float('nan'))
 print('$name: draft %.1f N, se %.1f N%s, spread %.1f N, vertical %.1f N; wedge %.1f N (target soil), %.1f N (bed measured)' % (
     d['draft_mean_N'], d['draft_standard_error_N'], '' if d['draft_standard_error_converged'] else ' (lower bound)',
     d['draft_std_N'], d['vertical_mean_N'], j['reference']['draft_N'], m))"
+  # Where the draft acts: the profile's first bin (the heel to one grain radius above the
+  # cutting edge) and the rest of the face.
+  python3 -c "
+import csv; rows = list(csv.DictReader(open('$O/$name/profile.csv')))
+edge = float(rows[0]['draft_N']); face = sum(float(r['draft_N']) for r in rows[1:])
+print('$name: at the edge %.1f N, on the face %.1f N' % (edge, face))"
 done
