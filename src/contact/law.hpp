@@ -150,8 +150,9 @@ inline __attribute__((always_inline)) bool evaluate_contact(const ContactInput& 
     if (ft2 > cap * cap || cap < 0.0) {
       if (softens && cap >= 0.0 &&
           soften_in_shear(std::sqrt(ft2), cap, cohesive, pc.softening, yield)) {
-        cap = (fn_el * pc.tan_phi + (1.0 - *yield.damage) * cohesive);  // the softened cap
-      } else if (bonded) {                                              // shear failure of the bond
+        cap = fn_el * pc.tan_phi + (1.0 - *yield.damage) * cohesive;  // the softened cap
+      } else if (bonded) {
+        // shear failure of the bond
         bonded = false;
         flags &= ~kBonded;
         if (in.delta <= 0.0) {

@@ -16,7 +16,7 @@
 #   wedge's rupture line reaches d (cot rake + cot beta) ahead of the tool); TAG;
 #   SOIL (a calibration.json for the bed's soil; default the main job's, e.g. a copy
 #   with bond_softening set); BEDS (beds per pass, 1: the main job's 5 are its own);
-#   RADIUS_MIN and RADIUS_MAX (m; the bed's grains, 4e-3 and 5e-3).
+#   RADIUS_MIN and RADIUS_MAX (m; the bed's grains, 4e-3 and 5e-3); SEED (the bed's, 1).
 set -e
 T=${1:-build}/terron
 AXIS=${2:-rake}
@@ -38,11 +38,12 @@ SOIL=${SOIL:-$PWD/scenarios/table1_soil_calibration.json}
 BEDS=${BEDS:-1}
 RADIUS_MIN=${RADIUS_MIN:-4.0e-3}
 RADIUS_MAX=${RADIUS_MAX:-5.0e-3}
+SEED=${SEED:-1}
 O=out/bench/rows
 mkdir -p $O
 echo "# $(date -u +%Y-%m-%dT%H:%MZ) $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2), $(nproc) cores;" \
   "axis $AXIS, mesh $MESH x $SCALE, rake $RAKE deg, speed $SPEED m/s, bin $BIN_LENGTH x $SOIL_DEPTH m," \
-  "grains $RADIUS_MIN-$RADIUS_MAX m, soil $(basename $SOIL), $BEDS bed(s)"
+  "grains $RADIUS_MIN-$RADIUS_MAX m, soil $(basename $SOIL), bed seed $SEED, $BEDS bed(s)"
 for v in $VALUES; do
   rake=$RAKE; speed=$SPEED; depth=0.05
   case $AXIS in
@@ -53,7 +54,7 @@ for v in $VALUES; do
   name=${TAG}_${AXIS}_$v
   f=$O/$name.toml
   # Absolute paths: the copy lives away from scenarios/.
-  sed -e "s/^till = .*/till = \"$name\"/" -e "s/^rake_angle_deg = .*/rake_angle_deg = $rake/" \
+  sed -e "s/^till = .*/till = \"$name\"/" -e "s/^seed = .*/seed = $SEED/" -e "s/^rake_angle_deg = .*/rake_angle_deg = $rake/" \
     -e "s/^speed = .*/speed = $speed/" -e "s/^working_depth = .*/working_depth = $depth/" \
     -e "s/^scale = .*/scale = $SCALE/" -e "s/^soil_depth = .*/soil_depth = $SOIL_DEPTH/" \
     -e "s/^length = .*/length = $BIN_LENGTH/" \
