@@ -11,6 +11,7 @@
 #include "io/checked_file.hpp"
 #include "io/result_json.hpp"
 #include "io/vtk_writer.hpp"
+#include "tillage/draft_profile.hpp"
 #include "tillage/mean_over_beds.hpp"
 #include "tillage/tillage_pass.hpp"
 
@@ -63,17 +64,11 @@ void write_profile(const fs::path& file, const TillageResult& r) {
 // Where the draft acts: the share within one grain diameter (two bins) of the cutting edge,
 // and above the soil's surface (the soil heaped on the face).
 json profile_json(const TillageResult& r) {
-  double total = 0, at_edge = 0, above_surface = 0;
-  for (std::size_t k = 0; k < r.profile.size(); ++k) {
-    total += r.profile[k][0];
-    if (k < 2) at_edge += r.profile[k][0];
-    if (double(k) * r.profile_bin >= r.cutting_edge_depth) above_surface += r.profile[k][0];
-  }
-  const double share = total != 0 ? 1.0 / total : 0.0;
+  const DraftProfileShares s = draft_profile_shares(r.profile, r.profile_bin, r.cutting_edge_depth);
   return {{"file", "profile.csv"},
           {"bin_m", r.profile_bin},
-          {"draft_within_one_grain_diameter_of_edge_share", at_edge * share},
-          {"draft_above_surface_share", above_surface * share},
+          {"draft_within_one_grain_diameter_of_edge_share", s.at_edge},
+          {"draft_above_surface_share", s.above_surface},
           {"note",
            "the steady window's mean force by the contact point's height above the "
            "cutting edge; bins of one grain radius, the first also holding what acts "
@@ -363,6 +358,24 @@ void warn_if_unsteady(const std::string& name, double speed, const TillageResult
                q.draft_halves.gap_sigmas);
 }
 
+// The share of the draft at the cutting edge; a warning where it is most of it.
+void print_where_the_draft_acts(const TillageSpec& spec, const TillageResult& r) {
+  if (r.profile.empty()) return;
+  const DraftProfileShares s = draft_profile_shares(r.profile, r.profile_bin, r.cutting_edge_depth);
+  std::printf(
+      "  where it acts: %.0f %% within one grain diameter of the cutting edge, %.0f %% "
+      "above the soil's surface (profile.csv)\n",
+      100.0 * s.at_edge, 100.0 * s.above_surface);
+  if (s.at_edge > kEdgeDominatedShare)
+    std::fprintf(stderr,
+                 "terron: warning: %s: %.0f %% of the draft acts within one grain diameter of "
+                 "the cutting edge, a grain-scale force that grows with the grain size and the "
+                 "bonds' tensile strength and that the wedge model does not have: the ratio to "
+                 "the wedge is not like for like (BENCHMARKS.md, \"the cutting edge's force "
+                 "against grain size\")\n",
+                 spec.name.c_str(), 100.0 * s.at_edge);
+}
+
 // The mean over the beds, then each further bed's pass (the first bed's is the line above).
 void print_beds(const TillageSpec& spec, const Passes& passes) {
   const TillageResult& r = passes.main;
@@ -404,6 +417,7 @@ void print_result(const TillageSpec& spec, const Passes& passes) {
                 r.reference_measured_bed.draft,
                 spec.tool_kind == "tine" ? "McKyes-Ali" : "McKyes wedge",
                 r.draft_mean / r.reference_measured_bed.draft);
+  print_where_the_draft_acts(spec, r);
   if (!passes.further_beds.empty()) print_beds(spec, passes);
   if (passes.by_speed.empty()) warn_if_unsteady(spec.name, spec.speed, r);
   for (const auto& [v, q] : passes.by_speed) warn_if_unsteady(spec.name, v, q);
