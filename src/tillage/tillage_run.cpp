@@ -12,6 +12,7 @@
 #include "io/result_json.hpp"
 #include "io/vtk_writer.hpp"
 #include "tillage/draft_profile.hpp"
+#include "tillage/failure_zone.hpp"
 #include "tillage/mean_over_beds.hpp"
 #include "tillage/tillage_pass.hpp"
 
@@ -269,6 +270,24 @@ void add_reference(json& j, const TillageSpec& spec, const TillageResult& r) {
   j["reference_by_speed"] = ref_by_speed;
 }
 
+// The bin against the reference's failure zone at the end of the travel.
+FailureZoneFit failure_zone_of(const TillageSpec& spec, const TillageResult& r) {
+  return failure_zone_fit(spec.start_x + spec.distance, r.cutting_edge_depth,
+                          r.reference.failure_angle_deg, spec.bin_length,
+                          2.0 * spec.soil.radius_max);
+}
+
+json failure_zone_json(const TillageSpec& spec, const TillageResult& r) {
+  const FailureZoneFit f = failure_zone_of(spec, r);
+  return {{"rupture_reach_m", f.reach_m},
+          {"limit_m", f.limit_m},
+          {"holds", f.holds},
+          {"note",
+           "where the reference's rupture plane meets the surface (d cot beta ahead of the "
+           "cutting edge) at the end of the travel, against the bin's end less one grain "
+           "diameter"}};
+}
+
 json speed_study_json(const SpeedRuns& by_speed) {
   json study = json::array();
   for (const auto& [v, q] : by_speed) {
@@ -336,6 +355,7 @@ void add_finished_summary(json& j, const TillageSpec& spec, const SoilBinReport&
   j["tool"] = tool_json(spec, r);
   j["dem"] = dem_json(r);
   add_reference(j, spec, r);
+  j["failure_zone"] = failure_zone_json(spec, r);
   if (passes.by_speed.size() > 1) j["speed_study"] = speed_study_json(passes.by_speed);
   if (!passes.further_beds.empty()) j["beds"] = beds_json(spec, bin, passes);
   j["shortcuts"] = {{"active_behind_m", spec.active_behind},
@@ -418,6 +438,13 @@ void print_result(const TillageSpec& spec, const Passes& passes) {
                 spec.tool_kind == "tine" ? "McKyes-Ali" : "McKyes wedge",
                 r.draft_mean / r.reference_measured_bed.draft);
   print_where_the_draft_acts(spec, r);
+  if (const FailureZoneFit f = failure_zone_of(spec, r); !f.holds)
+    std::fprintf(stderr,
+                 "terron: warning: %s: at the end of the travel the reference's rupture plane "
+                 "meets the surface at x = %.3f m, beyond the bin's end less one grain (%.3f "
+                 "m): the end wall holds up soil the reference lets fail; lengthen [bin] "
+                 "length or shorten [tool] distance\n",
+                 spec.name.c_str(), f.reach_m, f.limit_m);
   if (!passes.further_beds.empty()) print_beds(spec, passes);
   if (passes.by_speed.empty()) warn_if_unsteady(spec.name, spec.speed, r);
   for (const auto& [v, q] : passes.by_speed) warn_if_unsteady(spec.name, v, q);
