@@ -1,10 +1,10 @@
 // Where a pass's steady draft acts along the tool's height (TillageResult::profile: the
 // window's mean force in bins of one grain radius from the cutting edge up, the first bin
-// also holding what acts below the edge). Why it is reported: in a bonded soil of coarse
-// grains most of the draft can act at the cutting edge, a grain-scale force that grows with
-// the grain size and the bonds' tensile strength and that the wedge model does not have
-// (BENCHMARKS.md, "the cutting edge's force against grain size"); the ratio to the wedge then
-// compares unlike things.
+// also holding what acts below the edge). Why it is reported: in a bonded soil most of the
+// draft can act at the cutting edge, the force of the bonds breaking there (it follows their
+// tensile strength and cohesion, and it stays at grains 0.6x as large), which the wedge model
+// does not have (BENCHMARKS.md, "A softening bond, and the cutting edge's force"); the ratio
+// to the wedge then compares unlike things.
 #pragma once
 #include <array>
 #include <vector>

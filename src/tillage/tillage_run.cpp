@@ -389,10 +389,10 @@ void print_where_the_draft_acts(const TillageSpec& spec, const TillageResult& r)
   if (s.at_edge > kEdgeDominatedShare)
     std::fprintf(stderr,
                  "terron: warning: %s: %.0f %% of the draft acts within one grain diameter of "
-                 "the cutting edge, a grain-scale force that grows with the grain size and the "
-                 "bonds' tensile strength and that the wedge model does not have: the ratio to "
-                 "the wedge is not like for like (BENCHMARKS.md, \"the cutting edge's force "
-                 "against grain size\")\n",
+                 "the cutting edge, the force of the bonds breaking there (it follows their "
+                 "tensile strength and cohesion), which the wedge model does not have: the "
+                 "ratio to the wedge is not like for like (BENCHMARKS.md, \"A softening bond, "
+                 "and the cutting edge's force\")\n",
                  spec.name.c_str(), 100.0 * s.at_edge);
 }
 
