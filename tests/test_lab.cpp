@@ -92,6 +92,12 @@ TEST(Specimen, DepositionFrictionSetsThePackingAndTheSoilKeepsItsOwn) {
   EXPECT_EQ(specimen_hash(s), specimen_hash(unset));  // one specimen: one cache entry
   s.deposition_friction_deg = 30.0;
   EXPECT_NE(specimen_hash(s), specimen_hash(unset));  // another specimen, cached apart
+  // A softening bond is another soil; the brittle one (0) writes no key, so specimens
+  // cached before the key keep their names (checked on a 20 x 40 mm specimen of
+  // 2026-12-24 05:02: reused, its compression curve byte-identical).
+  SpecimenSpec softening = unset;
+  softening.soil.bond_softening = 5.0;
+  EXPECT_NE(specimen_hash(softening), specimen_hash(unset));
   const World wr = make_specimen(s, rough);
   EXPECT_DOUBLE_EQ(wr.materials[0].friction_angle_deg, 0.1);  // tested at the soil's friction
   std::printf("porosity: deposited at 0.1 deg %.4f, at 30 deg %.4f\n", slippery.porosity,

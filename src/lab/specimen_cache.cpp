@@ -24,7 +24,12 @@ namespace {
 // always had), so that a property added to Material is hashed too.
 void put_material(std::ostream& os, const Material& m) {
   os << m.name;
-  for (const MaterialField& f : material_fields()) os << ' ' << m.*f.member;
+  for (const MaterialField& f : material_fields()) {
+    // A brittle bond (no softening) is what every specimen cached before the key had:
+    // written only when set, so that those keep their names.
+    if (f.member == &Material::bond_softening && m.bond_softening == 0.0) continue;
+    os << ' ' << m.*f.member;
+  }
   os << '\n';
 }
 
