@@ -193,15 +193,9 @@ TEST(BondSoftening, TheWorldsKernelCarriesTheDamage) {
   m.tensile_strength = 100e3;
   m.cohesion = 100e3;
   m.bond_softening = lambda;
-  World w = world_with(m, Vec3::Zero(), 2e-8, 2e-4);
-  w.model.cohesion = CohesionModel::bond;
-  w.reorder_on_build = false;
-  w.p.add(0, Vec3(-r, 0, 0), r, 2650, 0);
-  w.p.add(1, Vec3(r, 0, 0), r, 2650, 0);
-  w.prepare();
-  ASSERT_EQ(w.form_bonds(), 1u);
-  w.p.set_mobility(0, Mobility::fixed);
-  w.p.set_mobility(1, Mobility::fixed);
+  std::size_t bonds = 0;
+  World w = bonded_pair(m, r, 2e-8, bonds);
+  ASSERT_EQ(bonds, 1u);
   const double k = w.pair_kn(0, 1);
   const double P = m.tensile_strength * M_PI * r * r;
   const double v = 2e-3, du = v * w.dt;

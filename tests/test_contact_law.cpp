@@ -181,17 +181,10 @@ TEST(Bond, BreaksAtTensileStrengthAndStaysBroken) {
     Material m = soil(30, 0);
     m.tensile_strength = 100e3;
     m.cohesion = 100e3;
-    World w = world_with(m, Vec3::Zero(), 2e-8, 2e-4);
-    w.model.cohesion = CohesionModel::bond;
-    w.model.bond_reform = reform;
-    w.reorder_on_build = false;
-    w.p.add(0, Vec3(-r, 0, 0), r, 2650, 0);
-    w.p.add(1, Vec3(r, 0, 0), r, 2650, 0);
-    w.prepare();
-    ASSERT_EQ(w.form_bonds(), 1u);
+    std::size_t bonds = 0;
+    World w = bonded_pair(m, r, 2e-8, bonds, reform);
+    ASSERT_EQ(bonds, 1u);
     // Pull the pair apart slowly at constant speed (fixed particles, moved by hand).
-    w.p.set_mobility(0, Mobility::fixed);
-    w.p.set_mobility(1, Mobility::fixed);
     const double kn = w.pair_kn(0, 1);
     const double strength = m.tensile_strength * M_PI * r * r;
     const double v = 1e-3;

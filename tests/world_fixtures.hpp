@@ -50,6 +50,23 @@ inline World world_with(const Material& m, Vec3 gravity, double dt, double skin 
   return w;
 }
 
+// Two touching spheres of radius r on the x axis, bonded (m needs a tensile strength) and
+// both fixed, for tests that pull them apart by hand; form_bonds()'s count in bonds.
+inline World bonded_pair(const Material& m, double r, double dt, std::size_t& bonds,
+                         bool reform = false) {
+  World w = world_with(m, Vec3::Zero(), dt, 2e-4);
+  w.model.cohesion = CohesionModel::bond;
+  w.model.bond_reform = reform;
+  w.reorder_on_build = false;
+  w.p.add(0, Vec3(-r, 0, 0), r, 2650, 0);
+  w.p.add(1, Vec3(r, 0, 0), r, 2650, 0);
+  w.prepare();
+  bonds = w.form_bonds();
+  w.p.set_mobility(0, Mobility::fixed);
+  w.p.set_mobility(1, Mobility::fixed);
+  return w;
+}
+
 // Critical time step of one sphere on a wall spring: 2 sqrt(m/k).
 inline double single_contact_period(double m, double k) { return 2.0 * M_PI * std::sqrt(m / k); }
 
