@@ -214,3 +214,22 @@ TEST(BondSoftening, TheWorldsKernelCarriesTheDamage) {
   EXPECT_NEAR(opening, lambda * P / k, 3 * du);
   EXPECT_NEAR(work, lambda * P * P / (2 * k), 2e-3 * lambda * P * P / (2 * k));
 }
+
+TEST(BondSoftening, AtMostOneIsRefusedAsAMaterial) {
+  // 0 < lambda <= 1 would read as softening and act as brittle: check_material (which every
+  // file kind's reader calls) refuses it naming the key, the value and what is allowed.
+  Material m = soil(30, 0);
+  for (double ok : {0.0, 1.5, 40.0}) {
+    m.bond_softening = ok;
+    EXPECT_FALSE(check_material(m)) << ok;
+  }
+  for (double bad : {0.5, 1.0}) {
+    m.bond_softening = bad;
+    const MaterialProblem p = check_material(m);
+    EXPECT_EQ(p.key, "bond_softening") << bad;
+    EXPECT_NE(p.what.find("allowed: 0 (breaks at its peak) or lambda > 1"), std::string::npos)
+        << p.what;
+  }
+  m.bond_softening = -1.0;  // below the registry's range: its own message
+  EXPECT_EQ(check_material(m).key, "bond_softening");
+}

@@ -35,6 +35,14 @@ MaterialProblem check_material(const Material& m) {
     }
     return {f.key, why + "allowed: " + allowed_range(f)};
   }
+  // A bond that softens to zero within its elastic displacement would snap back (its
+  // softening line steeper than its unloading): the law then breaks it at the peak, which
+  // 0 says; a value in (0, 1] would be taken as softening and silently be brittle.
+  // (Every reader names the key and the value before this.)
+  if (m.bond_softening > 0.0 && m.bond_softening <= 1.0)
+    return {"bond_softening",
+            "would soften within the bond's elastic displacement; allowed: 0 (breaks at its "
+            "peak) or lambda > 1"};
   return {};
 }
 

@@ -16,7 +16,7 @@ struct Material {
   double cohesion = 0.0;             // Pa, c_mu (for a wall: adhesion c_a), force cap c*A_int
   double tensile_strength = 0.0;     // Pa, bond tensile strength, force t*A_int
   double bond_softening = 0.0;       // lambda: > 1 a bond softens to zero over lambda x its
-                                     // elastic displacement at peak; <= 1 breaks at the peak
+                                     // elastic displacement at peak; 0 breaks at the peak
   double damping_normal = 0.0;       // beta_n, fraction of critical (eq. 6 corrected)
   double damping_tangential = 0.0;   // beta_s
   double rolling_friction = 0.0;     // mu_r, dimensionless rolling resistance coefficient

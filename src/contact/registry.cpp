@@ -42,7 +42,7 @@ const std::vector<SubModel>& contact_registry() {
         {"bond_softening", "-",
          "lambda: above 1 a bond past its peak softens linearly to zero over lambda times its "
          "elastic displacement at the peak (its fracture energy lambda times the elastic "
-         "energy at the peak); at most 1 (the default 0) it breaks at the peak"}}},
+         "energy at the peak); 0 (the default) it breaks at the peak; 0 < lambda <= 1 refused"}}},
       {"rolling", "none", "no rolling resistance", {}},
       {"rolling",
        "constant",
@@ -69,8 +69,8 @@ const std::vector<MaterialField>& material_fields() {
       {"tensile_strength", "Pa", "t", "bond tensile strength, times A_int",
        &Material::tensile_strength, 0.0, NAN, true, false},
       {"bond_softening", "-", "lambda",
-       "softening of a bond past its peak, in units of its elastic displacement there (<= 1: "
-       "breaks at the peak)",
+       "softening of a bond past its peak, in units of its elastic displacement there (0: "
+       "breaks at the peak; otherwise > 1)",
        &Material::bond_softening, 0.0, NAN, true, false},
       {"damping_normal", "-", "beta", "normal damping, a fraction of critical",
        &Material::damping_normal, 0.0, 1.0, true, false},
