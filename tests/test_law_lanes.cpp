@@ -5,6 +5,7 @@
 // no history, lanes left out), each lane must give the scalar law's very bits.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
 
 #include "contact/law.hpp"
@@ -183,4 +184,22 @@ TEST(LaneLaw, WidthFollowsTheTargetsVectors) {
   EXPECT_EQ(kLanes, 4);
 #endif
   EXPECT_EQ(sizeof(Lanes), kLanes * sizeof(double));
+}
+
+// The transpose that gathers particle records into lanes (world/pair_kernels.hpp),
+// against its definition element by element, at the width of this build: every
+// element moves from (row, column) to (column, row) and keeps its bits, signed
+// zero and NaN payload included.
+TEST(LaneLaw, TransposeMovesEveryElementToTheMirroredPlace) {
+  Lanes rows[kLanes];
+  auto value = [](int r, int c) { return r == c && r == 1 ? -0.0 : 100.0 * r + c + 0.25; };
+  for (int r = 0; r < kLanes; ++r)
+    for (int c = 0; c < kLanes; ++c) rows[r][c] = value(r, c);
+  rows[0][kLanes - 1] = std::nan("7");
+  transpose_lanes(rows);
+  for (int r = 0; r < kLanes; ++r)
+    for (int c = 0; c < kLanes; ++c) {
+      const double want = (c == 0 && r == kLanes - 1) ? std::nan("7") : value(c, r);
+      EXPECT_EQ(std::memcmp(&rows[r][c], &want, sizeof want), 0) << "row " << r << " column " << c;
+    }
 }

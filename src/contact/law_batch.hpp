@@ -20,6 +20,7 @@
 #pragma once
 #include <cmath>
 #include <cstdint>
+#include <utility>
 
 #include "contact/contact_model.hpp"
 #include "contact/law.hpp"
@@ -76,6 +77,29 @@ inline Lanes lane_sqrt(Lanes a) {
   for (int l = 0; l < kLanes; ++l) r[l] = std::sqrt(a[l]);
   return r;
 #endif
+}
+
+// rows[r][c] becomes rows[c][r]: log2(kLanes) butterfly stages, each swapping the
+// off-diagonal blocks of width s between rows a and a + s (two-register shuffles,
+// no memory). Gathers particle records into lanes (world/pair_kernels.cpp): one
+// vector load a record and a transpose instead of a scalar load a field and lane.
+template <int S, std::size_t... E>
+inline void transpose_stage(Lanes* rows, std::index_sequence<E...>) {
+  constexpr LaneMask lo = {std::int64_t((E & S) ? kLanes + E - S : E)...};
+  constexpr LaneMask hi = {std::int64_t((E & S) ? kLanes + E : E + S)...};
+  for (int a = 0; a < kLanes; ++a) {
+    if (a & S) continue;
+    const Lanes ra = rows[a], rb = rows[a + S];
+    rows[a] = __builtin_shuffle(ra, rb, lo);
+    rows[a + S] = __builtin_shuffle(ra, rb, hi);
+  }
+}
+inline void transpose_lanes(Lanes* rows) {
+  constexpr auto e = std::make_index_sequence<kLanes>{};
+  transpose_stage<1>(rows, e);
+  transpose_stage<2>(rows, e);
+  if constexpr (kLanes > 4) transpose_stage<4>(rows, e);
+  static_assert(kLanes == 4 || kLanes == 8, "a transpose of four or eight lanes");
 }
 
 // std::max(a, 0.0), its NaN and -0.0 included: (a < 0) ? 0 : a.

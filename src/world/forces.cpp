@@ -66,6 +66,47 @@ std::size_t keep_interacting(const InContactPass& a, std::int64_t lo, std::int64
   return kept;
 }
 
+// keep_interacting<false, false> kLanes listed pairs at a time, the positions and
+// radii from the particles' records (world/pair_kernels.hpp): the same test in the
+// same operations ((dx^2 + dy^2) + dz^2 < (r_i + r_j)^2), so the same pairs in the
+// same order; the scalar loop 35 instructions a pair, 10 % of the compression lab case.
+std::size_t keep_interacting_lanes(const InContactPass& a, const std::vector<PairRecord>& records,
+                                   std::int64_t lo, std::int64_t hi, Index* out) {
+  const Index* pi = a.nl.pi.data();
+  const Index* pj = a.nl.pj.data();
+  std::uint8_t* flags = a.nl.history.flags.data();
+  Vec3* shear = a.nl.history.shear.data();
+  std::size_t kept = 0;
+  std::int64_t k0 = lo;
+  for (; k0 + kLanes <= hi; k0 += kLanes) {
+    Lanes at_i[kLanes], at_j[kLanes];  // fields x, y, z, r first (PairRecord)
+    record_block_lanes(records, pi + k0, 0, at_i);
+    record_block_lanes(records, pj + k0, 0, at_j);
+    const Lanes s = at_i[PairRecord::r] + at_j[PairRecord::r];
+    const Lanes3 d{at_j[PairRecord::x] - at_i[PairRecord::x],
+                   at_j[PairRecord::y] - at_i[PairRecord::y],
+                   at_j[PairRecord::z] - at_i[PairRecord::z]};
+    const LaneMask touching = squared_norm(d) < s * s;
+    typedef std::uint8_t FlagLanes __attribute__((vector_size(kLanes)));
+    FlagLanes fb;
+    __builtin_memcpy(&fb, flags + k0, sizeof fb);
+    const LaneMask fl = __builtin_convertvector(fb, LaneMask);
+    const LaneMask keep = touching | ((fl & std::int64_t(kBonded)) != 0);
+    const LaneMask lost =
+        ((fl & std::int64_t(kTouching)) != 0) & ~keep;  // touching before, not now
+    for (int l = 0; l < kLanes; ++l) {
+      out[kept] = Index(k0 + l);
+      kept -= std::size_t(keep[l]);  // -1: kept
+    }
+    bool any_lost = false;
+    for (int l = 0; l < kLanes; ++l) any_lost |= bool(lost[l]);
+    if (any_lost) [[unlikely]]
+      for (int l = 0; l < kLanes; ++l)
+        if (lost[l]) flags[k0 + l] = 0, shear[k0 + l].setZero();
+  }
+  return kept + keep_interacting<false, false>(a, k0, hi, out + kept);
+}
+
 // Particle-wall contacts use the same law with the wall as an infinitely
 // heavy, non-rotating partner.
 template <DampingModel D, TangentialModel T, CohesionModel C, RollingModel R>
@@ -124,13 +165,17 @@ void World::compute_pair_forces() {
   if (int(local.size()) < nth) local.resize(nth);
   const PeriodicAxis per = periodic;
   const bool is_periodic = per.on();
+  const bool records = pair_kernel_reads_records(model, lane_kernel());
+  if (records && !pair_records_fresh_) write_pair_records(p, pair_records_);
   parallel_slabs(npairs, kParallelMin, [&](int t, int nt) {
     const std::int64_t lo = npairs * t / nt, hi = npairs * (t + 1) / nt;
     auto& out = local[t];
     out.resize(std::size_t(hi - lo));
     const InContactPass pass{nl, p, per};
     const std::size_t kept =
-        is_periodic
+        records && !is_periodic && !skip_frozen_pairs
+            ? keep_interacting_lanes(pass, pair_records_, lo, hi, out.data())
+        : is_periodic
             ? (skip_frozen_pairs ? keep_interacting<true, true>(pass, lo, hi, out.data())
                                  : keep_interacting<true, false>(pass, lo, hi, out.data()))
             : (skip_frozen_pairs ? keep_interacting<false, true>(pass, lo, hi, out.data())
@@ -158,12 +203,16 @@ void World::compute_pair_forces() {
                       dt,
                       pair_force_,
                       pair_torque_i_,
-                      pair_torque_j_};
-  const double worst = pick_pair_kernel(model, lane_law && !softening_bonds_)(args);
+                      pair_torque_j_,
+                      pair_records_,
+                      &p.f,
+                      &p.t};
+  const double worst = pick_pair_kernel(model, lane_kernel())(args);
   timer.stop(Phase::pair_forces);
 
-  // Pass 3: onto the particles, in list order (world/pair_scatter.cpp).
-  scatter_pair_forces();
+  // Pass 3: onto the particles, in list order (world/pair_scatter.cpp), unless the
+  // kernel did it as it went.
+  if (!args.scattered) scatter_pair_forces();
   timer.stop(Phase::scatter);
   if (worst > 0.5) {
     std::size_t bad = 0;

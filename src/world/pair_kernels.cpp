@@ -144,18 +144,22 @@ inline Lanes lanes_of(const PairConstants* const* pc, Field field) {
 }
 
 // The material pair's constants in each lane; where the batch's pairs share one
-// material pair (every pair of a one-material soil), broadcast once.
-inline void set_constant_lanes(const PairConstants* const* pc, PairLanes& g) {
+// material pair (every pair of a one-material soil), broadcast once. pair_row: each
+// lane's row of the table, material i * materials + material j (exact in a double).
+inline void set_constant_lanes(const PairKernelArgs& a, Lanes pair_row, PairLanes& g) {
+  const LaneMask same = pair_row == pair_row[0];
   bool shared = true;
-  for (int l = 1; l < kLanes; ++l) shared = shared && pc[l] == pc[0];
-  if (shared) {
-    const PairConstants& c = *pc[0];
+  for (int l = 1; l < kLanes; ++l) shared = shared && same[l];
+  if (shared) [[likely]] {
+    const PairConstants& c = a.table[std::size_t(pair_row[0])];
     g.k_coef = Lanes{} + c.k_coef, g.law.ks_ratio = Lanes{} + c.ks_ratio;
     g.law.beta_n = Lanes{} + c.beta_n, g.law.beta_s = Lanes{} + c.beta_s;
     g.law.tan_phi = Lanes{} + c.tan_phi, g.law.cohesion = Lanes{} + c.cohesion;
     g.law.tensile = Lanes{} + c.tensile;
     return;
   }
+  const PairConstants* pc[kLanes];
+  for (int l = 0; l < kLanes; ++l) pc[l] = &a.table[std::size_t(pair_row[l])];
   g.k_coef = lanes_of(pc, &PairConstants::k_coef);
   g.law.ks_ratio = lanes_of(pc, &PairConstants::ks_ratio);
   g.law.beta_n = lanes_of(pc, &PairConstants::beta_n);
@@ -165,15 +169,29 @@ inline void set_constant_lanes(const PairConstants* const* pc, PairLanes& g) {
   g.law.tensile = lanes_of(pc, &PairConstants::tensile);
 }
 
+// Field f of the records of particles at[0..kLanes), lane by lane: kLanes
+// records' blocks of kLanes fields, one vector load each, transposed.
+struct RecordLanes {
+  Lanes field[PairRecord::count];
+};
+inline void record_lanes(const std::vector<PairRecord>& records, const Index* at,
+                         RecordLanes& out) {
+  for (int b = 0; b < PairRecord::count / kLanes; ++b)
+    record_block_lanes(records, at, b, out.field + b * kLanes);
+}
+
 inline void gather_lanes(const PairKernelArgs& a, std::int64_t q0, int m, PairLanes& g) {
-  const ParticleStore& p = a.p;
-  const PairConstants* pc[kLanes];
   for (int l = 0; l < kLanes; ++l) {
     const Index k = a.active[q0 + (l < m ? l : 0)];
     g.k[l] = k, g.i[l] = a.nl.pi[k], g.j[l] = a.nl.pj[k];
-    pc[l] = &a.table[p.material[g.i[l]] * a.nmat + p.material[g.j[l]]];
   }
-  g.dx = lanes_of(p.x, g.j) - lanes_of(p.x, g.i);  // p.x[j] - p.x[i], as the scalar kernel
+  RecordLanes ri, rj;
+  record_lanes(a.records, g.i, ri);
+  record_lanes(a.records, g.j, rj);
+  using R = PairRecord;
+  // p.x[j] - p.x[i], as the scalar kernel
+  g.dx = Lanes3{rj.field[R::x], rj.field[R::y], rj.field[R::z]} -
+         Lanes3{ri.field[R::x], ri.field[R::y], ri.field[R::z]};
   if (a.nl.periodic.on()) [[unlikely]] {
     const PeriodicAxis& per = a.nl.periodic;
     for (int l = 0; l < kLanes; ++l) {
@@ -182,12 +200,14 @@ inline void gather_lanes(const PairKernelArgs& a, std::int64_t q0, int m, PairLa
       g.dx.x[l] = d.x(), g.dx.y[l] = d.y(), g.dx.z[l] = d.z();
     }
   }
-  g.vi = lanes_of(p.v, g.i), g.vj = lanes_of(p.v, g.j);
-  g.wi = lanes_of(p.w, g.i), g.wj = lanes_of(p.w, g.j);
-  g.ri = lanes_of(p.r, g.i), g.rj = lanes_of(p.r, g.j);
-  g.inv_mi = lanes_of(p.inv_m, g.i), g.inv_mj = lanes_of(p.inv_m, g.j);
-  g.mi = lanes_of(p.m, g.i), g.mj = lanes_of(p.m, g.j);
-  set_constant_lanes(pc, g);
+  g.vi = {ri.field[R::vx], ri.field[R::vy], ri.field[R::vz]};
+  g.vj = {rj.field[R::vx], rj.field[R::vy], rj.field[R::vz]};
+  g.wi = {ri.field[R::wx], ri.field[R::wy], ri.field[R::wz]};
+  g.wj = {rj.field[R::wx], rj.field[R::wy], rj.field[R::wz]};
+  g.ri = ri.field[R::r], g.rj = rj.field[R::r];
+  g.inv_mi = ri.field[R::inv_m], g.inv_mj = rj.field[R::inv_m];
+  g.mi = ri.field[R::m], g.mj = rj.field[R::m];
+  set_constant_lanes(a, ri.field[R::material] * double(a.nmat) + rj.field[R::material], g);
 }
 
 // The scalar kernel's ContactInput, kLanes pairs at once, in its operation order.
@@ -215,6 +235,12 @@ double pair_kernel_lanes(PairKernelArgs& a) {
   // Shared among the threads at as many pairs as the one-at-a-time kernel (kParallelMin
   // pairs, not batches: counted in batches, a 20,000-sphere bed's 33,000 pairs ran on one
   // thread with eight lanes, BENCHMARKS.md).
+  const std::int64_t batches = (n + kLanes - 1) / kLanes;
+  const std::int64_t share_at = kParallelMin / kLanes;
+  // On one thread the batches run in list order, so each pair's force can go onto
+  // its particles at once: the scatter's sums in its order, without the buffers.
+  const bool direct = a.f && !use_threads(batches, share_at);
+  a.scattered = direct;
   const auto one_batch = [&](std::int64_t b, double& worst) {
     const std::int64_t q0 = b * kLanes;
     const int m = int(std::min<std::int64_t>(kLanes, n - q0));
@@ -245,24 +271,31 @@ double pair_kernel_lanes(PairKernelArgs& a) {
       const std::int64_t q = q0 + l;
       const Index k = g.k[l];
       std::uint8_t& flags = hist.flags[k];
+      Vec3 f = Vec3::Zero(), t_i = Vec3::Zero(), t_j = Vec3::Zero();
       if (out.interacting[l]) {
         if (C == CohesionModel::bond && !h.bonded[l]) flags &= std::uint8_t(~kBonded);
         flags |= kTouching;
         hist.shear[k] = Vec3(h.shear.x[l], h.shear.y[l], h.shear.z[l]);
-        a.F[q] = Vec3(out.force.x[l], out.force.y[l], out.force.z[l]);
-        a.Ti[q] = Vec3(ti.x[l], ti.y[l], ti.z[l]);
-        a.Tj[q] = Vec3(tj.x[l], tj.y[l], tj.z[l]);
+        f = Vec3(out.force.x[l], out.force.y[l], out.force.z[l]);
+        t_i = Vec3(ti.x[l], ti.y[l], ti.z[l]);
+        t_j = Vec3(tj.x[l], tj.y[l], tj.z[l]);
         worst = std::max(worst, overlap[l]);
       } else {
         flags = 0;
         hist.shear[k].setZero();
-        a.F[q].setZero();
-        a.Ti[q].setZero();
-        a.Tj[q].setZero();
+      }
+      if (direct) {
+        // The serial scatter's additions (world/pair_scatter.cpp), zeros included
+        // (+0 turns a -0 sum into +0 there too), in its order: pair by pair.
+        const Index i = g.i[l], j = g.j[l];
+        (*a.f)[i] += f, (*a.f)[j] -= f;
+        (*a.t)[i] += t_i, (*a.t)[j] += t_j;
+      } else {
+        a.F[q] = f, a.Ti[q] = t_i, a.Tj[q] = t_j;
       }
     }
   };
-  return parallel_max((n + kLanes - 1) / kLanes, one_batch, kParallelMin / kLanes);
+  return parallel_max(batches, one_batch, share_at);
 }
 
 template <DampingModel D>
@@ -279,9 +312,18 @@ PairKernelFn pick_lanes_cohesion(CohesionModel c) {
 
 }  // namespace
 
+bool pair_kernel_reads_records(const ContactModel& m, bool lanes) {
+  return lanes && m.tangential == TangentialModel::history && m.rolling == RollingModel::none;
+}
+
+void write_pair_records(const ParticleStore& p, std::vector<PairRecord>& records) {
+  const std::int64_t n = std::int64_t(p.size());
+  records.resize(std::size_t(n));
+  parallel_for(n, [&](std::int64_t i) { write_pair_record(p, std::size_t(i), records[i]); });
+}
+
 PairKernelFn pick_pair_kernel(const ContactModel& m, bool lanes) {
-  if (!lanes || m.tangential != TangentialModel::history || m.rolling != RollingModel::none)
-    return pick_scalar_kernel(m);
+  if (!pair_kernel_reads_records(m, lanes)) return pick_scalar_kernel(m);
   return m.damping == DampingModel::none ? pick_lanes_cohesion<DampingModel::none>(m.cohesion)
                                          : pick_lanes_cohesion<DampingModel::viscous>(m.cohesion);
 }

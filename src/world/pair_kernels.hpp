@@ -8,10 +8,48 @@
 
 #include "broadphase/neighbour_list.hpp"
 #include "contact/contact_model.hpp"
+#include "contact/law_batch.hpp"
 #include "contact/material.hpp"
 #include "particles/particle_store.hpp"
 
 namespace terron {
+
+// A particle's fields that the lane kernel reads, in one aligned block of 16
+// doubles (two cache lines): a batch loads each of its particles' records as
+// whole vectors and transposes them into lanes (contact/law_batch.hpp
+// transpose_lanes), where a load a field and lane cost a quarter of the
+// compression lab case's time (BENCHMARKS.md). The world writes them in the
+// step's first half kick, where the values are at hand (a pass of its own cost
+// 5 % of that case), and again where a neighbour build moved them.
+struct alignas(64) PairRecord {
+  enum Field { x, y, z, r, vx, vy, vz, inv_m, wx, wy, wz, m, material, count = 16 };
+  double at[count];
+};
+
+inline void write_pair_record(const ParticleStore& p, std::size_t i, PairRecord& rec) {
+  double* o = rec.at;
+  o[PairRecord::x] = p.x[i].x(), o[PairRecord::y] = p.x[i].y(), o[PairRecord::z] = p.x[i].z();
+  o[PairRecord::r] = p.r[i];
+  o[PairRecord::vx] = p.v[i].x(), o[PairRecord::vy] = p.v[i].y(), o[PairRecord::vz] = p.v[i].z();
+  o[PairRecord::inv_m] = p.inv_m[i];
+  o[PairRecord::wx] = p.w[i].x(), o[PairRecord::wy] = p.w[i].y(), o[PairRecord::wz] = p.w[i].z();
+  o[PairRecord::m] = p.m[i];
+  o[PairRecord::material] = double(p.material[i]);
+  // The padding is never read into a result: left as the buffer's resize made it.
+}
+// Fields block kLanes .. (block + 1) kLanes - 1 of the records of particles
+// at[0..kLanes), lane by lane: rows[f] is field block kLanes + f of each lane's
+// particle. One vector load a record, transposed in registers.
+inline void record_block_lanes(const std::vector<PairRecord>& records, const Index* at, int block,
+                               Lanes* rows) {
+  static_assert(PairRecord::count % kLanes == 0, "whole blocks of lanes");
+  for (int l = 0; l < kLanes; ++l)
+    __builtin_memcpy(&rows[l], records[at[l]].at + block * kLanes, sizeof(Lanes));
+  transpose_lanes(rows);
+}
+
+// Every particle's record, sized to the store.
+void write_pair_records(const ParticleStore& p, std::vector<PairRecord>& records);
 
 struct PairKernelArgs {
   const ParticleStore& p;
@@ -26,6 +64,12 @@ struct PairKernelArgs {
   std::vector<Vec3>& F;
   std::vector<Vec3>& Ti;
   std::vector<Vec3>& Tj;
+  const std::vector<PairRecord>& records;  // of every particle, current (the lane kernel's input)
+  // Where not null, a kernel that runs on one thread may add each pair's force and
+  // torques onto the particles' sums itself, in list order, and set `scattered`.
+  std::vector<Vec3>* f = nullptr;
+  std::vector<Vec3>* t = nullptr;
+  bool scattered = false;
 };
 
 // Returns the largest overlap relative to the smaller radius; writes each
@@ -36,5 +80,7 @@ using PairKernelFn = double (*)(PairKernelArgs&);
 // lanes: use the four-lane law where it covers the model (false: always one pair
 // at a time; for tests and benchmarks, the same bits).
 PairKernelFn pick_pair_kernel(const ContactModel& m, bool lanes = true);
+// Whether that kernel is the lane kernel, which reads the particles' records.
+bool pair_kernel_reads_records(const ContactModel& m, bool lanes = true);
 
 }  // namespace terron

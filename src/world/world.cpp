@@ -82,6 +82,7 @@ void World::rebuild_neighbours() {
 }
 
 void World::build_neighbours(const std::vector<Index>& prev_of_new_in) {
+  pair_records_fresh_ = false;  // the particles may be wrapped and reordered
   std::vector<Index> prev_of_new = prev_of_new_in;
   nl.periodic = periodic;
   if (periodic.on())
@@ -201,6 +202,9 @@ double World::first_half_kick_drift() {
   const bool have_ref = nl.x_ref.size() == p.size();
   const PeriodicAxis per = periodic;
   const bool is_periodic = per.on();
+  // The pair law's records while the values are at hand (world/pair_kernels.hpp).
+  const bool records = pair_kernel_reads_records(model, lane_kernel());
+  if (records) pair_records_.resize(p.size());
   const double m2 = parallel_max(n, [&](std::int64_t i, double& m2) {
     if (p.mobility[i] != Mobility::fixed) {
       p.v[i] += h * p.inv_m[i] * p.f[i];
@@ -208,6 +212,7 @@ double World::first_half_kick_drift() {
       p.x[i] += dt * p.v[i];
       if (is_periodic) per.wrap(p.x[i]);
     }
+    if (records) write_pair_record(p, std::size_t(i), pair_records_[i]);
     p.f[i].setZero();
     p.t[i].setZero();
     if (have_ref) {
@@ -216,6 +221,7 @@ double World::first_half_kick_drift() {
       m2 = std::max(m2, d.squaredNorm());
     }
   });
+  pair_records_fresh_ = records;
   return have_ref ? std::sqrt(m2) : INFINITY;
 }
 
@@ -292,6 +298,7 @@ void World::step() {
   compute_wall_forces();
   compute_tool_forces();
   second_half_kick();
+  pair_records_fresh_ = false;
   timer.stop(Phase::integrate);
   ++step_count;
   time += dt;

@@ -15,6 +15,7 @@
 #include "core/rng.hpp"
 #include "geometry/walls.hpp"
 #include "particles/particle_store.hpp"
+#include "world/pair_kernels.hpp"
 #include "world/tool.hpp"
 
 namespace terron {
@@ -127,6 +128,11 @@ class World {
   bool softening_bonds_ = false;
   double min_radius_ = 0.0;  // cached at each neighbour build
   std::vector<Vec3> pair_force_, pair_torque_i_, pair_torque_j_;
+  // The lane kernel's particle records (world/pair_kernels.hpp): written by the
+  // first half kick; stale after the step's end and after a neighbour build.
+  std::vector<PairRecord> pair_records_;
+  bool pair_records_fresh_ = false;
+  bool lane_kernel() const { return lane_law && !softening_bonds_; }
   std::vector<Vec3> wall_force_, wall_torque_;
   std::vector<double> wall_kn_, wall_eta_;
   std::vector<std::vector<Index>> active_per_thread_;
