@@ -49,6 +49,7 @@ TEST(Determinism, OneAndTwoThreadsGiveTheSameBits) {
 struct LatticeRun {
   bool lane_law = true;   // World::lane_law
   bool periodic = false;  // periodic in x, across the lattice's width
+  bool records = true;    // the lane kernel reads particle records (World::pair_records_up_to)
 };
 
 static std::uint64_t run_dense_lattice(int threads, std::size_t* contacts, LatticeRun how = {},
@@ -71,6 +72,7 @@ static std::uint64_t run_dense_lattice(int threads, std::size_t* contacts, Latti
       }
   w.walls.push_back(floor_plane());
   w.lane_law = how.lane_law;
+  w.pair_records_up_to = how.records ? w.p.size() : 0;
   if (how.periodic) w.periodic = PeriodicAxis{0, -0.5 * a, 19.5 * a};
   w.prepare();
   const std::size_t bonds = w.form_bonds();
@@ -81,28 +83,36 @@ static std::uint64_t run_dense_lattice(int threads, std::size_t* contacts, Latti
 }
 
 TEST(Determinism, DenseBondedLatticeOneAndTwoThreadsGiveTheSameBits) {
-  std::size_t c1 = 0, c2 = 0;
-  const auto one = run_dense_lattice(1, &c1);
-  const auto two = run_dense_lattice(2, &c2);
-  EXPECT_GT(c2, std::size_t(4 * kParallelMin));
-  EXPECT_EQ(c1, c2);
-  EXPECT_EQ(one, two);
+  for (bool records : {true, false}) {
+    std::size_t c1 = 0, c2 = 0;
+    const auto one = run_dense_lattice(1, &c1, {true, false, records});
+    const auto two = run_dense_lattice(2, &c2, {true, false, records});
+    EXPECT_GT(c2, std::size_t(4 * kParallelMin));
+    EXPECT_EQ(c1, c2);
+    EXPECT_EQ(one, two) << "records " << records;
+  }
   omp_set_num_threads(omp_get_num_procs());
 }
 
 // The pair law on lanes of pairs (contact/law_batch.hpp) against one at a time,
 // on the squeezed bonded lattice whose bonds break as it springs apart, with and
-// without a periodic axis: the same bits (the lanes' own test compares the law on
-// every branch; this one the kernel's gathers, the tail batch and the history).
+// without a periodic axis, the lanes gathered from particle records and from the
+// store's arrays: the same bits (the lanes' own test compares the law on every
+// branch; this one the kernel's gathers, the in-contact pass eight pairs at a
+// time, the tail batch, the history and, on one thread, the forces added as the
+// kernel goes instead of the scatter's pass).
 TEST(Determinism, DenseBondedLatticePairsInLanesGiveTheBitsOfOneAtATime) {
   for (bool periodic : {false, true}) {
-    std::size_t c1 = 0, c4 = 0, broken1 = 0, broken4 = 0;
+    std::size_t c1 = 0, broken1 = 0;
     const auto one = run_dense_lattice(1, &c1, {false, periodic}, &broken1);
-    const auto four = run_dense_lattice(1, &c4, {true, periodic}, &broken4);
-    EXPECT_EQ(c1, c4);
-    EXPECT_EQ(broken1, broken4);
-    EXPECT_GT(broken4, 100u) << "the lattice should break bonds (periodic " << periodic << ")";
-    EXPECT_EQ(one, four) << "periodic " << periodic;
+    for (bool records : {true, false}) {
+      std::size_t c4 = 0, broken4 = 0;
+      const auto four = run_dense_lattice(1, &c4, {true, periodic, records}, &broken4);
+      EXPECT_EQ(c1, c4);
+      EXPECT_EQ(broken1, broken4);
+      EXPECT_GT(broken4, 100u) << "the lattice should break bonds (periodic " << periodic << ")";
+      EXPECT_EQ(one, four) << "periodic " << periodic << ", records " << records;
+    }
   }
   omp_set_num_threads(omp_get_num_procs());
 }

@@ -165,7 +165,7 @@ void World::compute_pair_forces() {
   if (int(local.size()) < nth) local.resize(nth);
   const PeriodicAxis per = periodic;
   const bool is_periodic = per.on();
-  const bool records = pair_kernel_reads_records(model, lane_kernel());
+  const bool records = use_pair_records();
   if (records && !pair_records_fresh_) write_pair_records(p, pair_records_);
   parallel_slabs(npairs, kParallelMin, [&](int t, int nt) {
     const std::int64_t lo = npairs * t / nt, hi = npairs * (t + 1) / nt;
@@ -204,7 +204,7 @@ void World::compute_pair_forces() {
                       pair_force_,
                       pair_torque_i_,
                       pair_torque_j_,
-                      pair_records_,
+                      records ? &pair_records_ : nullptr,
                       &p.f,
                       &p.t};
   const double worst = pick_pair_kernel(model, lane_kernel())(args);

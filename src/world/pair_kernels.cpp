@@ -180,26 +180,32 @@ inline void record_lanes(const std::vector<PairRecord>& records, const Index* at
     record_block_lanes(records, at, b, out.field + b * kLanes);
 }
 
-inline void gather_lanes(const PairKernelArgs& a, std::int64_t q0, int m, PairLanes& g) {
-  for (int l = 0; l < kLanes; ++l) {
-    const Index k = a.active[q0 + (l < m ? l : 0)];
-    g.k[l] = k, g.i[l] = a.nl.pi[k], g.j[l] = a.nl.pj[k];
-  }
+// From the store's arrays, a scalar load a field and lane: where the records
+// would not stay in cache (World::pair_records_up_to).
+inline __attribute__((always_inline)) void gather_from_store(const PairKernelArgs& a,
+                                                             PairLanes& g) {
+  const ParticleStore& p = a.p;
+  g.dx = lanes_of(p.x, g.j) - lanes_of(p.x, g.i);  // p.x[j] - p.x[i], as the scalar kernel
+  g.vi = lanes_of(p.v, g.i), g.vj = lanes_of(p.v, g.j);
+  g.wi = lanes_of(p.w, g.i), g.wj = lanes_of(p.w, g.j);
+  g.ri = lanes_of(p.r, g.i), g.rj = lanes_of(p.r, g.j);
+  g.inv_mi = lanes_of(p.inv_m, g.i), g.inv_mj = lanes_of(p.inv_m, g.j);
+  g.mi = lanes_of(p.m, g.i), g.mj = lanes_of(p.m, g.j);
+  set_constant_lanes(a, lanes_from([&](std::size_t l) {
+                       return double(p.material[g.i[l]] * a.nmat + p.material[g.j[l]]);
+                     }),
+                     g);
+}
+
+// From the particles' records (PairRecord): two blocks of vector loads a side.
+inline __attribute__((always_inline)) void gather_from_records(const PairKernelArgs& a,
+                                                               PairLanes& g) {
   RecordLanes ri, rj;
-  record_lanes(a.records, g.i, ri);
-  record_lanes(a.records, g.j, rj);
+  record_lanes(*a.records, g.i, ri);
+  record_lanes(*a.records, g.j, rj);
   using R = PairRecord;
-  // p.x[j] - p.x[i], as the scalar kernel
   g.dx = Lanes3{rj.field[R::x], rj.field[R::y], rj.field[R::z]} -
          Lanes3{ri.field[R::x], ri.field[R::y], ri.field[R::z]};
-  if (a.nl.periodic.on()) [[unlikely]] {
-    const PeriodicAxis& per = a.nl.periodic;
-    for (int l = 0; l < kLanes; ++l) {
-      Vec3 d(g.dx.x[l], g.dx.y[l], g.dx.z[l]);
-      fold_periodic(d, per);
-      g.dx.x[l] = d.x(), g.dx.y[l] = d.y(), g.dx.z[l] = d.z();
-    }
-  }
   g.vi = {ri.field[R::vx], ri.field[R::vy], ri.field[R::vz]};
   g.vj = {rj.field[R::vx], rj.field[R::vy], rj.field[R::vz]};
   g.wi = {ri.field[R::wx], ri.field[R::wy], ri.field[R::wz]};
@@ -208,6 +214,28 @@ inline void gather_lanes(const PairKernelArgs& a, std::int64_t q0, int m, PairLa
   g.inv_mi = ri.field[R::inv_m], g.inv_mj = rj.field[R::inv_m];
   g.mi = ri.field[R::m], g.mj = rj.field[R::m];
   set_constant_lanes(a, ri.field[R::material] * double(a.nmat) + rj.field[R::material], g);
+}
+
+// Out of line on purpose: inlined into the kernel with both of its sources, it
+// left the law short of registers (the compression lab case 10 % slower).
+__attribute__((noinline)) void gather_lanes(const PairKernelArgs& a, std::int64_t q0, int m,
+                                            PairLanes& g) {
+  for (int l = 0; l < kLanes; ++l) {
+    const Index k = a.active[q0 + (l < m ? l : 0)];
+    g.k[l] = k, g.i[l] = a.nl.pi[k], g.j[l] = a.nl.pj[k];
+  }
+  if (a.records)
+    gather_from_records(a, g);
+  else
+    gather_from_store(a, g);
+  if (a.nl.periodic.on()) [[unlikely]] {
+    const PeriodicAxis& per = a.nl.periodic;
+    for (int l = 0; l < kLanes; ++l) {
+      Vec3 d(g.dx.x[l], g.dx.y[l], g.dx.z[l]);
+      fold_periodic(d, per);
+      g.dx.x[l] = d.x(), g.dx.y[l] = d.y(), g.dx.z[l] = d.z();
+    }
+  }
 }
 
 // The scalar kernel's ContactInput, kLanes pairs at once, in its operation order.
@@ -312,8 +340,8 @@ PairKernelFn pick_lanes_cohesion(CohesionModel c) {
 
 }  // namespace
 
-bool pair_kernel_reads_records(const ContactModel& m, bool lanes) {
-  return lanes && m.tangential == TangentialModel::history && m.rolling == RollingModel::none;
+bool lane_kernel_covers(const ContactModel& m) {
+  return m.tangential == TangentialModel::history && m.rolling == RollingModel::none;
 }
 
 void write_pair_records(const ParticleStore& p, std::vector<PairRecord>& records) {
@@ -323,7 +351,7 @@ void write_pair_records(const ParticleStore& p, std::vector<PairRecord>& records
 }
 
 PairKernelFn pick_pair_kernel(const ContactModel& m, bool lanes) {
-  if (!pair_kernel_reads_records(m, lanes)) return pick_scalar_kernel(m);
+  if (!lanes || !lane_kernel_covers(m)) return pick_scalar_kernel(m);
   return m.damping == DampingModel::none ? pick_lanes_cohesion<DampingModel::none>(m.cohesion)
                                          : pick_lanes_cohesion<DampingModel::viscous>(m.cohesion);
 }

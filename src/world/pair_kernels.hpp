@@ -20,7 +20,9 @@ namespace terron {
 // transpose_lanes), where a load a field and lane cost a quarter of the
 // compression lab case's time (BENCHMARKS.md). The world writes them in the
 // step's first half kick, where the values are at hand (a pass of its own cost
-// 5 % of that case), and again where a neighbour build moved them.
+// 5 % of that case), and again where a neighbour build moved them; only for
+// scenes small enough that they stay in cache (World::pair_records_up_to).
+constexpr std::size_t kPairRecordsUpTo = 8192;  // World::pair_records_up_to (1 MiB of records)
 struct alignas(64) PairRecord {
   enum Field { x, y, z, r, vx, vy, vz, inv_m, wx, wy, wz, m, material, count = 16 };
   double at[count];
@@ -64,7 +66,8 @@ struct PairKernelArgs {
   std::vector<Vec3>& F;
   std::vector<Vec3>& Ti;
   std::vector<Vec3>& Tj;
-  const std::vector<PairRecord>& records;  // of every particle, current (the lane kernel's input)
+  // Of every particle, current; null: the lane kernel reads the store's arrays.
+  const std::vector<PairRecord>* records = nullptr;
   // Where not null, a kernel that runs on one thread may add each pair's force and
   // torques onto the particles' sums itself, in list order, and set `scattered`.
   std::vector<Vec3>* f = nullptr;
@@ -80,7 +83,7 @@ using PairKernelFn = double (*)(PairKernelArgs&);
 // lanes: use the four-lane law where it covers the model (false: always one pair
 // at a time; for tests and benchmarks, the same bits).
 PairKernelFn pick_pair_kernel(const ContactModel& m, bool lanes = true);
-// Whether that kernel is the lane kernel, which reads the particles' records.
-bool pair_kernel_reads_records(const ContactModel& m, bool lanes = true);
+// Whether the lane kernel covers the model (else lanes or not, one pair at a time).
+bool lane_kernel_covers(const ContactModel& m);
 
 }  // namespace terron

@@ -203,7 +203,7 @@ double World::first_half_kick_drift() {
   const PeriodicAxis per = periodic;
   const bool is_periodic = per.on();
   // The pair law's records while the values are at hand (world/pair_kernels.hpp).
-  const bool records = pair_kernel_reads_records(model, lane_kernel());
+  const bool records = use_pair_records();
   if (records) pair_records_.resize(p.size());
   const double m2 = parallel_max(n, [&](std::int64_t i, double& m2) {
     if (p.mobility[i] != Mobility::fixed) {

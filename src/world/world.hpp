@@ -62,6 +62,11 @@ class World {
   // The pair law on lanes of pairs where it covers the model (contact/law_batch.hpp);
   // false runs one at a time: the same bits, slower.
   bool lane_law = true;
+  // The lane kernel reads particle records (world/pair_kernels.hpp) up to this many
+  // particles, the store's arrays above it: written every step, the records pay
+  // where they stay in cache (a lab specimen) and cost more than they save where
+  // they do not (a 50,000-sphere bed: BENCHMARKS.md). The same bits either way.
+  std::size_t pair_records_up_to = kPairRecordsUpTo;
   std::vector<Servo> servos;
   Rng rng;
   PhaseTimer timer;
@@ -133,6 +138,9 @@ class World {
   std::vector<PairRecord> pair_records_;
   bool pair_records_fresh_ = false;
   bool lane_kernel() const { return lane_law && !softening_bonds_; }
+  bool use_pair_records() const {
+    return lane_kernel() && lane_kernel_covers(model) && p.size() <= pair_records_up_to;
+  }
   std::vector<Vec3> wall_force_, wall_torque_;
   std::vector<double> wall_kn_, wall_eta_;
   std::vector<std::vector<Index>> active_per_thread_;

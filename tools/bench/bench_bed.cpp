@@ -69,6 +69,7 @@ struct Options {
   double settle_speed = 1e-3;    // [m/s] mean particle speed that counts as settled
   int blade_triangles = 0;       // 0: no blade; 10, or 2 n^2 for an n x n plate
   bool scalar_law = false;       // the pair law one pair at a time (World::lane_law off)
+  long records_up_to = -1;       // World::pair_records_up_to (-1: its default)
 };
 
 [[noreturn]] void usage(const char* msg) {
@@ -76,7 +77,8 @@ struct Options {
                "bench_bed: %s\nusage: bench_bed --particles N --steps S --out DIR [--threads T]\n"
                "                 [--settle-only | --time-only] [--dt-factor F]\n"
                "                 [--settle-factor F] [--settle-max-time SECONDS]\n"
-               "                 [--settle-speed M_PER_S] [--blade TRIANGLES] [--scalar-law]\n",
+               "                 [--settle-speed M_PER_S] [--blade TRIANGLES] [--scalar-law]\n"
+               "                 [--records-up-to PARTICLES]\n",
                msg);
   std::exit(2);
 }
@@ -114,6 +116,8 @@ Options parse(int argc, char** argv) {
         o.blade_triangles = std::stoi(val());
       else if (k == "--scalar-law")
         o.scalar_law = true;
+      else if (k == "--records-up-to")
+        o.records_up_to = std::stol(val());
       else if (k == "-h" || k == "--help")
         usage("help");
       else
@@ -546,6 +550,7 @@ int time_run(const Options& o, const std::string& bed) {
   const Box b = load_scene(bed, w, o.blade_triangles).box;
   w.local_damping = 0.0;
   w.lane_law = !o.scalar_law;
+  if (o.records_up_to >= 0) w.pair_records_up_to = std::size_t(o.records_up_to);
   w.dt = o.dt_factor * w.critical_time_step();
   const ContactStats c0 = contact_stats(w);
   const int threads = omp_get_max_threads();
