@@ -1,8 +1,9 @@
 // The pair-law kernels of the pair forces (world/forces.cpp, pass 2): the law
 // of contact/law.hpp on every interacting pair, instantiated for the scene's
 // combination of sub-models and picked once per step. Where the model is one
-// that contact/law_batch.hpp covers, four pairs go through the law at once
-// (the same bits as one at a time: tests/test_contact_law.cpp).
+// that contact/law_batch.hpp covers, kLanes pairs (eight with AVX-512, else four)
+// go through the law at once (the same bits as one at a time:
+// tests/test_law_lanes.cpp, tests/test_determinism.cpp).
 #pragma once
 #include <vector>
 
@@ -80,7 +81,7 @@ struct PairKernelArgs {
 // `active`) and updates the pairs' history.
 using PairKernelFn = double (*)(PairKernelArgs&);
 
-// lanes: use the four-lane law where it covers the model (false: always one pair
+// lanes: use the lane law where it covers the model (false: always one pair
 // at a time; for tests and benchmarks, the same bits).
 PairKernelFn pick_pair_kernel(const ContactModel& m, bool lanes = true);
 // Whether the lane kernel covers the model (else lanes or not, one pair at a time).

@@ -129,6 +129,7 @@ Options parse(int argc, char** argv) {
   if (o.settle_only && o.time_only) usage("--settle-only and --time-only exclude each other");
   if (o.particles < 8) usage("--particles must be at least 8");
   if (o.steps < 1) usage("--steps must be positive");
+  if (o.records_up_to < -1) usage("--records-up-to must be 0 or more particles");
   if (o.blade_triangles != 0 && o.blade_triangles != 10) {
     const int n = int(std::lround(std::sqrt(o.blade_triangles / 2.0)));
     if (n < 1 || 2 * n * n != o.blade_triangles)
