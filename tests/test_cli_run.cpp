@@ -119,3 +119,41 @@ TEST(Cli, LabFilesAreCheckedStrictly) {
   EXPECT_NE(err.find("bad.toml:"), std::string::npos) << err;
   fs::remove_all(d);
 }
+
+static std::string read_text(const fs::path& f) {
+  std::ifstream in(f);
+  return std::string((std::istreambuf_iterator<char>(in)), {});
+}
+
+TEST(Cli, PressuresRunSideBySideGiveTheBitsOfOneAtATime) {
+  // Three pressures on two threads: two run at once and the third follows
+  // whichever ends first. Each curve must be the file the one-thread run
+  // writes, pressure after pressure, to the byte.
+  const fs::path d = temp_dir("side_by_side");
+  std::ofstream(d / "shear.toml")
+      << "test = \"direct_shear\"\nname = \"side\"\nseed = 1\n[contact]\ncohesion = \"bond\"\n" +
+             terron::testing::lab_materials("cohesion = 50e3\ntensile_strength = 50e3\n") +
+             "[specimen]\n" + terron::testing::lab_specimen("0.020", "0.014") +
+             "[direct_shear]\nnormal_pressures = [30e3, 60e3, 90e3]\nshear_velocity = 0.02\n"
+             "shear_distance = 0.0008\n";
+  const std::string file = (d / "shear.toml").string();
+  ASSERT_EQ(run_terron("run -q " + file + " -o " + (d / "one").string() + " --threads 1"), 0);
+  const std::string two = std::string(TERRON_BINARY) + " run " + file + " -o " +
+                          (d / "two").string() + " --threads 2 > /dev/null 2> " +
+                          (d / "two.err").string();
+  ASSERT_EQ(WEXITSTATUS(std::system(two.c_str())), 0);
+  EXPECT_NE(read_text(d / "two.err").find("2 pressures at a time, 1 thread each"),
+            std::string::npos);
+  const auto one_summary = summary(d / "one"), two_summary = summary(d / "two");
+  ASSERT_EQ(two_summary["tests"].size(), 3u);
+  for (std::size_t k = 0; k < 3; ++k) {
+    const auto &a = one_summary["tests"][k], &b = two_summary["tests"][k];
+    EXPECT_EQ(b["normal_pressure_Pa"], a["normal_pressure_Pa"]);
+    EXPECT_EQ(b["peak_shear_stress_Pa"], a["peak_shear_stress_Pa"]);
+    EXPECT_EQ(b["shear_steps"], a["shear_steps"]);
+    const std::string curve = b["curve"];
+    EXPECT_EQ(curve, a["curve"].get<std::string>());
+    EXPECT_EQ(read_text(d / "two" / curve), read_text(d / "one" / curve)) << curve;
+  }
+  fs::remove_all(d);
+}

@@ -277,3 +277,55 @@ TEST(BlockAverage, ASeriesShorterThanItsCorrelationTimeIsALowerBound) {
   EXPECT_LT(b.standard_error, 1.0 / (std::sqrt(1024.0) * 0.001));
   EXPECT_TRUE(std::isnan(terron::blocked_mean(std::vector<double>(15, 1.0)).standard_error));
 }
+
+#include <mutex>
+#include <stdexcept>
+
+#include "core/side_by_side.hpp"
+
+using terron::run_side_by_side;
+using terron::side_by_side_plan;
+using terron::SideBySidePlan;
+
+TEST(SideBySide, PlanGivesOneRunPerThreadAndSharesTheRest) {
+  const auto plan = [](std::size_t tasks, int threads) {
+    const SideBySidePlan p = side_by_side_plan(tasks, threads);
+    return std::array<int, 2>{p.jobs, p.threads_per_job};
+  };
+  EXPECT_EQ(plan(4, 1), (std::array<int, 2>{1, 1}));  // one thread: one at a time
+  EXPECT_EQ(plan(4, 2), (std::array<int, 2>{2, 1}));
+  EXPECT_EQ(plan(4, 8), (std::array<int, 2>{4, 2}));  // four runs, two threads each
+  EXPECT_EQ(plan(3, 8), (std::array<int, 2>{3, 2}));  // 8 / 3 rounded down
+  EXPECT_EQ(plan(1, 2), (std::array<int, 2>{1, 2}));  // one run keeps both threads
+  EXPECT_EQ(plan(0, 2), (std::array<int, 2>{1, 2}));
+  EXPECT_EQ(plan(4, 0), (std::array<int, 2>{1, 1}));
+}
+
+TEST(SideBySide, EveryTaskRunsOnceOnItsTeamAndTheLowestFailureIsRethrown) {
+  for (int jobs : {1, 2, 3}) {
+    const SideBySidePlan plan{jobs, 2};
+    std::vector<int> runs(7, 0), team(7, 0);
+    std::mutex mu;
+    run_side_by_side(runs.size(), plan, [&](std::size_t k) {
+      std::lock_guard<std::mutex> lock(mu);
+      ++runs[k];
+      team[k] = omp_get_max_threads();
+    });
+    EXPECT_EQ(runs, std::vector<int>(7, 1)) << jobs << " jobs";
+    // Side by side each run gets the plan's team; alone, the caller's own.
+    if (jobs > 1) {
+      EXPECT_EQ(team, std::vector<int>(7, 2));
+    }
+  }
+  // Tasks 2 and 3 fail: the error of 2 comes back, whichever thread saw its own first.
+  for (int jobs : {1, 2}) {
+    try {
+      run_side_by_side(5, SideBySidePlan{jobs, 1}, [](std::size_t k) {
+        if (k == 2 || k == 3) throw std::runtime_error("task " + std::to_string(k));
+      });
+      ADD_FAILURE() << "no error";
+    } catch (const std::runtime_error& e) {
+      EXPECT_STREQ(e.what(), "task 2") << jobs << " jobs";
+    }
+  }
+}

@@ -1,9 +1,13 @@
 // The direct shear test as a lab protocol: [direct_shear] normal_pressures
 // and the shear settings; one curve and one summary entry per pressure.
+#include <omp.h>
+
 #include <cmath>
 #include <cstdio>
 #include <sstream>
+#include <vector>
 
+#include "core/side_by_side.hpp"
 #include "io/checked_file.hpp"
 #include "lab/direct_shear.hpp"
 #include "lab/lab_protocol.hpp"
@@ -45,13 +49,24 @@ class DirectShearProtocol : public LabProtocol {
 
   LabOutcome run(const World& specimen, const SpecimenSpec& s, const fs::path& folder,
                  bool progress) const override {
-    json tests = json::array();
-    for (double p : pressures_) {
+    // The pressures are independent tests of copies of one specimen: they run
+    // side by side, one per thread, each with the same bits as alone.
+    const SideBySidePlan plan = side_by_side_plan(pressures_.size(), omp_get_max_threads());
+    if (progress && plan.jobs > 1)
+      std::fprintf(stderr, "terron: %d pressures at a time, %d thread%s each\n", plan.jobs,
+                   plan.threads_per_job, plan.threads_per_job == 1 ? "" : "s");
+    std::vector<DirectShearResult> results(pressures_.size());
+    run_side_by_side(pressures_.size(), plan, [&](std::size_t k) {
       DirectShearSpec ds = shear_;
-      ds.normal_pressure = p;
+      ds.normal_pressure = pressures_[k];
       ds.progress = progress;
-      if (progress) std::fprintf(stderr, "terron: direct shear at %.0f Pa\n", p);
-      const DirectShearResult r = run_direct_shear(specimen, s.diameter, s.height, ds);
+      if (progress) std::fprintf(stderr, "terron: direct shear at %.0f Pa\n", pressures_[k]);
+      results[k] = run_direct_shear(specimen, s.diameter, s.height, ds);
+    });
+    json tests = json::array();
+    for (std::size_t k = 0; k < pressures_.size(); ++k) {
+      const double p = pressures_[k];
+      const DirectShearResult& r = results[k];
       tests.push_back({{"normal_pressure_Pa", p},
                        {"curve", write_shear_curve(folder, p, r)},
                        {"peak_shear_stress_Pa", r.peak_shear_stress},
