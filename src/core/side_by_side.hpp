@@ -2,7 +2,7 @@
 // own OpenMP team, for work that splits into whole runs (the pressures of a
 // direct shear test): such runs share no data and meet at no barrier, so
 // they scale with the cores where one run's steps, waiting for each other
-// twice a step, do not (BENCHMARKS.md, "The paper-sized direct shear").
+// twice a step, do not (BENCHMARKS.md, "The paper-sized direct shear in an hour").
 #pragma once
 #include <omp.h>
 
