@@ -7,6 +7,7 @@
 #include <sstream>
 #include <vector>
 
+#include "core/number_text.hpp"
 #include "core/side_by_side.hpp"
 #include "io/checked_file.hpp"
 #include "lab/direct_shear.hpp"
@@ -20,8 +21,12 @@ namespace terron {
 
 namespace {
 
+std::string curve_file_name(double p) {
+  return "shear_" + std::to_string(int(std::lround(p))) + "Pa.csv";
+}
+
 std::string write_shear_curve(const fs::path& folder, double p, const DirectShearResult& r) {
-  const std::string csv = "shear_" + std::to_string(int(std::lround(p))) + "Pa.csv";
+  const std::string csv = curve_file_name(p);
   std::ostringstream c;
   c << "displacement_m,shear_force_N,area_m2,shear_stress_Pa,normal_stress_Pa,platen_rise_m\n";
   for (const auto& q : r.curve)
@@ -35,6 +40,16 @@ class DirectShearProtocol : public LabProtocol {
  public:
   void read(StrictTable& d, const toml::node_view<const toml::node>& node) override {
     pressures_ = positive_numbers(d, node, "normal_pressures", "Pa");
+    // Each pressure's curve is a file named by it: two that round to the same
+    // name would leave one file for two tests.
+    for (std::size_t k = 0; k < pressures_.size(); ++k)
+      for (std::size_t i = 0; i < k; ++i)
+        if (curve_file_name(pressures_[i]) == curve_file_name(pressures_[k]))
+          d.fail("normal_pressures", "entries " + std::to_string(i + 1) + " and " +
+                                         std::to_string(k + 1) + " (" + number_text(pressures_[i]) +
+                                         " and " + number_text(pressures_[k]) +
+                                         " Pa) give the same curve file " +
+                                         curve_file_name(pressures_[k]) + ": each pressure once");
     read_direct_shear(d, shear_);
   }
 
