@@ -22,7 +22,7 @@ set(TERRON_ENGINE_TESTS test_contact_law test_bond_softening test_law_lanes test
     test_tillage_meshes test_tool_contact test_thread_probe)
 set(TERRON_RUN_TESTS test_run)
 set(TERRON_LAB_TESTS test_lab)
-set(TERRON_CALIBRATE_TESTS test_calibration_fits test_sweep_routes)
+set(TERRON_CALIBRATE_TESTS test_calibration_fits test_sweep_routes test_grid_from_target)
 set(TERRON_TILLAGE_TESTS test_soil_wedge test_mean_over_beds test_draft_profile test_failure_zone)
 # The layering check reads the sources as text: it links no layer.
 set(TERRON_SOURCE_ONLY_TESTS test_layering)

@@ -33,15 +33,6 @@ const SpecimenSize kPaperShearSpecimen{0.070, 0.060, 1.0e-3, 1.5e-3, "fidelity =
 const SpecimenSize kPaperCompressionSpecimen{0.050, 0.100, 1.5e-3, 2.0e-3, "fidelity = \"paper\""};
 constexpr double kPaperShearDistance = 0.020;  // m
 
-}  // namespace
-
-std::vector<double> friction_grid_from_target(double phi_deg) {
-  const double mid = std::clamp((phi_deg - 20.8) / 0.80, 4.0, 30.0);
-  return {0.5 * mid, mid, 2.0 * mid};
-}
-
-namespace {
-
 // [target]: the lab's soil; cohesion = 0 makes the target cohesionless.
 void read_target(StrictTable& tg, CalibrationSpec& c) {
   CalibrationTarget& t = c.target;
@@ -115,9 +106,35 @@ void read_packing_candidates(StrictTable& sw, const toml::table& root, Calibrati
   }
 }
 
+// A bonded target's [sweep] without micro_cohesion and tensile_strength: the
+// bond grids (and phi_mu, where also absent) from the target, on the route the
+// rule was measured on (grid_from_target.hpp).
+void take_bond_grids_from_target(StrictTable& sw, CalibrationSpec& c) {
+  for (const char* key : {"shear_micro_cohesion", "tensile_to_cohesion"})
+    if (sw.has(key))
+      sw.fail(key,
+              "not used when the grids come from the target (no micro_cohesion or "
+              "tensile_strength given): they are swept on the direct-shear route with t as an "
+              "axis; give the grids to use the compression route");
+  if (sw.has("cohesion_from") && sw.string("cohesion_from") != "direct_shear")
+    sw.fail("cohesion_from",
+            "without micro_cohesion the grids come from the target, for the direct-shear route "
+            "only: give micro_cohesion (and shear_micro_cohesion) for the compression route");
+  const BondGridFromTarget g =
+      bond_grid_from_target(c.target.friction_angle_deg, c.target.cohesion);
+  c.bond_grids_from_target = true;
+  c.cohesion_test = CohesionTest::direct_shear;
+  c.micro_cohesion = g.micro_cohesion;
+  c.tensile_strengths = g.tensile_strength;
+  c.micro_friction_from_target = !sw.has("micro_friction_deg");
+  if (c.micro_friction_from_target) c.micro_friction_deg = g.micro_friction_deg;
+}
+
 // [sweep]: the grids (and the route they imply).
 void read_sweep(StrictTable& sw, const toml::table& root, CalibrationSpec& c) {
   const CalibrationTarget& t = c.target;
+  if (!c.cohesionless() && !sw.has("micro_cohesion") && !sw.has("tensile_strength"))
+    take_bond_grids_from_target(sw, c);
   if (c.cohesionless())
     for (const char* key : {"micro_cohesion", "cohesion_from", "shear_micro_cohesion",
                             "tensile_strength", "tensile_to_cohesion", "extend_towards_target"})
@@ -125,13 +142,16 @@ void read_sweep(StrictTable& sw, const toml::table& root, CalibrationSpec& c) {
         sw.fail(key,
                 "not used for a cohesionless target (cohesion = 0): phi is calibrated on "
                 "micro_friction_deg alone, without bonds");
-  c.micro_friction_from_target = c.cohesionless() && !sw.has("micro_friction_deg");
-  c.micro_friction_deg = c.micro_friction_from_target
-                             ? friction_grid_from_target(t.friction_angle_deg)
-                             : positive_numbers(sw, root["sweep"], "micro_friction_deg", "deg");
+  if (c.cohesionless()) {
+    c.micro_friction_from_target = !sw.has("micro_friction_deg");
+    if (c.micro_friction_from_target)
+      c.micro_friction_deg = friction_grid_from_target(t.friction_angle_deg);
+  }
+  if (!c.micro_friction_from_target)
+    c.micro_friction_deg = positive_numbers(sw, root["sweep"], "micro_friction_deg", "deg");
   // With t swept, phi_mu may be one value: the planes drop an axis that does not vary.
-  check_grid(sw, "micro_friction_deg", c.micro_friction_deg, sw.has("tensile_strength") ? 1 : 2,
-             "a line phi(phi_mu)");
+  check_grid(sw, "micro_friction_deg", c.micro_friction_deg,
+             sw.has("tensile_strength") || c.bond_grids_from_target ? 1 : 2, "a line phi(phi_mu)");
   // Each swept value becomes a grain's friction_angle_deg: the material's
   // range (the registry's), refused in the same words as in [[materials]].
   const MaterialField& phi_mu = *material_field("friction_angle_deg");
@@ -141,11 +161,12 @@ void read_sweep(StrictTable& sw, const toml::table& root, CalibrationSpec& c) {
               "every entry is a friction_angle_deg; allowed: " + allowed_range(phi_mu));
   c.normal_pressures = positive_numbers(sw, root["sweep"], "normal_pressures", "Pa");
   check_grid(sw, "normal_pressures", c.normal_pressures, 2, "a Mohr-Coulomb envelope");
-  if (!c.cohesionless()) {
+  if (!c.cohesionless() && !c.bond_grids_from_target) {
     c.micro_cohesion = positive_numbers(sw, root["sweep"], "micro_cohesion", "Pa");
     check_grid(sw, "micro_cohesion", c.micro_cohesion, 2, "a line c(c_mu)");
   }
-  const std::string route = sw.string("cohesion_from", "compression");
+  const std::string route =
+      sw.string("cohesion_from", c.bond_grids_from_target ? "direct_shear" : "compression");
   if (route == "direct_shear")
     c.cohesion_test = CohesionTest::direct_shear;
   else if (route != "compression")
@@ -352,7 +373,11 @@ std::string cohesion_lines(const CalibrationSpec& c) {
          (c.tensile_swept()
               ? "; tensile strength swept)\n  tensile strength     " +
                     list(c.tensile_strengths, 1e-3) + " kPa (bond_planes: phi and c planes)\n"
-              : "; tensile = " + number_text(c.tensile_to_cohesion) + " c_mu)\n");
+              : "; tensile = " + number_text(c.tensile_to_cohesion) + " c_mu)\n") +
+         (c.bond_grids_from_target
+              ? "  bond grids           from the target (the file gives none): "
+                "grid_from_target.hpp's rule; the sweep grows where they miss\n"
+              : "");
 }
 
 std::string compression_line(const CalibrationSpec& c) {

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "calibrate/grid_from_target.hpp"
 #include "lab/compression.hpp"
 #include "lab/direct_shear.hpp"
 #include "lab/specimen.hpp"
@@ -80,9 +81,12 @@ struct CalibrationSpec {
   // ([verification] cohesion_tolerance_pa), since a fraction of 0 is 0.
   double cohesion_tolerance_pa = 5e3;
   bool cohesionless_target = false;  // set by the reader where [target] cohesion = 0
-  // [sweep] micro_friction_deg not given (a cohesionless target): the grid
-  // friction_grid_from_target() made.
+  // [sweep] micro_friction_deg not given: the grid friction_grid_from_target()
+  // (a cohesionless target) or bond_grid_from_target() made.
   bool micro_friction_from_target = false;
+  // [sweep] micro_cohesion and tensile_strength not given (a bonded target):
+  // the grids bond_grid_from_target() made, on the direct-shear route.
+  bool bond_grids_from_target = false;
   bool cohesionless() const { return cohesionless_target; }
   // The cohesion tolerance in Pa, whichever way the file gives it.
   double cohesion_tolerance_abs() const {
@@ -144,13 +148,6 @@ struct CalibrationSpec {
                : 1;
   }
 };
-
-// A cohesionless target's phi_mu grid when its file gives none: half, once and
-// twice the phi_mu that phi = 20.8 + 0.80 phi_mu gives for the target (that
-// phi_mu kept within 4-30 deg). The line was measured on the calibration's 24 mm
-// box of 1.0-1.5 mm grains settled at phi_mu 0.1 deg; the unbonded phi
-// saturates near 40 deg above phi_mu 25 (BENCHMARKS.md, "A cohesionless target").
-std::vector<double> friction_grid_from_target(double phi_deg);
 
 // Reads and validates; throws terron::Error naming file, line, key and value.
 CalibrationSpec read_calibration_file(const std::string& path);
