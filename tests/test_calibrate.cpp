@@ -741,7 +741,21 @@ TEST_F(CalibrationFile, CohesionlessRouteEndToEnd) {
     const bool within = std::abs(run["friction_angle_deg"].get<double>() - 34.0) <= 5.0 &&
                         std::abs(run["cohesion_Pa"].get<double>()) <= 10e3;
     EXPECT_EQ(run["within_tolerance"].get<bool>(), within) << run.dump();
+    // Centred: within, and each estimate within half its tolerance (or its
+    // interval within the whole, which needs the t quantile: not recomputed here).
+    const bool half_way = std::abs(run["friction_angle_deg"].get<double>() - 34.0) <= 2.5 &&
+                          std::abs(run["cohesion_Pa"].get<double>()) <= 5e3;
+    if (half_way && within) {
+      EXPECT_TRUE(run["centred"].get<bool>()) << run.dump();
+    }
+    if (!within) {
+      EXPECT_FALSE(run["centred"].get<bool>()) << run.dump();
+    }
   }
+  // The iterations end at the first centred run, not at the first within tolerance.
+  const auto& runs = j["verification"];
+  for (std::size_t k = 0; k + 1 < runs.size(); ++k)
+    EXPECT_FALSE(runs[k]["centred"].get<bool>()) << runs[k].dump();
   const auto& d = j["delivered_soil_check"];
   expect_envelope_is_the_peaks_fit(d);
   EXPECT_FALSE(d["ucs_consistency_required"].get<bool>());

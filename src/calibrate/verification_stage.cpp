@@ -156,13 +156,31 @@ VerificationRun verification_run(const CalibrationSpec& spec, CaseRunner& runner
   if (spec.calibrate_youngs_modulus)
     v.within_tolerance =
         v.within_tolerance && std::abs(v.youngs_modulus_error) <= spec.youngs_modulus_tolerance;
+  // The delivered check asks for its 90 % intervals within the tolerances, so
+  // a soil handed on at the tolerance's edge is undecided however many
+  // specimens it gets; on 36 specimens of the 24 mm box the interval is +-0.8
+  // deg (the compacted clay) to +-2.3 deg (Table 1), so the soil must be well
+  // inside (BENCHMARKS.md, "Grids from the target").
+  // Each property: its estimate within half its tolerance, or its own
+  // interval within the whole (c's only where the envelope gives it).
+  const std::vector<IntervalCheck> checks =
+      envelope_checks(spec, v.achieved.envelope, spec.cohesion_from_shear());
+  auto settled = [](const IntervalCheck& ch) {
+    return std::abs(ch.value - ch.target) <= 0.5 * ch.tolerance || decide({ch}) == Decision::within;
+  };
+  const bool c_settled =
+      checks.size() > 1 ? settled(checks[1]) : std::abs(spec.cohesion_miss(v.achieved.c_pa)) <= 0.5;
+  v.centred = v.within_tolerance && settled(checks[0]) && c_settled;
   if (!quiet)
     std::fprintf(stderr,
                  "terron: calibrate: got phi %.2f +- %.2f deg (target %.2f), c %.0f +- %.0f Pa "
                  "(target %.0f) on %zu specimens%s\n",
                  v.achieved.phi_deg, v.achieved.se_phi_deg, t.friction_angle_deg, v.achieved.c_pa,
                  std::isfinite(v.achieved.se_c_pa) ? v.achieved.se_c_pa : 0.0, t.cohesion,
-                 v.peaks.size(), v.within_tolerance ? ": within tolerance" : "");
+                 v.peaks.size(),
+                 v.centred            ? ": within half the tolerance"
+                 : v.within_tolerance ? ": within tolerance, not half of it"
+                                      : "");
   return v;
 }
 
@@ -308,7 +326,7 @@ std::vector<VerificationRun> run_verification(const CalibrationSpec& spec, CaseR
     r.extrapolated = fits.bond_route ? !fits.bond.box.contains({phi_mu, c_mu, t})
                                      : outside(phi_mu, rel.phimu_min, rel.phimu_max) ||
                                            outside(c_mu, rel.cmu_min, rel.cmu_max);
-    if (r.within_tolerance || it == spec.max_iterations) break;
+    if (r.centred || it == spec.max_iterations) break;
     if (!std::isfinite(r.achieved.c_pa)) {  // a falling envelope: no correction to take
       r.notes["stopped"] =
           "the envelope's phi is outside [0, 90) deg: c and its correction "
@@ -370,7 +388,8 @@ json verification_json(const VerificationRun& r) {
             {"youngs_modulus_Pa", r.E},
             {"friction_error_deg", r.friction_error_deg},
             {"youngs_modulus_error", r.youngs_modulus_error},
-            {"within_tolerance", r.within_tolerance}};
+            {"within_tolerance", r.within_tolerance},
+            {"centred", r.centred}};
   const std::string no_ucs = kNoCompressionTest;
   put_or_undefined(j, "ucs_Pa", a.ucs_pa, no_ucs);
   if (r.ucs.empty())
