@@ -49,7 +49,8 @@ TEST(GridFromTarget, TheCentreSolvesBothRelationsForTheTarget) {
 // Outside the measured ratios the ratio stops at their ends (0.75 and 3.9),
 // and c_mu still gives c at that ratio. Above 26.955 deg (the bonds' reach at
 // t / c_mu 0.75: 30.09 - 4.18 x 0.75) a second phi_mu comes in: where unbonded grains alone give
-// the target, (phi - 20.8) / 0.80, rounded to 1 deg and kept within 1-30 deg.
+// the target, (phi - 20.8) / 0.80, rounded to 1 deg and kept within 4-30 deg; below
+// the measured c (40 kPa) it comes in whatever phi.
 TEST(GridFromTarget, BeyondTheMeasuredRatiosPhiMuComesIn) {
   const BondGridFromTarget low_c = bond_grid_from_target(28.2, 13.4e3);  // the compacted clay
   EXPECT_EQ(low_c.tensile_to_cohesion, 0.75);
@@ -58,6 +59,10 @@ TEST(GridFromTarget, BeyondTheMeasuredRatiosPhiMuComesIn) {
   ASSERT_EQ(low_c.micro_friction_deg.size(), 2u);
   EXPECT_EQ(low_c.micro_friction_deg[1], 9.0);  // (28.2 - 20.8) / 0.8 = 9.25
   EXPECT_EQ(bond_grid_from_target(60.0, 50e3).micro_friction_deg[1], 30.0);
+  // Below the measured c (40 kPa) phi_mu comes in whatever phi, at least 4 deg.
+  EXPECT_EQ(bond_grid_from_target(22.2, 39e3).micro_friction_deg.size(), 2u);
+  EXPECT_EQ(bond_grid_from_target(15.0, 10e3).micro_friction_deg[1], 4.0);
+  EXPECT_EQ(bond_grid_from_target(22.2, 40e3).micro_friction_deg.size(), 1u);
   EXPECT_EQ(bond_grid_from_target(26.9, 50e3).micro_friction_deg.size(), 1u);  // reach 26.955
   EXPECT_EQ(bond_grid_from_target(27.0, 50e3).micro_friction_deg.size(), 2u);
   const BondGridFromTarget soft = bond_grid_from_target(12.0, 50e3);
@@ -65,13 +70,14 @@ TEST(GridFromTarget, BeyondTheMeasuredRatiosPhiMuComesIn) {
   EXPECT_NEAR(c_of(soft.micro_cohesion[1], soft.tensile_strength[1]), 50e3, 300.0);
 }
 
-// Measured against the rule: the bonds seven calibrations delivered (five Table
+// Measured against the rule: the bonds eight calibrations delivered (five Table
 // 1 seed sets, whose c_mu and t lie within those of seed sets 1, 201, 301 and
-// 401; the loam; the clay: BENCHMARKS.md, "Seed sets 4 and 5" and "A loam and a
-// clay") lie within one grid step of the box the rule makes for their targets,
-// so the sweep's growth (one step per axis, extend_towards_target) reaches them.
-// Of these, only Table 1's seed sets 301 and 401 and the loam fed the fit; the
-// clay (at contacts of 68.9 MPa) and seed sets 1, 101, 201 did not.
+// 401; the loam; the clay; the compacted clay, verified: BENCHMARKS.md, "Seed
+// sets 4 and 5", "A loam and a clay", "Grids from the target") lie within one grid step of the box
+// the rule makes for their targets, so the sweep's growth (one step per axis,
+// extend_towards_target) reaches them. Of these, only Table 1's seed sets 301 and 401 and the loam
+// fed the fit; the clay (at contacts of 68.9 MPa), the compacted clay and seed sets 1, 101, 201 did
+// not.
 TEST(GridFromTarget, TheCalibratedBondsLieWithinOneStepOfTheRulesBox) {
   struct Calibrated {
     const char* soil;
@@ -84,6 +90,7 @@ TEST(GridFromTarget, TheCalibratedBondsLieWithinOneStepOfTheRulesBox) {
       {"Table 1, seed 401", 22.2, 72.6e3, 341.9e3, 916.2e3},
       {"the loam", 32.5, 68.31e3, 680e3, 567.8e3},
       {"the clay", 20.0, 68.95e3, 374.9e3, 972.6e3},
+      {"the compacted clay (below the fit's c range)", 28.2, 13.4e3, 146.4e3, 110.7e3},
   };
   for (const Calibrated& d : delivered) {
     const BondGridFromTarget g = bond_grid_from_target(d.phi_deg, d.c_pa);

@@ -13,8 +13,12 @@ constexpr double kUnbondedPhiAtZeroDeg = 20.8, kUnbondedPhiPerDeg = 0.80;
 constexpr double kBondedPhiAtNoTensile = 30.09, kBondedPhiPerRatio = 4.18;  // deg
 constexpr double kRatioMeasuredMin = 0.75, kRatioMeasuredMax = 3.9;         // t / c_mu
 constexpr double kCohesionPerMicroCohesion = 0.0382, kCohesionPerTensile = 0.0704;
-constexpr double kSettlingFrictionDeg =
-    0.1;  // the files' phi_mu: the one the planes were measured at
+// The files' phi_mu: the one the planes were measured at.
+constexpr double kSettlingFrictionDeg = 0.1;
+// The smallest envelope c the relations were fitted on: below it, weak bonds at
+// phi_mu 0.1 deg gave phi 8-15 deg, not the relation's 26-28 (the compacted
+// clay's sweep, BENCHMARKS.md), so phi is bracketed with phi_mu as well.
+constexpr double kCohesionMeasuredMin = 40e3;  // Pa
 
 double unbonded_micro_friction(double phi_deg) {
   return (phi_deg - kUnbondedPhiAtZeroDeg) / kUnbondedPhiPerDeg;
@@ -44,9 +48,9 @@ BondGridFromTarget bond_grid_from_target(double phi_deg, double cohesion_pa) {
   g.tensile_strength = around(t, 0.78, 1.22);
   g.micro_friction_deg = {kSettlingFrictionDeg};
   const double bonded_reach = kBondedPhiAtNoTensile - kBondedPhiPerRatio * kRatioMeasuredMin;
-  if (phi_deg > bonded_reach)
+  if (phi_deg > bonded_reach || cohesion_pa < kCohesionMeasuredMin)
     g.micro_friction_deg.push_back(
-        std::clamp(std::round(unbonded_micro_friction(phi_deg)), 1.0, 30.0));
+        std::clamp(std::round(unbonded_micro_friction(phi_deg)), 4.0, 30.0));
   return g;
 }
 

@@ -31,9 +31,11 @@ struct BondGridFromTarget {
 // c_mu from c at that ratio; the grid is 0.85, 1, 1.15 c_mu by 0.78, 1, 1.22 t
 // (the spacing of the files that were calibrated), each rounded to 1 kPa.
 // phi_mu is 0.1 deg where the bonds at the measured ratios reach the target's
-// phi (30.09 - 4.18 x 0.75 = 26.955 deg); above it a second phi_mu, the one at
-// which unbonded grains alone give the target (the cohesionless line, rounded
-// to 1 deg, within 1-30 deg), so that the two bracket it.
+// phi (30.09 - 4.18 x 0.75 = 26.955 deg) and c is within the measured (40 kPa
+// and up). Otherwise a second phi_mu, the one at which unbonded grains alone
+// give the target (the cohesionless line, rounded to 1 deg, within 4-30 deg),
+// so that the two bracket it: measured on the compacted clay (c 13.4 kPa),
+// whose weak bonds gave phi 12 deg at phi_mu 0.1 and 32 deg at 9 deg.
 BondGridFromTarget bond_grid_from_target(double phi_deg, double cohesion_pa);
 
 }  // namespace terron
