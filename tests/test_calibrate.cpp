@@ -741,8 +741,8 @@ TEST_F(CalibrationFile, CohesionlessRouteEndToEnd) {
     const bool within = std::abs(run["friction_angle_deg"].get<double>() - 34.0) <= 5.0 &&
                         std::abs(run["cohesion_Pa"].get<double>()) <= 10e3;
     EXPECT_EQ(run["within_tolerance"].get<bool>(), within) << run.dump();
-    // Centred: within, and each estimate within half its tolerance (or its
-    // interval within the whole, which needs the t quantile: not recomputed here).
+    // Centred: within, and each estimate within half its tolerance (or within
+    // its standard error, or its interval within the whole: not recomputed here).
     const bool half_way = std::abs(run["friction_angle_deg"].get<double>() - 34.0) <= 2.5 &&
                           std::abs(run["cohesion_Pa"].get<double>()) <= 5e3;
     if (half_way && within) {

@@ -161,15 +161,23 @@ VerificationRun verification_run(const CalibrationSpec& spec, CaseRunner& runner
   // specimens it gets; on 36 specimens of the 24 mm box the interval is +-0.8
   // deg (the compacted clay) to +-2.3 deg (Table 1), so the soil must be well
   // inside (BENCHMARKS.md, "Grids from the target").
-  // Each property: its estimate within half its tolerance, or its own
-  // interval within the whole (c's only where the envelope gives it).
+  // Each property: its estimate within half its tolerance, or within its own
+  // standard error (a correction cannot tell a smaller miss from the run's
+  // noise: on the compacted clay a step from a run 0.03 deg and 7.7 % off went
+  // to one 1.6 deg and 21 % off, at nearly the same micro parameters), or its
+  // interval within the whole tolerance.
   const std::vector<IntervalCheck> checks =
       envelope_checks(spec, v.achieved.envelope, spec.cohesion_from_shear());
   auto settled = [](const IntervalCheck& ch) {
-    return std::abs(ch.value - ch.target) <= 0.5 * ch.tolerance || decide({ch}) == Decision::within;
+    const double se = std::isfinite(ch.se) ? ch.se : 0.0;
+    return std::abs(ch.value - ch.target) <= std::max(0.5 * ch.tolerance, se) ||
+           decide({ch}) == Decision::within;
   };
-  const bool c_settled =
-      checks.size() > 1 ? settled(checks[1]) : std::abs(spec.cohesion_miss(v.achieved.c_pa)) <= 0.5;
+  const double se_c = std::isfinite(v.achieved.se_c_pa) ? v.achieved.se_c_pa : 0.0;
+  const bool c_settled = checks.size() > 1
+                             ? settled(checks[1])
+                             : std::abs(v.achieved.c_pa - t.cohesion) <=
+                                   std::max(0.5 * spec.cohesion_tolerance_abs(), se_c);
   v.centred = v.within_tolerance && settled(checks[0]) && c_settled;
   if (!quiet)
     std::fprintf(stderr,

@@ -49,9 +49,9 @@ struct VerificationRun {
   double E = 0;  // mean initial modulus of the compression replicates, Pa
   double friction_error_deg = 0, cohesion_error = 0, youngs_modulus_error = 0;
   bool within_tolerance = false;                    // the point estimates of the tuned tests
-  // Within half of each tolerance, or its own 90 % intervals within the whole:
-  // where the iterations end. A run merely within tolerance hands on a soil the
-  // delivered check cannot pass at its most specimens (verification_stage.cpp).
+  // Each estimate within half its tolerance or within its standard error, or
+  // its own 90 % interval within the whole: where the iterations end. A run merely within tolerance
+  // hands on a soil the delivered check cannot pass at its most specimens (verification_stage.cpp).
   bool centred = false;
   nlohmann::json notes = nlohmann::json::object();  // pooled line, refused correction
 };
