@@ -186,8 +186,8 @@ VerificationRun verification_run(const CalibrationSpec& spec, CaseRunner& runner
                  v.achieved.phi_deg, v.achieved.se_phi_deg, t.friction_angle_deg, v.achieved.c_pa,
                  std::isfinite(v.achieved.se_c_pa) ? v.achieved.se_c_pa : 0.0, t.cohesion,
                  v.peaks.size(),
-                 v.centred            ? ": within half the tolerance"
-                 : v.within_tolerance ? ": within tolerance, not half of it"
+                 v.centred            ? ": centred (each miss within half its tolerance or its standard error)"
+                 : v.within_tolerance ? ": within tolerance, not centred"
                                       : "");
   return v;
 }
