@@ -158,3 +158,17 @@ TEST_F(GridFromTargetFile, TheCompressionRouteWithoutGridsIsRefused) {
     }
   }
 }
+
+// The rules in words (calibration.json's settings) come from the same constants.
+TEST(GridFromTarget, TheRulesInWordsCarryTheirConstants) {
+  EXPECT_EQ(bond_grid_rule_text(),
+            "from the target (the file gave none): t / c_mu from phi = 30.09 - 4.18 t / c_mu "
+            "(within 0.75-3.9), c_mu from c = 0.0382 c_mu + 0.0704 t; 0.85, 1, 1.15 c_mu by "
+            "0.78, 1, 1.22 t");
+  EXPECT_EQ(friction_grid_rule_text(false),
+            "from the target (the file gave none): 0.1 deg, and the phi_mu of phi = 20.8 + 0.8 "
+            "phi_mu above 26.955 deg or below c 40 kPa");
+  EXPECT_EQ(friction_grid_rule_text(true),
+            "from the target (the file gave none): half, once and twice the phi_mu of phi = "
+            "20.8 + 0.8 phi_mu");
+}

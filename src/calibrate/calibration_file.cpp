@@ -122,8 +122,7 @@ void take_bond_grids_from_target(StrictTable& sw, CalibrationSpec& c) {
             "only: give micro_cohesion (and shear_micro_cohesion) for the compression route");
   const BondGridFromTarget g =
       bond_grid_from_target(c.target.friction_angle_deg, c.target.cohesion);
-  c.bond_grids_from_target = true;
-  c.cohesion_test = CohesionTest::direct_shear;
+  c.bond_grids_from_target = true;  // read_sweep's route then defaults to direct_shear
   c.micro_cohesion = g.micro_cohesion;
   c.tensile_strengths = g.tensile_strength;
   c.micro_friction_from_target = !sw.has("micro_friction_deg");

@@ -52,19 +52,12 @@ json settings_json(const CalibrationSpec& spec) {
                             : spec.cohesion_from_shear() ? "direct_shear"
                                                          : "compression"},
           {"shear_micro_cohesion_Pa", spec.shear_micro_cohesion},
-          {"micro_friction_grid",
-           !spec.micro_friction_from_target ? "the file's"
-           : spec.cohesionless()
-               ? "from the target (the file gave none): half, once and "
-                 "twice the phi_mu of phi = 20.8 + 0.80 phi_mu"
-               : "from the target (the file gave none): 0.1 deg, and the "
-                 "phi_mu of phi = 20.8 + 0.80 phi_mu above 26.955 deg or below c 40 kPa"},
-          {"bond_grids", spec.bond_grids_from_target
-                             ? "from the target (the file gave none): t / c_mu from phi = "
-                               "30.09 - 4.18 t / c_mu (within 0.75-3.9), c_mu from c = 0.0382 "
-                               "c_mu + 0.0704 t; 0.85, 1, 1.15 c_mu by 0.78, 1, 1.22 t"
-                         : spec.cohesionless() ? "none (a cohesionless target)"
-                                               : "the file's"},
+          {"micro_friction_grid", spec.micro_friction_from_target
+                                      ? friction_grid_rule_text(spec.cohesionless())
+                                      : "the file's"},
+          {"bond_grids", spec.bond_grids_from_target ? bond_grid_rule_text()
+                         : spec.cohesionless()       ? "none (a cohesionless target)"
+                                                     : "the file's"},
           {"tensile_to_cohesion",
            spec.tensile_swept() ? json(nullptr) : json(spec.tensile_to_cohesion)},
           {"tensile_strength_swept_Pa", spec.tensile_strengths},

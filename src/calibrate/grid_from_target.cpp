@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/number_text.hpp"
+
 namespace terron {
 
 namespace {
@@ -52,6 +54,26 @@ BondGridFromTarget bond_grid_from_target(double phi_deg, double cohesion_pa) {
     g.micro_friction_deg.push_back(
         std::clamp(std::round(unbonded_micro_friction(phi_deg)), 4.0, 30.0));
   return g;
+}
+
+std::string friction_grid_rule_text(bool cohesionless) {
+  const std::string line = "phi = " + number_text(kUnbondedPhiAtZeroDeg) + " + " +
+                           number_text(kUnbondedPhiPerDeg) + " phi_mu";
+  if (cohesionless)
+    return "from the target (the file gave none): half, once and twice the phi_mu of " + line;
+  return "from the target (the file gave none): " + number_text(kSettlingFrictionDeg) +
+         " deg, and the phi_mu of " + line + " above " +
+         number_text(kBondedPhiAtNoTensile - kBondedPhiPerRatio * kRatioMeasuredMin) +
+         " deg or below c " + number_text(kCohesionMeasuredMin * 1e-3) + " kPa";
+}
+
+std::string bond_grid_rule_text() {
+  return "from the target (the file gave none): t / c_mu from phi = " +
+         number_text(kBondedPhiAtNoTensile) + " - " + number_text(kBondedPhiPerRatio) +
+         " t / c_mu (within " + number_text(kRatioMeasuredMin) + "-" +
+         number_text(kRatioMeasuredMax) + "), c_mu from c = " +
+         number_text(kCohesionPerMicroCohesion) + " c_mu + " + number_text(kCohesionPerTensile) +
+         " t; 0.85, 1, 1.15 c_mu by 0.78, 1, 1.22 t";
 }
 
 }  // namespace terron

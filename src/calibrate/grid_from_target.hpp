@@ -6,6 +6,7 @@
 // specimens (the 24 mm box of 1.0-1.5 mm grains settled at phi_mu 0.1 deg,
 // contacts of 53.9 MPa, 30-90 kPa): BENCHMARKS.md, "Grids from the target".
 #pragma once
+#include <string>
 #include <vector>
 
 namespace terron {
@@ -37,5 +38,9 @@ struct BondGridFromTarget {
 // so that the two bracket it: measured on the compacted clay (c 13.4 kPa),
 // whose weak bonds gave phi 12 deg at phi_mu 0.1 and 32 deg at 9 deg.
 BondGridFromTarget bond_grid_from_target(double phi_deg, double cohesion_pa);
+
+// The two rules in words, from the same constants (calibration.json's settings).
+std::string friction_grid_rule_text(bool cohesionless);
+std::string bond_grid_rule_text();
 
 }  // namespace terron
