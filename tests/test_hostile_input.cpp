@@ -520,6 +520,14 @@ std::vector<Case> cases() {
        [] { return L(replaced(lab(), "shear_velocity = 0.02", "shear_velocity = 1e-300")); },
        chk_l,
        {"shear_velocity = 1e-300", "at most 1000 s"}},
+      {"LabFailureBondsOutOfRange",
+       [] {
+         const std::string u = read_text(kSource / "scenarios" / "unconfined_compression.toml");
+         return L(
+             replaced(u, "final_strain = 0.20", "final_strain = 0.20\nfailure_broken_bonds = 0.7"));
+       },
+       chk_l,
+       {"failure_broken_bonds", "0.7", "0 <= fraction < 0.5"}},
       {"LabWrongType",
        [] { return L(replaced(lab(), "shear_velocity = 0.02", "shear_velocity = \"fast\"")); },
        chk_l,

@@ -207,12 +207,12 @@ static CompressionResult compress(double cohesion, bool bonds) {
 }
 
 // In the calibration's range of bond strengths (c_mu 0.3 and 0.9 MPa; the
-// sweeps span 0.2-1.6 MPa). Measured at 0.02 m/s on 16 x 24 mm, seeds 5-7
-// (and 20 x 40 mm, seeds 5-6): UCS 16-33 kPa at 0.3 MPa, 78-237 kPa at 0.9
-// MPa, a ratio of 2.4-10 between seeds and sizes, not the 3 of a strength
-// proportional to c_mu. Weaker bonds (40-120 kPa, tried) break within the
-// first 0.2 % of strain while the platen is still seating, and one seed of
-// this size then had no bond-limited failure at all: no test there.
+// sweeps span 0.2-1.6 MPa). Measured at 0.02 m/s on 16 x 24 and 20 x 40 mm,
+// seeds 5-7, with the UCS the failure that breaks bonds (PeakTracker): 33-79
+// kPa at 0.3 MPa, 215-274 kPa at 0.9 MPa, a ratio of 3.0-6.5 (before that
+// rule, 16-33 and 78-237 kPa: 2.4-10). The initial modulus at 0.9 MPa was
+// 11.6-13.0 MPa on five of the six and 2.8 on one whose rise to 50 % of
+// the UCS holds a false peak; at 0.3 MPa 1.9-11.7 MPa, for the same reason.
 TEST(UnconfinedCompression, NoCohesionNoStrengthAndUcsGrowsWithMicroCohesion) {
   const CompressionResult none = compress(0.0, true);  // bonds of zero strength
   const CompressionResult c1 = compress(0.3e6, true);
@@ -227,9 +227,10 @@ TEST(UnconfinedCompression, NoCohesionNoStrengthAndUcsGrowsWithMicroCohesion) {
   EXPECT_GT(c2.ucs, 1.5 * c1.ucs);
   // The initial modulus is a fraction of the contacts' E (53.9 MPa): a loose
   // packing of bonded spheres, E_macro / E_contact ~ 0.1-0.5 (Liao/Hentz);
-  // measured 0.14-0.18 here.
-  EXPECT_GT(c1.youngs_modulus, 0.05 * 53.9e6);
-  EXPECT_LT(c1.youngs_modulus, 1.0 * 53.9e6);
+  // measured 0.24 here at 0.9 MPa (at 0.3 MPa 0.035: a false peak in its rise).
+  EXPECT_GT(c2.youngs_modulus, 0.1 * 53.9e6);
+  EXPECT_LT(c2.youngs_modulus, 0.5 * 53.9e6);
+  EXPECT_GT(c1.youngs_modulus, 0.0);
   EXPECT_GT(c1.strain_at_peak, 0.0);
   EXPECT_LT(c1.inertial_number, 1e-2);
 }
@@ -273,6 +274,13 @@ TEST(UnconfinedCompression, InitialModulusIsTheSlopeOfTheFirstRise) {
   curve.push_back({0.116, 16.7e3});  // the late maximum
   curve.push_back({0.12, 5e3});
   EXPECT_NEAR(initial_modulus(curve, 16.7e3, 0.116), E, 1e-9 * E);
+  // The specimen rebounding off the platen first (3 kPa and back to zero, a
+  // peak above 10 % of the 29 kPa UCS): the rise that reaches 50 % is the fit.
+  std::vector<CompressionPoint> rebound = {{1e-4, 0.0}, {2e-4, 3e3}, {3e-4, 1e3}, {4e-4, 0.0}};
+  for (int k = 0; k <= 36; ++k) rebound.push_back({5e-4 + k * 1e-4, E * k * 1e-4});  // to 28.8 kPa
+  rebound.push_back({4.2e-3, 29e3});
+  rebound.push_back({4.3e-3, 20e3});
+  EXPECT_NEAR(initial_modulus(rebound, 29e3, 4.2e-3), E, 1e-9 * E);
   // A curve whose first point above 10 % is already above 50 %: no slope.
   EXPECT_EQ(initial_modulus({{0.0, 0.0}, {1e-3, 1e4}}, 1e4, 1e-3), 0.0);
 }
@@ -365,20 +373,55 @@ TEST(DirectShear, WindowedPeakIsBlindToTheRecordingJitter) {
 TEST(UnconfinedCompression, PeakCountsOnlyOnceTheStressHasFallenBelowIt) {
   PeakTracker rising;
   rising.floor = 500;  // Pa: the column's weight, twice
-  rising.add(1e-4, 24);  // the first grain the platen meets: a blip, then nothing
-  rising.add(2e-4, 0);
+  rising.add(1e-4, 24, 0);  // the first grain the platen meets: a blip, then nothing
+  rising.add(2e-4, 0, 0);
   EXPECT_FALSE(rising.passed());
-  for (int i = 1; i <= 10; ++i) rising.add(i * 1e-3, 1e3 * i);  // still rising at its end
+  for (int i = 1; i <= 10; ++i) rising.add(i * 1e-3, 1e3 * i, 0);  // still rising at its end
   EXPECT_FALSE(rising.passed());
   PeakTracker plateau = rising;
-  plateau.add(0.011, 9.5e3);  // 5 % below: a wobble, not a failure
+  plateau.add(0.011, 9.5e3, 0);  // 5 % below: a wobble, not a failure
   EXPECT_FALSE(plateau.passed());
-  plateau.add(0.012, 8.9e3);  // 11 % below the 10 kPa peak: the first failure
+  plateau.add(0.012, 8.9e3, 0);  // 11 % below the 10 kPa peak: the first failure
   EXPECT_TRUE(plateau.passed());
-  plateau.add(0.013, 1.2e4);  // re-jamming higher: the UCS stays the first failure
+  plateau.add(0.013, 1.2e4, 0);  // re-jamming higher: the UCS stays the first failure
   EXPECT_TRUE(plateau.passed());
   EXPECT_DOUBLE_EQ(plateau.largest, 1e4);
   EXPECT_DOUBLE_EQ(plateau.strain_at_largest, 0.010);
+}
+
+// A bonded specimen has failed only once 1 % of its bonds are broken: a fall
+// with fewer is the specimen rebounding or its top's grains giving way, and
+// the UCS is the largest stress before the fall that broke it. The numbers
+// are the shape of a measured curve (the compacted clay's fourth 20 mm
+// specimen, 2,446 bonds): 3.1 kPa and back to zero with no bond broken, 7.2
+// kPa falling 40 % with 2 broken, then 29.1 kPa and a fall with 49 broken.
+TEST(UnconfinedCompression, BondedSpecimenFailsOnlyWithItsBondsBroken) {
+  PeakTracker t;
+  t.floor = 2.3e3;
+  t.bonds_at_start = 2446;
+  t.broken_bonds_min = 0.01;  // 24.46 bonds: 25 broken is a failure, 24 is not
+  t.add(0.0013, 3.1e3, 2446);
+  t.add(0.0016, 0.0, 2446);  // rebound: fell 100 %, no bond broken
+  EXPECT_FALSE(t.passed());
+  t.add(0.0038, 7.2e3, 2446);
+  t.add(0.0040, 4.3e3, 2444);  // the top's grains: 40 % down, 2 broken
+  EXPECT_FALSE(t.passed());
+  t.add(0.0059, 29.1e3, 2425);
+  t.add(0.0061, 27.0e3, 2422);  // 7 % down: not yet a fall
+  EXPECT_FALSE(t.passed());
+  t.add(0.0062, 26.1e3, 2422);  // 10.3 % down with 24 broken: one bond short
+  EXPECT_FALSE(t.passed());
+  t.add(0.0063, 18.9e3, 2397);  // 49 broken
+  EXPECT_TRUE(t.passed());
+  EXPECT_DOUBLE_EQ(t.largest, 29.1e3);
+  EXPECT_DOUBLE_EQ(t.strain_at_largest, 0.0059);
+  // The same curve read without the bonds (the old rule) stops at the rebound.
+  PeakTracker unbonded;
+  unbonded.floor = 2.3e3;
+  unbonded.add(0.0013, 3.1e3, 0);
+  unbonded.add(0.0016, 0.0, 0);
+  EXPECT_TRUE(unbonded.passed());
+  EXPECT_DOUBLE_EQ(unbonded.largest, 3.1e3);
 }
 
 // A test stopped before the bonded specimen fails is extended to max_strain

@@ -48,6 +48,7 @@ json settings_json(const CalibrationSpec& spec) {
           {"platen_velocity_m_s", spec.compression.platen_velocity},
           {"final_strain", spec.compression.final_strain},
           {"peak_drop", spec.compression.peak_drop},
+          {"failure_broken_bonds", spec.compression.failure_broken_bonds},
           {"cohesion_from", spec.cohesionless()          ? "none (a cohesionless target)"
                             : spec.cohesion_from_shear() ? "direct_shear"
                                                          : "compression"},
@@ -63,7 +64,9 @@ json settings_json(const CalibrationSpec& spec) {
           {"tensile_strength_swept_Pa", spec.tensile_strengths},
           {"bond_distance_factor", spec.shear_specimen.model.bond_distance_factor},
           {"bond_starts_unloaded", spec.shear_specimen.model.bond_starts_unloaded},
-          {"lab_case_model_version", kLabCaseModelVersion},
+          {"lab_case_model_version",
+           {{"shear", lab_case_model_version(LabCase::Kind::shear)},
+            {"compression", lab_case_model_version(LabCase::Kind::compression)}}},
           {"loading", "rigid platens"},
           {"shear_box", shear_box_json(spec.shear_specimen)}};
 }

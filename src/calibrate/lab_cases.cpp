@@ -28,7 +28,7 @@ namespace terron {
 namespace {
 
 nlohmann::json to_json(const LabCaseResult& r) {
-  return {{"model_version", kLabCaseModelVersion},
+  return {{"model_version", r.model_version},
           {"peak", r.peak},
           {"peak_passed", r.peak_passed},
           {"residual", r.residual},
@@ -44,11 +44,12 @@ nlohmann::json to_json(const LabCaseResult& r) {
 
 // False when the entry is of another model version or damaged (it is then run
 // again, not trusted).
-bool from_json(const nlohmann::json& j, LabCaseResult& r) {
+bool from_json(const nlohmann::json& j, LabCaseResult& r, int model_version) {
   try {
     // The version is in the file name's hash too; this guards against an
     // entry copied or renamed from an older cache.
-    if (j.at("model_version").get<int>() != kLabCaseModelVersion) return false;
+    if (j.at("model_version").get<int>() != model_version) return false;
+    r.model_version = model_version;
     r.peak = j.at("peak");
     r.peak_passed = j.at("peak_passed");
     r.residual = j.at("residual");
@@ -66,13 +67,13 @@ bool from_json(const nlohmann::json& j, LabCaseResult& r) {
   return true;
 }
 
-bool from_json(const fs::path& file, LabCaseResult& r) {
+bool from_json(const fs::path& file, LabCaseResult& r, int model_version) {
   std::ifstream in(file);
   if (!in) return false;
   try {
     nlohmann::json j;
     in >> j;
-    return from_json(j, r);
+    return from_json(j, r, model_version);
   } catch (const std::exception&) {
     return false;  // a damaged entry is run again, not trusted
   }
@@ -94,6 +95,7 @@ LabCaseResult run_one(const LabCase& c, const LabCaseSetup& s) {
   const SpecimenSpec& sp = shear ? s.shear_specs.at(k) : s.compression_specs.at(k);
   w.dt = std::min(w.dt, sp.time_step_fraction * w.critical_time_step());
   LabCaseResult r;
+  r.model_version = lab_case_model_version(c.kind);
   if (shear) {
     DirectShearSpec d = s.shear;
     d.normal_pressure = c.normal_pressure;
@@ -174,9 +176,9 @@ std::string lab_case_hash(const LabCase& c, const LabCaseSetup& s) {
   std::ostringstream os;
   os.precision(17);
   const bool shear = c.kind == LabCase::Kind::shear;
-  os << "terron case " << kLabCaseModelVersion << ' ' << (shear ? "shear" : "compression") << ' ' << c.micro_friction_deg << ' '
-     << c.micro_cohesion << ' ' << c.tensile_strength << ' ' << c.youngs_modulus << ' '
-     << c.normal_pressure << '\n';
+  os << "terron case " << lab_case_model_version(c.kind) << ' ' << (shear ? "shear" : "compression")
+     << ' ' << c.micro_friction_deg << ' ' << c.micro_cohesion << ' ' << c.tensile_strength << ' '
+     << c.youngs_modulus << ' ' << c.normal_pressure << '\n';
   if (shear) {
     const DirectShearSpec& d = s.shear;
     os << specimen_hash(s.shear_specs.at(std::size_t(c.replicate))) << ' ' << d.shear_velocity
@@ -187,6 +189,8 @@ std::string lab_case_hash(const LabCase& c, const LabCaseSetup& s) {
     os << specimen_hash(s.compression_specs.at(std::size_t(c.replicate))) << ' '
        << u.platen_velocity << ' ' << u.final_strain << ' ' << u.stop_below_fraction_of_peak << ' '
        << u.record_every_strain << ' ' << u.stop_after_strain << '\n';
+    // From version 5 on: what decides where the UCS is, and how far a test may run.
+    os << u.peak_drop << ' ' << u.max_strain << ' ' << u.failure_broken_bonds << '\n';
   }
   const std::string text = os.str();
   Fnv1a h;
@@ -541,7 +545,7 @@ std::string run_over_ranks(const std::vector<LabCase>& cases, const std::vector<
     for (const auto& e : j.at("results")) {
       const std::size_t k = e.at("index");
       const std::string hash = out.at(k).hash;
-      if (!from_json(e.at("result"), out[k]))
+      if (!from_json(e.at("result"), out[k], lab_case_model_version(cases.at(k).kind)))
         throw Error("rank " + std::to_string(r) + " sent a result of another model version");
       out[k].hash = hash;
     }
@@ -556,7 +560,8 @@ std::vector<LabCaseResult> run_lab_cases(const std::vector<LabCase>& cases, cons
   std::vector<std::size_t> todo;
   for (std::size_t k = 0; k < cases.size(); ++k) {
     out[k].hash = lab_case_hash(cases[k], s);
-    if (!s.cache_dir.empty() && from_json(fs::path(s.cache_dir) / (out[k].hash + ".json"), out[k]))
+    if (!s.cache_dir.empty() && from_json(fs::path(s.cache_dir) / (out[k].hash + ".json"), out[k],
+                                          lab_case_model_version(cases[k].kind)))
       out[k].reused = true;
     else
       todo.push_back(k);

@@ -45,16 +45,24 @@ std::vector<LabCase> verification_cases(double phi_mu, BondStrength shear, BondS
                                         const std::string& stage, int shear_replicates,
                                         int compression_replicates);
 
-// The version of what a case computes, in every cache key and entry.
-// Bump it with any change that alters a case's result (the physics, a test's
+// The version of what a case computes, in every cache key and entry, by kind.
+// Bump a kind's with any change that alters its results (the physics, a test's
 // protocol, what is recorded): entries of the old version are then run again
-// rather than reused. tests/test_behaviour_guard.cpp refuses to record new
-// behaviour hashes for changed lab results without a bump.
+// rather than reused; a change to one test alone bumps that test's. Physics
+// shared by both (the contact law, the integrator) bumps both.
+// tests/test_behaviour_guard.cpp refuses to record new behaviour hashes for
+// changed lab results without a bump.
 //   1: the first cache; 2: the normal stress on the overlap area kept per point
 //   and the UCS as the first failure, a peak that was passed (PeakTracker);
 //   3: contraction off and the law inlined (every result's last bits);
 //   4: the platen servo divides by the contacts' spring and dashpot (walls.hpp).
-constexpr int kLabCaseModelVersion = 4;
+//   Compression only: 5: a bonded specimen has failed only with 1 % of its bonds
+//   broken (PeakTracker), and the key holds peak_drop and max_strain.
+constexpr int kShearCaseModelVersion = 4;
+constexpr int kCompressionCaseModelVersion = 5;
+constexpr int lab_case_model_version(LabCase::Kind kind) {
+  return kind == LabCase::Kind::shear ? kShearCaseModelVersion : kCompressionCaseModelVersion;
+}
 
 struct LabCaseResult {
   // Shear: peak and residual shear stress; compression: UCS in `peak`.
@@ -69,6 +77,7 @@ struct LabCaseResult {
   // shear: displacement, tau, sigma (both on the overlap area), platen rise;
   // compression: strain, stress, 0, 0.
   std::vector<std::array<double, 4>> curve;
+  int model_version = 0;  // lab_case_model_version of the case's kind
   bool reused = false;
   std::string hash;
 };

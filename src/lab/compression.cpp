@@ -8,18 +8,23 @@
 
 namespace terron {
 
-// Least squares over the first rise, from 10 % of the peak up to and
-// including the first point above 50 %. Points after that are left out: a
-// specimen that yields into a noisy plateau has its maximum late, and the
-// plateau before it gave a negative slope (measured on the paper's 100 mm
-// specimen at c_mu 80 kPa: -8.3 kPa).
+// Least squares over the rise that first reaches 50 % of the peak, from 10 %
+// of it up to and including the first point above 50 %. Points after that are
+// left out: a specimen that yields into a noisy plateau has its maximum late,
+// and the plateau before it gave a negative slope (measured on the paper's
+// 100 mm specimen at c_mu 80 kPa: -8.3 kPa). A point below 10 % starts the fit
+// again: the intact specimen rebounding off the platen (a peak of 3 kPa and
+// back to zero before a 29 kPa failure, PeakTracker) is not the rise.
 double initial_modulus(const std::vector<CompressionPoint>& curve, double ucs,
                        double strain_at_peak) {
   double sx = 0, sy = 0, sxx = 0, sxy = 0;
   int n = 0;
   for (const auto& p : curve) {
     if (p.strain > strain_at_peak) break;
-    if (p.stress < 0.1 * ucs) continue;
+    if (p.stress < 0.1 * ucs) {
+      sx = sy = sxx = sxy = 0, n = 0;
+      continue;
+    }
     sx += p.strain, sy += p.stress, sxx += p.strain * p.strain, sxy += p.strain * p.stress, ++n;
     if (p.stress > 0.5 * ucs) break;
   }
@@ -37,7 +42,7 @@ bool past_the_peak(const std::vector<CompressionPoint>& curve, double ucs, doubl
   return n >= 2;
 }
 
-void PeakTracker::add(double strain, double stress) {
+void PeakTracker::add(double strain, double stress, std::size_t bonds_intact) {
   if (failed) return;
   if (stress > largest) {
     largest = stress, strain_at_largest = strain;
@@ -45,7 +50,10 @@ void PeakTracker::add(double strain, double stress) {
   } else {
     lowest_after = std::min(lowest_after, stress);
   }
-  failed = largest > floor && lowest_after <= (1 - drop) * largest;
+  const bool broken =
+      bonds_at_start == 0 || double(bonds_at_start - std::min(bonds_at_start, bonds_intact)) >=
+                                 broken_bonds_min * double(bonds_at_start);
+  failed = largest > floor && lowest_after <= (1 - drop) * largest && broken;
 }
 
 double failure_floor(const World& w, double area) {
@@ -101,6 +109,8 @@ CompressionResult run_unconfined_compression(World w, double D, const Compressio
   PeakTracker peak;
   peak.drop = spec.peak_drop;
   peak.floor = failure_floor(w, area);
+  peak.bonds_at_start = w.bond_count();
+  peak.broken_bonds_min = spec.failure_broken_bonds;
   const double max_strain =
       std::max(spec.final_strain, spec.max_strain > 0 ? spec.max_strain : 2 * spec.final_strain);
   for (;;) {
@@ -115,7 +125,7 @@ CompressionResult run_unconfined_compression(World w, double D, const Compressio
       force_sum = 0;
       force_n = 0;
       res.curve.push_back({strain, stress, w.bond_count()});
-      peak.add(strain, stress);
+      peak.add(strain, stress, res.curve.back().bonds);
       res.ucs = peak.largest, res.strain_at_peak = peak.strain_at_largest;
       const EnergyBreakdown e = w.energy();
       const double el = e.elastic_normal + e.elastic_tangential;

@@ -24,6 +24,9 @@ struct CompressionSpec {
   // final_strain); one still without one there has no strength (peak_passed
   // false, ucs then the largest stress seen).
   double peak_drop = 0.1;
+  // A bonded specimen has failed only once this fraction of its bonds has
+  // broken (PeakTracker::broken_bonds_min).
+  double failure_broken_bonds = 0.01;
   double max_strain = 0.0;
   bool progress = false;              // a progress line on stderr every 10 s
 };
@@ -47,8 +50,8 @@ struct CompressionResult {
   std::size_t particles = 0;
 };
 
-// The initial Young's modulus of a stress-strain curve (Pa): the slope of its
-// first rise between 10 % and 50 % of the peak.
+// The initial Young's modulus of a stress-strain curve (Pa): the slope of the
+// rise that first reaches 50 % of the peak, between 10 % and 50 % of it.
 double initial_modulus(const std::vector<CompressionPoint>& curve, double ucs,
                        double strain_at_peak);
 
@@ -58,20 +61,33 @@ double initial_modulus(const std::vector<CompressionPoint>& curve, double ucs,
 bool past_the_peak(const std::vector<CompressionPoint>& curve, double ucs, double strain_at_peak,
                    double fraction, double window);
 
-// The UCS is the first failure: the first peak after which the stress falls
-// to (1 - drop) of it. Later, higher peaks are the broken specimen re-jamming
-// between the rigid platens (measured on the Table 1 specimen: first failure
-// 174 kPa at 1.08 % strain, falling 28 %, then 240 kPa and rising at 1.5 %),
-// and they hardly depend on the bonds' tensile strength, which the first
-// failure does. A peak below `floor` (the column's own weight on its base,
-// twice over, and for bonds a fiftieth of their strength: failure_floor) is the
-// platen seating on the top grains, not a failure.
+// The UCS is the first failure: the largest stress before the stress first
+// falls to (1 - drop) of it with the specimen broken. Later, higher peaks are
+// the broken specimen re-jamming between the rigid platens (measured on the
+// Table 1 specimen: first failure 174 kPa at 1.08 % strain, falling 28 %, then
+// 240 kPa and rising at 1.5 %), and they hardly depend on the bonds' tensile
+// strength, which the first failure does. A peak below `floor` (the column's
+// own weight on its base, twice over, and for bonds a fiftieth of their
+// strength: failure_floor) is the platen seating on the top grains.
+//
+// Broken means, for a bonded specimen, that broken_bonds_min of the bonds it
+// started with have broken. Falls of 10-60 % with fewer are not the specimen's
+// failure: the intact specimen rebounding from the platen (no bond broken: the
+// stress falls to zero and the peak is the same to the last digit whatever the
+// bonds' strength) and the rough top's grains giving way (2-8 bonds of
+// 2,400), after which the stress rises to 3-9 times that peak. Measured on the
+// 20 mm specimens of four soils (20 curves): the specimens' failures had
+// 0.9-3.1 % of their bonds broken by the fall, those false peaks 0-0.6 %,
+// and the UCS is the same for a threshold of 1 % and 2 % (BENCHMARKS.md, "The
+// UCS is the specimen's failure").
 struct PeakTracker {
   double drop = 0.1, floor = 0;
+  std::size_t bonds_at_start = 0;  // 0: not bonded, the fall alone shows the failure
+  double broken_bonds_min = 0.01;  // fraction of bonds_at_start
   double largest = 0, strain_at_largest = 0;
   double lowest_after = std::numeric_limits<double>::infinity();
   bool failed = false;  // latched: largest is then the UCS
-  void add(double strain, double stress);
+  void add(double strain, double stress, std::size_t bonds_intact);
   bool passed() const { return failed; }
 };
 

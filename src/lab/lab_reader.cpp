@@ -129,6 +129,10 @@ void read_compression(StrictTable& c, CompressionSpec& f) {
   f.peak_drop = c.number("peak_drop", f.peak_drop);
   if (!(f.peak_drop > 0 && f.peak_drop < 1))
     c.fail("peak_drop", "allowed: 0 < peak_drop < 1 (the fall below the UCS that shows it passed)");
+  f.failure_broken_bonds = c.number("failure_broken_bonds", f.failure_broken_bonds);
+  if (!(f.failure_broken_bonds >= 0 && f.failure_broken_bonds < 0.5))
+    c.fail("failure_broken_bonds",
+           "allowed: 0 <= fraction < 0.5 (of the bonds, broken when the specimen has failed)");
   f.max_strain = c.number("max_strain", f.max_strain);
   if (!(f.max_strain == 0 || (f.max_strain >= f.final_strain && f.max_strain < 1)))
     c.fail("max_strain", "allowed: 0 (twice final_strain) or final_strain <= max_strain < 1");
