@@ -16,8 +16,8 @@ void write_curve(const fs::path& file, const LabCase& c, const LabCaseResult& r)
     o << "displacement_m,shear_stress_Pa,normal_stress_Pa,platen_rise_m\n";
     for (const auto& p : r.curve) o << p[0] << "," << p[1] << "," << p[2] << "," << p[3] << "\n";
   } else {
-    o << "strain,axial_stress_Pa\n";
-    for (const auto& p : r.curve) o << p[0] << "," << p[1] << "\n";
+    o << "strain,axial_stress_Pa,bonds_intact\n";
+    for (const auto& p : r.curve) o << p[0] << "," << p[1] << "," << p[2] << "\n";
   }
   write_file_atomically(file, o.str());
 }

@@ -120,7 +120,7 @@ LabCaseResult run_one(const LabCase& c, const LabCaseSetup& s) {
     r.inertial_number = x.inertial_number;
     r.kinetic_to_elastic_max = x.kinetic_to_elastic_max;
     r.wall_seconds = x.wall_seconds;
-    for (const auto& p : x.curve) r.curve.push_back({p.strain, p.stress, 0.0, 0.0});
+    for (const auto& p : x.curve) r.curve.push_back({p.strain, p.stress, double(p.bonds), 0.0});
   }
   return r;
 }

@@ -57,7 +57,8 @@ std::vector<LabCase> verification_cases(double phi_mu, BondStrength shear, BondS
 //   3: contraction off and the law inlined (every result's last bits);
 //   4: the platen servo divides by the contacts' spring and dashpot (walls.hpp).
 //   Compression only: 5: a bonded specimen has failed only with 1 % of its bonds
-//   broken (PeakTracker), and the key holds peak_drop and max_strain.
+//   broken (PeakTracker), the curve keeps the bonds intact, and the key holds
+//   peak_drop and max_strain.
 constexpr int kShearCaseModelVersion = 4;
 constexpr int kCompressionCaseModelVersion = 5;
 constexpr int lab_case_model_version(LabCase::Kind kind) {
@@ -75,7 +76,7 @@ struct LabCaseResult {
   double normal_stress_mean = 0, normal_pressure_max_deviation = 0;
   double inertial_number = 0, kinetic_to_elastic_max = 0, wall_seconds = 0;
   // shear: displacement, tau, sigma (both on the overlap area), platen rise;
-  // compression: strain, stress, 0, 0.
+  // compression: strain, stress, bonds intact, 0.
   std::vector<std::array<double, 4>> curve;
   int model_version = 0;  // lab_case_model_version of the case's kind
   bool reused = false;

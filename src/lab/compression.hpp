@@ -75,11 +75,12 @@ bool past_the_peak(const std::vector<CompressionPoint>& curve, double ucs, doubl
 // failure: the intact specimen rebounding from the platen (no bond broken: the
 // stress falls to zero and the peak is the same to the last digit whatever the
 // bonds' strength) and the rough top's grains giving way (2-8 bonds of
-// 2,400), after which the stress rises to 3-9 times that peak. Measured on the
-// 20 mm specimens of four soils (20 curves): the specimens' failures had
-// 0.9-3.1 % of their bonds broken by the fall, those false peaks 0-0.6 %,
-// and the UCS is the same for a threshold of 1 % and 2 % (BENCHMARKS.md, "The
-// UCS is the specimen's failure").
+// 2,400), after which the stress rises past that peak. Measured on the 20 mm
+// specimens of five calibrated soils (20 curves, 11 with such falls): the
+// falls before a higher stress had 0-0.9 % of the bonds broken, at 0.02-0.89
+// of the UCS; the failures 1.0-3.1 %; the UCS is the same for a threshold of
+// 1 % and 2 % (at 0.5 % four of the 20 change; BENCHMARKS.md, "The UCS is the
+// specimen's failure").
 struct PeakTracker {
   double drop = 0.1, floor = 0;
   std::size_t bonds_at_start = 0;  // 0: not bonded, the fall alone shows the failure

@@ -21,3 +21,7 @@ target_link_libraries(bench_calibration_fidelity PRIVATE terron_calibrate)
 # bench_sequential_verdict: the sequential verdict's error rates by Monte Carlo.
 add_executable(bench_sequential_verdict bench_sequential_verdict.cpp)
 target_link_libraries(bench_sequential_verdict PRIVATE terron_calibrate)
+# bench_compression_replay: one cached calibration specimen's compression, with
+# the bonds intact per point (the UCS rule's data, tools/bench/ucs_failure/).
+add_executable(bench_compression_replay bench_compression_replay.cpp)
+target_link_libraries(bench_compression_replay PRIVATE terron_lab)
