@@ -424,6 +424,27 @@ TEST(UnconfinedCompression, BondedSpecimenFailsOnlyWithItsBondsBroken) {
   EXPECT_DOUBLE_EQ(unbonded.largest, 3.1e3);
 }
 
+// A specimen that falls apart with few bonds broken has failed all the same:
+// the shape of a measured curve (a weak-tensile clay specimen, 2,400 bonds:
+// 10.8 kPa at 0.20 % strain, then nothing carried for 0.5 % of strain with
+// 17 bonds broken). The tracker alone does not call it failed (0.7 % < 1 %);
+// the stop below half the peak does, and run_unconfined_compression reports
+// such a curve as passed with the tracker's largest stress as its UCS.
+TEST(UnconfinedCompression, SpecimenThatFallsApartHasFailed) {
+  PeakTracker t;
+  t.floor = 1.7e3;
+  t.bonds_at_start = 2400;
+  std::vector<CompressionPoint> curve;
+  for (int k = 0; k <= 20; ++k) curve.push_back({k * 1e-4, 10.8e3 * k / 20.0, 2400 - k / 4u});
+  for (int k = 21; k <= 80; ++k) curve.push_back({k * 1e-4, k % 7 ? 0.0 : 600.0, 2383});
+  for (const auto& p : curve) t.add(p.strain, p.stress, p.bonds);
+  EXPECT_FALSE(t.passed());
+  EXPECT_DOUBLE_EQ(t.largest, 10.8e3);
+  EXPECT_GT(t.largest, t.floor);
+  // Below half of 10.8 kPa from 2.1e-3 on, past the peak once 0.5 % of strain lies there.
+  EXPECT_TRUE(past_the_peak(curve, t.largest, t.strain_at_largest, 0.5, 0.005));
+}
+
 // A test stopped before the bonded specimen fails is extended to max_strain
 // and then reports its peak as passed; without room to extend it says it has
 // no strength, rather than reporting the last stress as the UCS.

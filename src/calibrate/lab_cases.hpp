@@ -58,9 +58,10 @@ std::vector<LabCase> verification_cases(double phi_mu, BondStrength shear, BondS
 //   4: the platen servo divides by the contacts' spring and dashpot (walls.hpp).
 //   Compression only: 5: a bonded specimen has failed only with 1 % of its bonds
 //   broken (PeakTracker), the curve keeps the bonds intact, and the key holds
-//   peak_drop and max_strain.
+//   peak_drop and max_strain; 6: a specimen that stays below half its peak for
+//   stop_after_strain has failed, however few bonds broke.
 constexpr int kShearCaseModelVersion = 4;
-constexpr int kCompressionCaseModelVersion = 5;
+constexpr int kCompressionCaseModelVersion = 6;
 constexpr int lab_case_model_version(LabCase::Kind kind) {
   return kind == LabCase::Kind::shear ? kShearCaseModelVersion : kCompressionCaseModelVersion;
 }

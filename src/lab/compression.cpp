@@ -113,6 +113,11 @@ CompressionResult run_unconfined_compression(World w, double D, const Compressio
   peak.broken_bonds_min = spec.failure_broken_bonds;
   const double max_strain =
       std::max(spec.final_strain, spec.max_strain > 0 ? spec.max_strain : 2 * spec.final_strain);
+  // A specimen whose stress stays below stop_below_fraction_of_peak of a peak
+  // above the floor for stop_after_strain has failed, however few bonds broke:
+  // it carries nothing (measured: a weak-tensile clay specimen at zero stress
+  // over 0.5 % of strain with 0.7 % of its bonds broken, its top fallen off).
+  bool fell_apart = false;
   for (;;) {
     w.step();
     force_sum += w.walls[ip].force.z();
@@ -135,12 +140,14 @@ CompressionResult run_unconfined_compression(World w, double D, const Compressio
       next += spec.record_every_strain;
       if (spec.stop_below_fraction_of_peak > 0 &&
           past_the_peak(res.curve, res.ucs, res.strain_at_peak, spec.stop_below_fraction_of_peak,
-                        spec.stop_after_strain))
+                        spec.stop_after_strain)) {
+        fell_apart = res.ucs > peak.floor;
         break;
+      }
     }
     if (at_end) break;
   }
-  res.peak_passed = peak.passed();
+  res.peak_passed = peak.passed() || fell_apart;
   res.youngs_modulus = initial_modulus(res.curve, res.ucs, res.strain_at_peak);
   // Unconfined: the stress scale is the strength itself (early points carry
   // almost no stress, and p -> 0 would send I to infinity).

@@ -19,7 +19,9 @@ struct CompressionSpec {
   double stop_after_strain = 0.005;
   double record_every_strain = 1e-4;  // the peak comes at ~0.2-0.5 % strain: resolve the rise
   // The UCS is a peak that was passed: the first peak after which the stress
-  // falls to (1 - peak_drop) of it (PeakTracker). A curve without one by
+  // falls to (1 - peak_drop) of it (PeakTracker), or, with a stop below a
+  // fraction of the peak, one the stress stayed below for stop_after_strain
+  // (the specimen fell apart, however few bonds broke). A curve without one by
   // final_strain is compressed further, up to max_strain (0: twice
   // final_strain); one still without one there has no strength (peak_passed
   // false, ucs then the largest stress seen).
