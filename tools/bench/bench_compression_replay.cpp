@@ -91,6 +91,10 @@ int main(int argc, char** argv) {
         r.particles, bonds, r.ucs, r.strain_at_peak, int(r.peak_passed), r.youngs_modulus, floor);
     std::printf("strain,axial_stress_Pa,bonds_intact\n");
     for (const auto& p : r.curve) std::printf("%.6g,%.6g,%zu\n", p.strain, p.stress, p.bonds);
+    if (std::fflush(stdout) != 0 || std::ferror(stdout)) {
+      std::fprintf(stderr, "bench_compression_replay: writing the curve failed\n");
+      return 1;
+    }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_compression_replay: %s\n", e.what());
     return 1;
