@@ -428,8 +428,9 @@ TEST(UnconfinedCompression, BondedSpecimenFailsOnlyWithItsBondsBroken) {
 // the shape of a measured curve (a weak-tensile clay specimen, 2,400 bonds:
 // 10.8 kPa at 0.20 % strain, then nothing carried for 0.5 % of strain with
 // 17 bonds broken). The tracker alone does not call it failed (0.7 % < 1 %);
-// the stop below half the peak does, and run_unconfined_compression reports
-// such a curve as passed with the tracker's largest stress as its UCS.
+// the stop below half the peak does (passed_or_fell_apart, which
+// run_unconfined_compression reports as peak_passed), with the tracker's
+// largest stress as its UCS.
 TEST(UnconfinedCompression, SpecimenThatFallsApartHasFailed) {
   PeakTracker t;
   t.floor = 1.7e3;
@@ -442,7 +443,17 @@ TEST(UnconfinedCompression, SpecimenThatFallsApartHasFailed) {
   EXPECT_DOUBLE_EQ(t.largest, 10.8e3);
   EXPECT_GT(t.largest, t.floor);
   // Below half of 10.8 kPa from 2.1e-3 on, past the peak once 0.5 % of strain lies there.
-  EXPECT_TRUE(past_the_peak(curve, t.largest, t.strain_at_largest, 0.5, 0.005));
+  const bool stopped = past_the_peak(curve, t.largest, t.strain_at_largest, 0.5, 0.005);
+  EXPECT_TRUE(stopped);
+  EXPECT_TRUE(t.passed_or_fell_apart(stopped));
+  EXPECT_FALSE(t.passed_or_fell_apart(false));  // still carrying: no UCS yet
+  // The same stop after a seating blip below the floor is no failure.
+  PeakTracker blip;
+  blip.floor = 1.7e3;
+  blip.bonds_at_start = 2400;
+  blip.add(9e-4, 1.2e3, 2400);
+  blip.add(1e-3, 0.0, 2400);
+  EXPECT_FALSE(blip.passed_or_fell_apart(true));
 }
 
 // A test stopped before the bonded specimen fails is extended to max_strain

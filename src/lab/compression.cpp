@@ -117,7 +117,7 @@ CompressionResult run_unconfined_compression(World w, double D, const Compressio
   // above the floor for stop_after_strain has failed, however few bonds broke:
   // it carries nothing (measured: a weak-tensile clay specimen at zero stress
   // over 0.5 % of strain with 0.7 % of its bonds broken, its top fallen off).
-  bool fell_apart = false;
+  bool stopped_past_the_peak = false;
   for (;;) {
     w.step();
     force_sum += w.walls[ip].force.z();
@@ -141,13 +141,13 @@ CompressionResult run_unconfined_compression(World w, double D, const Compressio
       if (spec.stop_below_fraction_of_peak > 0 &&
           past_the_peak(res.curve, res.ucs, res.strain_at_peak, spec.stop_below_fraction_of_peak,
                         spec.stop_after_strain)) {
-        fell_apart = res.ucs > peak.floor;
+        stopped_past_the_peak = true;
         break;
       }
     }
     if (at_end) break;
   }
-  res.peak_passed = peak.passed() || fell_apart;
+  res.peak_passed = peak.passed_or_fell_apart(stopped_past_the_peak);
   res.youngs_modulus = initial_modulus(res.curve, res.ucs, res.strain_at_peak);
   // Unconfined: the stress scale is the strength itself (early points carry
   // almost no stress, and p -> 0 would send I to infinity).

@@ -92,6 +92,13 @@ struct PeakTracker {
   bool failed = false;  // latched: largest is then the UCS
   void add(double strain, double stress, std::size_t bonds_intact);
   bool passed() const { return failed; }
+  // Whether the test has a UCS when it stopped past the peak (the stress below
+  // a fraction of a peak for a while, past_the_peak) or not: a specimen that
+  // fell apart has failed however few bonds broke, unless its peak was only
+  // the platen's seating (below the floor).
+  bool passed_or_fell_apart(bool stopped_past_the_peak) const {
+    return failed || (stopped_past_the_peak && largest > floor);
+  }
 };
 
 // The stress a peak must exceed to count as the specimen's failure: twice the
